@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.20)
+project(vmnav VERSION 0.1.0 LANGUAGES CXX)
+
+# Options -------------------------------------------------------------------
+option(VMNAV_BUILD_TESTS "Build the test suite (host only)" ON)
+option(VMNAV_BUILD_SIM "Build the host simulation (sim_hal, vmnav-sim)" ON)
+option(VMNAV_REAL_FLOAT "Use float instead of double for vmnav::Real" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# All programs land in <build>/bin (the README points at build/host/bin).
+if(NOT CMAKE_RUNTIME_OUTPUT_DIRECTORY)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(core)
+
+if(CMAKE_CROSSCOMPILING)
+  # Cross builds (toolchain/) build the core and the firmware images only.
+  return()
+endif()
+
+add_subdirectory(hal)
+if(VMNAV_BUILD_SIM)
+  add_subdirectory(sim_hal)
+endif()
+
+if(VMNAV_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# Install + export: an outside project does find_package(vmnav) and links vmnav::core.
+include(CMakePackageConfigHelpers)
+include(GNUInstallDirs)
+install(EXPORT vmnavTargets NAMESPACE vmnav:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmnav)
+configure_package_config_file(cmake/vmnavConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vmnavConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmnav)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vmnavConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vmnavConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/vmnavConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmnav)

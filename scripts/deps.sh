@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Installs the Debian packages vmnav needs (only those missing), saying what it installs.
+# Sourced by scripts/main.sh and scripts/test.sh. Needs root (or sudo) on a fresh machine.
+set -euo pipefail
+VMNAV_DEBS=(cmake make g++ clang libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox)
+vmnav_install_debs() {
+  local missing=()
+  for p in "${VMNAV_DEBS[@]}" "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    echo "[vmnav] installing Debian packages: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  else
+    echo "[vmnav] Debian packages present: ${VMNAV_DEBS[*]} $*"
+  fi
+}

@@ -1,0 +1,45 @@
+include(GoogleTest)
+
+# Test support: synthetic scenes, random poses (seeded), allocation counter.
+add_library(vmnav_test_support STATIC support/synthetic.cpp)
+target_include_directories(vmnav_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(vmnav_test_support PUBLIC vmnav::core GTest::gtest)
+
+add_library(vmnav_alloc_counter OBJECT support/alloc_counter.cpp)
+target_include_directories(vmnav_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# vmnav_add_test(NAME src...): one gtest binary, its tests discovered by ctest.
+function(vmnav_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vmnav_test_support GTest::gtest_main)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+file(GLOB VMNAV_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+foreach(src ${VMNAV_UNIT_TESTS})
+  get_filename_component(n ${src} NAME_WE)
+  vmnav_add_test(${n} ${src})
+endforeach()
+
+# No heap at run time: every core entry point called under an allocation counter.
+file(GLOB VMNAV_NOHEAP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/noheap/*.cpp)
+if(VMNAV_NOHEAP_TESTS)
+  add_executable(test_no_heap ${VMNAV_NOHEAP_TESTS} $<TARGET_OBJECTS:vmnav_alloc_counter>)
+  target_include_directories(test_no_heap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(test_no_heap PRIVATE vmnav_test_support GTest::gtest_main)
+  gtest_discover_tests(test_no_heap DISCOVERY_TIMEOUT 60 PROPERTIES LABELS noheap)
+endif()
+
+add_subdirectory(consumer_check)
+
+# --- Simulation tests (owned by sim_hal): tests/sim/test_*.cpp, linked with vmnav::sim. ---
+if(TARGET vmnav::sim)
+  file(GLOB VMNAV_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_*.cpp)
+  foreach(src ${VMNAV_SIM_TESTS})
+    get_filename_component(n ${src} NAME_WE)
+    vmnav_add_test(${n} ${src})
+    target_link_libraries(${n} PRIVATE vmnav::sim)
+    target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  endforeach()
+endif()

@@ -1,0 +1,121 @@
+// vmnav/core/geometry/conditioning.hpp -- shared helpers of the geometric estimators:
+// input validation, Hartley conditioning of a 2D point set, and the streaming 9-column
+// least-squares accumulator (Givens QR R-factor) used by the homography DLT and the
+// 8-point fundamental matrix.
+//
+// Conditioning (Hartley, "In defense of the eight-point algorithm", PAMI 1997):
+//     x_hat = T x,   T = [ s 0 -s*m_x ; 0 s -s*m_y ; 0 0 1 ]
+// with m the centroid of the points and s = sqrt(2) / (mean distance of the points to m), so
+// the conditioned points have centroid 0 and mean distance sqrt(2). T is affine (last row
+// 0 0 1): a homogeneous point with third coordinate 1 keeps third coordinate 1.
+//
+// No heap, no exceptions, bounded loops (n <= kMaxCorrespondences).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "vmnav/core/config.hpp"
+#include "vmnav/core/status.hpp"
+#include "vmnav/core/types.hpp"
+
+namespace vmnav {
+
+using Vec9 = Eigen::Matrix<Real, 9, 1>;
+using Mat9 = Eigen::Matrix<Real, 9, 9>;
+
+/// Largest accepted |coordinate| of an input point (pixel or normalized). Beyond it (e.g. a
+/// "point at infinity" written as 1e300) the products of the DLT rows lose every significant
+/// digit or overflow: the estimators return Status::InvalidArgument.
+constexpr Real kMaxAbsCoordinate = static_cast<Real>(1e15);
+
+/// Relative tolerance of the degeneracy tests (rank, collinearity, coincidence), in the
+/// conditioned coordinates (unit scale): 1e-8 for double, 3e-4 for float (about sqrt(eps)).
+/// Noise-free degenerate inputs give ~1e-15 (double); generic inputs give O(1e-2 .. 1).
+#if defined(VMNAV_REAL_FLOAT) && VMNAV_REAL_FLOAT
+constexpr Real kDegeneracyTolerance = static_cast<Real>(3e-4);
+#else
+constexpr Real kDegeneracyTolerance = static_cast<Real>(1e-8);
+#endif
+
+/// Hartley conditioning of one point set: x_hat = scale * (x - centroid).
+struct Conditioning {
+  Real scale{1};                 ///< s = sqrt(2) / mean distance to the centroid (> 0).
+  Vec2 centroid{Vec2::Zero()};   ///< m, the centroid of the input points.
+  /// sqrt(lambda_min / lambda_max) of the 2x2 scatter matrix of the points, in [0, 1]:
+  /// 0 when all the points are collinear (or coincident), 1 for an isotropic cloud.
+  Real spread_ratio{0};
+
+  /// x_hat = s (x - m).
+  Vec2 apply(const Vec2& x) const { return Vec2(scale * (x.x() - centroid.x()), scale * (x.y() - centroid.y())); }
+  /// T = [ s 0 -s m_x ; 0 s -s m_y ; 0 0 1 ].
+  Mat3 T() const;
+  /// T^-1 = [ 1/s 0 m_x ; 0 1/s m_y ; 0 0 1 ].
+  Mat3 T_inv() const;
+};
+
+/// Validates a correspondence set (xa[i] <-> xb[i], i < n). Checks, in this order:
+///   - xa or xb null, or n < 0                      -> Status::InvalidArgument
+///   - n > kMaxCorrespondences                       -> Status::CapacityExceeded
+///   - n < n_min                                     -> Status::TooFewPoints
+///   - a coordinate NaN or +-Inf                     -> Status::NonFiniteInput
+///   - a coordinate with |v| > kMaxAbsCoordinate     -> Status::InvalidArgument
+/// Otherwise Status::Ok. xb may equal xa (a single set is validated then).
+Status validate_correspondences(const Vec2* xa, const Vec2* xb, Count n, Count n_min);
+
+/// Hartley conditioning of the n points x[0..n-1] (see the file comment).
+/// Returns:
+///   - Status::InvalidArgument   x null, n < 0, or a |coordinate| > kMaxAbsCoordinate
+///   - Status::CapacityExceeded  n > kMaxCorrespondences
+///   - Status::TooFewPoints      n < 1
+///   - Status::NonFiniteInput    a coordinate is NaN/Inf
+///   - Status::Degenerate        all the points coincide (mean distance 0 relative to the
+///                               coordinates' magnitude)
+/// On failure `out` is the identity conditioning (scale 1, centroid 0, spread_ratio 0).
+Status hartley_conditioning(const Vec2* x, Count n, Conditioning& out);
+
+/// Same as hartley_conditioning(), returning the 3x3 matrix T (x_hat ~ T x).
+/// On failure T = identity. Same statuses.
+Status hartley_normalize(const Vec2* x, Count n, Mat3& T);
+
+/// Number of distinct points among x[0..n-1]: two points are the same when their distance is
+/// <= tol (the caller's units; use conditioned points and kDegeneracyTolerance). O(n^2),
+/// bounded by kMaxCorrespondences^2 / 2. Returns 0 if x is null or n <= 0; it stops counting
+/// at `stop_at` (pass the number you need, e.g. 4, to make it cheap).
+Count count_distinct_points(const Vec2* x, Count n, Real tol, Count stop_at);
+
+/// Twice the signed area of the triangle (p, q, r): (q - p) x (r - p).
+inline Real twice_signed_area(const Vec2& p, const Vec2& q, const Vec2& r) {
+  return (q.x() - p.x()) * (r.y() - p.y()) - (q.y() - p.y()) * (r.x() - p.x());
+}
+
+/// a x b for 3-vectors (explicit, no Eigen/Geometry).
+inline Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return Vec3(a.y() * b.z() - a.z() * b.y(), a.z() * b.x() - a.x() * b.z(), a.x() * b.y() - a.y() * b.x());
+}
+
+/// Homogeneous (x, y, 1).
+inline Vec3 homogeneous(const Vec2& x) { return Vec3(x.x(), x.y(), 1); }
+
+/// Streaming least squares for A f = 0 with 9 unknowns: the rows of A are folded one at a time
+/// into the upper-triangular R of A = Q R by Givens rotations, so A (2n x 9 for the DLT) is
+/// never stored: R^T R = A^T A, and R has the singular values and right singular vectors of A,
+/// without the squared condition number of A^T A. 81 Reals of state.
+class LeastSquares9 {
+ public:
+  LeastSquares9() { R_.setZero(); }
+  /// Folds one row of A into R. O(81) flops, no allocation.
+  void add_row(const Vec9& row);
+  /// The 9x9 upper-triangular factor.
+  const Mat9& R() const { return R_; }
+
+  /// Unit right singular vector of the smallest singular value of A (the least-squares
+  /// solution of A f = 0, ||f|| = 1), and the singular values of A, descending.
+  /// Uses Eigen::JacobiSVD<Mat9> (fixed size, no heap).
+  /// Returns Status::NumericalFailure if R or the result is not finite (f = 0, sv = 0 then).
+  Status solve(Vec9& f, Vec9& singular_values) const;
+
+ private:
+  Mat9 R_;
+};
+
+}  // namespace vmnav

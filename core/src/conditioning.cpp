@@ -1,0 +1,195 @@
+// Hartley conditioning, input validation, streaming Givens least squares (conditioning.hpp).
+#include "vmnav/core/geometry/conditioning.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <Eigen/SVD>
+
+namespace vmnav {
+
+Mat3 Conditioning::T() const {
+  Mat3 t;
+  t << scale, 0, -scale * centroid.x(), 0, scale, -scale * centroid.y(), 0, 0, 1;
+  return t;
+}
+
+Mat3 Conditioning::T_inv() const {
+  const Real inv = 1 / scale;
+  Mat3 t;
+  t << inv, 0, centroid.x(), 0, inv, centroid.y(), 0, 0, 1;
+  return t;
+}
+
+namespace {
+
+Status check_points(const Vec2* x, Count n) {
+  for (Count i = 0; i < n; ++i) {
+    if (!is_finite(x[i].x()) || !is_finite(x[i].y())) return Status::NonFiniteInput;
+  }
+  for (Count i = 0; i < n; ++i) {
+    if (std::abs(x[i].x()) > kMaxAbsCoordinate || std::abs(x[i].y()) > kMaxAbsCoordinate) {
+      return Status::InvalidArgument;
+    }
+  }
+  return Status::Ok;
+}
+
+}  // namespace
+
+Status validate_correspondences(const Vec2* xa, const Vec2* xb, Count n, Count n_min) {
+  if (xa == nullptr || xb == nullptr || n < 0) return Status::InvalidArgument;
+  if (n > kMaxCorrespondences) return Status::CapacityExceeded;
+  if (n < n_min) return Status::TooFewPoints;
+  // NaN/Inf anywhere first (in both sets), then the range.
+  for (Count i = 0; i < n; ++i) {
+    if (!is_finite(xa[i].x()) || !is_finite(xa[i].y()) || !is_finite(xb[i].x()) || !is_finite(xb[i].y())) {
+      return Status::NonFiniteInput;
+    }
+  }
+  Status s = check_points(xa, n);
+  if (s != Status::Ok) return s;
+  s = check_points(xb, n);
+  return s;
+}
+
+Status hartley_conditioning(const Vec2* x, Count n, Conditioning& out) {
+  out = Conditioning{};
+  if (x == nullptr || n < 0) return Status::InvalidArgument;
+  if (n > kMaxCorrespondences) return Status::CapacityExceeded;
+  if (n < 1) return Status::TooFewPoints;
+  const Status s = check_points(x, n);
+  if (s != Status::Ok) return s;
+
+  // Centroid (|x| <= 1e15, n <= kMaxCorrespondences: no overflow).
+  Real mx = 0, my = 0, mag = 0;
+  for (Count i = 0; i < n; ++i) {
+    mx += x[i].x();
+    my += x[i].y();
+    mag += std::abs(x[i].x()) + std::abs(x[i].y());
+  }
+  const Real inv_n = 1 / static_cast<Real>(n);
+  mx *= inv_n;
+  my *= inv_n;
+  mag *= inv_n;
+  // Mean distance to the centroid and the scatter matrix.
+  Real mean_d = 0, sxx = 0, sxy = 0, syy = 0;
+  for (Count i = 0; i < n; ++i) {
+    const Real dx = x[i].x() - mx;
+    const Real dy = x[i].y() - my;
+    mean_d += std::sqrt(dx * dx + dy * dy);
+    sxx += dx * dx;
+    sxy += dx * dy;
+    syy += dy * dy;
+  }
+  mean_d *= inv_n;
+  // Coincident points: the spread is at rounding level of the coordinates' magnitude.
+  if (!(mean_d > kDegeneracyTolerance * kDegeneracyTolerance * mag) || !(mean_d > 0)) {
+    return Status::Degenerate;
+  }
+  const Real scale = static_cast<Real>(1.41421356237309504880168872420969808) / mean_d;
+  if (!is_finite(scale)) return Status::Degenerate;
+  // Spread: principal axis of the 2x2 scatter (conditioned units, no overflow), then the RMS
+  // distance to that axis computed point by point (lambda_min from det / lambda_max would
+  // carry the rounding error of the cancellation a d - b^2 and never go below ~sqrt(eps)).
+  const Real s2 = scale * scale * inv_n;
+  const Real a = sxx * s2, b = sxy * s2, d = syy * s2;
+  const Real half_tr = (a + d) / 2;
+  const Real disc = std::sqrt((a - d) * (a - d) / 4 + b * b);
+  const Real lmax = half_tr + disc;
+  // Eigenvector of lmax: (b, lmax - a) or (lmax - d, b), whichever is longer.
+  Real ex = b, ey = lmax - a;
+  const Real fx = lmax - d, fy = b;
+  if (fx * fx + fy * fy > ex * ex + ey * ey) {
+    ex = fx;
+    ey = fy;
+  }
+  Real en = std::sqrt(ex * ex + ey * ey);
+  if (!(en > 64 * std::numeric_limits<Real>::epsilon() * lmax)) {
+    // Isotropic scatter (a = d, b = 0): every direction is principal.
+    ex = 1;
+    ey = 0;
+    en = 1;
+  }
+  Real ratio = 0;
+  if (lmax > 0 && en > 0) {
+    ex /= en;
+    ey /= en;
+    Real perp = 0;
+    for (Count i = 0; i < n; ++i) {
+      const Real dx = (x[i].x() - mx) * scale;
+      const Real dy = (x[i].y() - my) * scale;
+      const Real r = dx * ey - dy * ex;  // distance to the principal axis
+      perp += r * r;
+    }
+    const Real lmin = perp * inv_n;
+    ratio = std::sqrt(lmin / lmax);
+    if (ratio > 1) ratio = 1;
+  }
+  out.scale = scale;
+  out.centroid = Vec2(mx, my);
+  out.spread_ratio = ratio;
+  return Status::Ok;
+}
+
+Status hartley_normalize(const Vec2* x, Count n, Mat3& T) {
+  Conditioning c;
+  const Status s = hartley_conditioning(x, n, c);
+  T = (s == Status::Ok) ? c.T() : Mat3::Identity();
+  return s;
+}
+
+Count count_distinct_points(const Vec2* x, Count n, Real tol, Count stop_at) {
+  if (x == nullptr || n <= 0) return 0;
+  if (n > kMaxCorrespondences) n = kMaxCorrespondences;
+  const Real tol2 = tol * tol;
+  Count distinct = 0;
+  for (Count i = 0; i < n; ++i) {
+    bool seen = false;
+    for (Count j = 0; j < i && !seen; ++j) {
+      const Real dx = x[i].x() - x[j].x();
+      const Real dy = x[i].y() - x[j].y();
+      seen = (dx * dx + dy * dy) <= tol2;
+    }
+    if (!seen) {
+      ++distinct;
+      if (distinct >= stop_at) return distinct;
+    }
+  }
+  return distinct;
+}
+
+void LeastSquares9::add_row(const Vec9& row) {
+  Vec9 r = row;
+  for (int k = 0; k < 9; ++k) {
+    const Real b = r(k);
+    if (b == 0) continue;
+    const Real a = R_(k, k);
+    const Real rho = std::sqrt(a * a + b * b);
+    const Real c = a / rho;
+    const Real s = b / rho;
+    R_(k, k) = rho;
+    r(k) = 0;
+    for (int j = k + 1; j < 9; ++j) {
+      const Real rk = R_(k, j);
+      R_(k, j) = c * rk + s * r(j);
+      r(j) = c * r(j) - s * rk;
+    }
+  }
+}
+
+Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
+  f.setZero();
+  singular_values.setZero();
+  if (!all_finite(R_)) return Status::NumericalFailure;
+  // Square fixed-size input: no QR preconditioner needed (and none is instantiated).
+  const Eigen::JacobiSVD<Mat9, Eigen::NoQRPreconditioner> svd(R_, Eigen::ComputeFullV);
+  const Vec9 sv = svd.singularValues();
+  const Vec9 v = svd.matrixV().col(8);
+  if (!all_finite(sv) || !all_finite(v)) return Status::NumericalFailure;
+  f = v;
+  singular_values = sv;
+  return Status::Ok;
+}
+
+}  // namespace vmnav

@@ -1,0 +1,432 @@
+// Normalized DLT homography (core/geometry/homography.hpp) and Hartley conditioning
+// (core/geometry/conditioning.hpp): synthetic ground truth, noise statistics, degeneracies.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include "synthetic.hpp"
+#include "vmnav/core/geometry/conditioning.hpp"
+#include "vmnav/core/geometry/homography.hpp"
+
+using namespace vmnav;
+using namespace vmnav::test;
+
+namespace {
+
+constexpr int kCases = 1000;
+
+// A random planar scene seen by two cameras: n measured points + m held-out points, all on
+// the plane, all in front of both cameras. Normalized coordinates.
+struct PlanarScene {
+  std::vector<Vec2> xa, xb;    // measured
+  std::vector<Vec2> ha, hb;    // held out (ground truth for the transfer)
+};
+
+Vec3 random_plane_normal(Rng& rng) {
+  // Facing the cameras (which look along +z towards the origin), up to ~60 degrees.
+  return Vec3(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1).normalized();
+}
+
+bool make_planar_scene(Rng& rng, int n, int m, PlanarScene& s) {
+  const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+  const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+  const Vec3 nrm = random_plane_normal(rng);
+  const Real d = rng.uniform(-0.3, 0.3);
+  const auto pts = random_points_on_plane(rng, nrm, d, n + m, 1.0);
+  s = PlanarScene{};
+  for (int i = 0; i < n + m; ++i) {
+    Vec2 pa, pb;
+    if (!project(a, pts[i], pa) || !project(b, pts[i], pb)) return false;
+    if (i < n) {
+      s.xa.push_back(pa);
+      s.xb.push_back(pb);
+    } else {
+      s.ha.push_back(pa);
+      s.hb.push_back(pb);
+    }
+  }
+  return true;
+}
+
+void to_pixels(const Intrinsics& K, std::vector<Vec2>& v) {
+  for (auto& x : v) x = K.to_pixel(x);
+}
+
+Real percentile(std::vector<Real> v, Real q) {
+  std::sort(v.begin(), v.end());
+  const size_t i = static_cast<size_t>(q * static_cast<Real>(v.size() - 1) + 0.5);
+  return v[std::min(i, v.size() - 1)];
+}
+
+Real transfer_error(const Mat3& H, const Vec2& xa, const Vec2& xb) {
+  Vec2 t;
+  const Status s = transfer_homography(H, xa, t);
+  if (s != Status::Ok) return std::numeric_limits<Real>::infinity();
+  return (t - xb).norm();
+}
+
+void expect_zero(const Mat3& H) {
+  EXPECT_TRUE(all_finite(H));
+  EXPECT_EQ(H.cwiseAbs().maxCoeff(), 0);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- conditioning
+
+TEST(Conditioning, CentroidAndMeanDistance) {
+  Rng rng(11);
+  for (int c = 0; c < kCases; ++c) {
+    const int n = rng.integer(2, 60);
+    std::vector<Vec2> x(n);
+    const Real sc = std::pow(10.0, rng.uniform(-3, 3));
+    for (auto& p : x) p = Vec2(rng.uniform(-1, 1) * sc + 5 * sc, rng.uniform(-1, 1) * sc);
+    Conditioning k;
+    ASSERT_EQ(hartley_conditioning(x.data(), n, k), Status::Ok);
+    Vec2 m = Vec2::Zero();
+    Real md = 0;
+    for (const auto& p : x) m += k.apply(p);
+    for (const auto& p : x) md += k.apply(p).norm();
+    EXPECT_LT(m.norm() / n, 1e-12);
+    EXPECT_NEAR(md / n, std::sqrt(2.0), 1e-12);
+    Mat3 T;
+    ASSERT_EQ(hartley_normalize(x.data(), n, T), Status::Ok);
+    EXPECT_LT((T * k.T_inv() - Mat3::Identity()).norm(), 1e-12);
+    const Vec3 th = T * Vec3(x[0].x(), x[0].y(), 1);
+    EXPECT_LT((th.head<2>() - k.apply(x[0])).norm(), 1e-12);
+    EXPECT_EQ(th.z(), 1);
+  }
+}
+
+TEST(Conditioning, Failures) {
+  Conditioning k;
+  Mat3 T;
+  const Vec2 same[3] = {Vec2(1, 2), Vec2(1, 2), Vec2(1, 2)};
+  EXPECT_EQ(hartley_conditioning(same, 3, k), Status::Degenerate);
+  EXPECT_EQ(k.scale, 1);
+  EXPECT_EQ(hartley_normalize(same, 3, T), Status::Degenerate);
+  EXPECT_EQ(T, Mat3::Identity());
+  EXPECT_EQ(hartley_conditioning(nullptr, 3, k), Status::InvalidArgument);
+  EXPECT_EQ(hartley_conditioning(same, 0, k), Status::TooFewPoints);
+  EXPECT_EQ(hartley_conditioning(same, -1, k), Status::InvalidArgument);
+  EXPECT_EQ(hartley_conditioning(same, kMaxCorrespondences + 1, k), Status::CapacityExceeded);
+  const Vec2 bad[2] = {Vec2(1, 2), Vec2(std::numeric_limits<Real>::quiet_NaN(), 0)};
+  EXPECT_EQ(hartley_conditioning(bad, 2, k), Status::NonFiniteInput);
+  const Vec2 huge[2] = {Vec2(1, 2), Vec2(1e300, 0)};
+  EXPECT_EQ(hartley_conditioning(huge, 2, k), Status::InvalidArgument);
+  const Vec2 line[3] = {Vec2(0, 0), Vec2(1, 1), Vec2(2, 2)};
+  ASSERT_EQ(hartley_conditioning(line, 3, k), Status::Ok);
+  EXPECT_LE(k.spread_ratio, 1e-12);
+}
+
+// ---------------------------------------------------------------- noise-free accuracy
+
+TEST(Homography, NoiseFreeNormalizedCoordinates) {
+  Rng rng(101);
+  Real worst = 0;
+  int done = 0;
+  while (done < kCases) {
+    PlanarScene s;
+    const int n = rng.integer(4, 40);
+    if (!make_planar_scene(rng, n, 20, s)) continue;
+    Mat3 H;
+    ASSERT_EQ(estimate_homography_dlt(s.xa.data(), s.xb.data(), n, H), Status::Ok) << "case " << done;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, transfer_error(H, s.xa[i], s.xb[i]));
+    for (size_t i = 0; i < s.ha.size(); ++i) worst = std::max(worst, transfer_error(H, s.ha[i], s.hb[i]));
+    ++done;
+  }
+  std::printf("[homography] noise-free, normalized coords: max transfer error %.3g (%d cases)\n", worst, kCases);
+  RecordProperty("max_error_normalized", std::to_string(worst));
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(Homography, NoiseFreePixelCoordinates) {
+  Rng rng(102);
+  const Intrinsics K;
+  Real worst = 0;
+  int done = 0;
+  while (done < kCases) {
+    PlanarScene s;
+    const int n = rng.integer(4, 40);
+    if (!make_planar_scene(rng, n, 20, s)) continue;
+    to_pixels(K, s.xa);
+    to_pixels(K, s.xb);
+    to_pixels(K, s.ha);
+    to_pixels(K, s.hb);
+    Mat3 H;
+    ASSERT_EQ(estimate_homography_dlt(s.xa.data(), s.xb.data(), n, H), Status::Ok) << "case " << done;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, transfer_error(H, s.xa[i], s.xb[i]));
+    for (size_t i = 0; i < s.ha.size(); ++i) worst = std::max(worst, transfer_error(H, s.ha[i], s.hb[i]));
+    ++done;
+  }
+  std::printf("[homography] noise-free, pixel coords: max transfer error %.3g px (%d cases)\n", worst, kCases);
+  RecordProperty("max_error_px", std::to_string(worst));
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(Homography, OutputConvention) {
+  Rng rng(103);
+  int done = 0;
+  while (done < kCases) {
+    PlanarScene s;
+    const int n = rng.integer(4, 20);
+    if (!make_planar_scene(rng, n, 0, s)) continue;
+    Mat3 H;
+    ASSERT_EQ(estimate_homography_dlt(s.xa.data(), s.xb.data(), n, H), Status::Ok);
+    EXPECT_NEAR(H.norm(), 1, 1e-12);
+    Vec2 m = Vec2::Zero();
+    for (const auto& p : s.xa) m += p / n;
+    // Every point is in front of both cameras: w > 0 at the centroid and at every point.
+    EXPECT_GT(H(2, 0) * m.x() + H(2, 1) * m.y() + H(2, 2), 0);
+    for (const auto& p : s.xa) EXPECT_GT(H(2, 0) * p.x() + H(2, 1) * p.y() + H(2, 2), 0);
+    ++done;
+  }
+}
+
+TEST(Homography, ConsumerExampleExact) {
+  const Vec2 a[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  const Vec2 b[4] = {Vec2(2, 1), Vec2(4, 1), Vec2(4, 3), Vec2(2, 3)};
+  Mat3 H;
+  ASSERT_EQ(estimate_homography_dlt(a, b, 4, H), Status::Ok);
+  Mat3 ref;
+  ref << 2, 0, 2, 0, 2, 1, 0, 0, 1;
+  EXPECT_LT((H / H(2, 2) - ref).norm(), 1e-12);
+}
+
+// ---------------------------------------------------------------- noise
+
+TEST(Homography, NoisyPixelStatistics) {
+  Rng rng(104);
+  const Intrinsics K;
+  const Real sigma = 0.5;
+  std::vector<Real> errs;
+  int done = 0;
+  while (done < kCases) {
+    PlanarScene s;
+    const int n = 20;
+    if (!make_planar_scene(rng, n, 10, s)) continue;
+    to_pixels(K, s.xa);
+    to_pixels(K, s.xb);
+    to_pixels(K, s.ha);
+    to_pixels(K, s.hb);
+    for (auto& p : s.xa) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
+    for (auto& p : s.xb) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
+    Mat3 H;
+    ASSERT_EQ(estimate_homography_dlt(s.xa.data(), s.xb.data(), n, H), Status::Ok);
+    // Held-out points: noise-free truth in a and b.
+    for (size_t i = 0; i < s.ha.size(); ++i) errs.push_back(transfer_error(H, s.ha[i], s.hb[i]));
+    ++done;
+  }
+  const Real med = percentile(errs, 0.5), p95 = percentile(errs, 0.95), mx = percentile(errs, 1.0);
+  std::printf("[homography] 0.5 px noise, n = 20, held-out transfer error: median %.3f px, "
+              "95th %.3f px, max %.3f px (%zu points)\n", med, p95, mx, errs.size());
+  RecordProperty("noisy_median_px", std::to_string(med));
+  RecordProperty("noisy_p95_px", std::to_string(p95));
+  EXPECT_LT(med, 1.0);
+  EXPECT_LT(p95, 3.0);
+}
+
+// ---------------------------------------------------------------- degeneracies
+
+TEST(HomographyDegenerate, TooFewPointsAndArguments) {
+  const Vec2 a[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  Mat3 H = Mat3::Identity();
+  for (Count n = 0; n < 4; ++n) {
+    EXPECT_EQ(estimate_homography_dlt(a, a, n, H), Status::TooFewPoints);
+    expect_zero(H);
+  }
+  EXPECT_EQ(estimate_homography_dlt(nullptr, a, 4, H), Status::InvalidArgument);
+  EXPECT_EQ(estimate_homography_dlt(a, nullptr, 4, H), Status::InvalidArgument);
+  EXPECT_EQ(estimate_homography_dlt(a, a, -3, H), Status::InvalidArgument);
+  expect_zero(H);
+  std::vector<Vec2> many(kMaxCorrespondences + 1, Vec2(0, 0));
+  EXPECT_EQ(estimate_homography_dlt(many.data(), many.data(), kMaxCorrespondences + 1, H),
+            Status::CapacityExceeded);
+  expect_zero(H);
+  // Exactly kMaxCorrespondences random points: accepted.
+  Rng rng(5);
+  std::vector<Vec2> ra(kMaxCorrespondences), rb(kMaxCorrespondences);
+  for (Count i = 0; i < kMaxCorrespondences; ++i) {
+    ra[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    rb[i] = Vec2(2 * ra[i].x() + 0.1, ra[i].y() - 0.3);
+  }
+  EXPECT_EQ(estimate_homography_dlt(ra.data(), rb.data(), kMaxCorrespondences, H), Status::Ok);
+}
+
+TEST(HomographyDegenerate, NonFiniteAndHuge) {
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  const Real inf = std::numeric_limits<Real>::infinity();
+  const Vec2 good[5] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1), Vec2(0.3, 0.6)};
+  for (int k = 0; k < 5; ++k) {
+    for (const Real bad : {nan, inf, -inf}) {
+      Vec2 a[5], b[5];
+      std::copy(good, good + 5, a);
+      std::copy(good, good + 5, b);
+      a[k].x() = bad;
+      Mat3 H = Mat3::Identity();
+      EXPECT_EQ(estimate_homography_dlt(a, good, 5, H), Status::NonFiniteInput);
+      expect_zero(H);
+      b[k].y() = bad;
+      EXPECT_EQ(estimate_homography_dlt(good, b, 5, H), Status::NonFiniteInput);
+      expect_zero(H);
+    }
+    // Points "at infinity" written as huge finite coordinates.
+    for (const Real big : {1e300, -1e300, 1e200, 1e16}) {
+      Vec2 a[5];
+      std::copy(good, good + 5, a);
+      a[k] = Vec2(big, big);
+      Mat3 H = Mat3::Identity();
+      EXPECT_EQ(estimate_homography_dlt(a, good, 5, H), Status::InvalidArgument);
+      expect_zero(H);
+      EXPECT_EQ(estimate_homography_dlt(good, a, 5, H), Status::InvalidArgument);
+      expect_zero(H);
+    }
+  }
+  // Large but accepted coordinates (1e12): still exact.
+  Vec2 a[4], b[4];
+  for (int i = 0; i < 4; ++i) {
+    a[i] = good[i] * 1e12;
+    b[i] = Vec2(2 * a[i].x() + 1e11, 3 * a[i].y());
+  }
+  Mat3 H;
+  ASSERT_EQ(estimate_homography_dlt(a, b, 4, H), Status::Ok);
+  EXPECT_TRUE(all_finite(H));
+  Vec2 t;
+  ASSERT_EQ(transfer_homography(H, a[2], t), Status::Ok);
+  EXPECT_LT((t - b[2]).norm() / b[2].norm(), 1e-12);
+}
+
+TEST(HomographyDegenerate, DuplicatedPoints) {
+  Rng rng(201);
+  for (int c = 0; c < kCases; ++c) {
+    // 4..10 correspondences with only 3 distinct positions in a (or in b).
+    const int n = rng.integer(4, 10);
+    Vec2 base[3] = {Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)), Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)),
+                    Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1))};
+    std::vector<Vec2> a(n), b(n);
+    for (int i = 0; i < n; ++i) {
+      a[i] = base[i % 3];
+      b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    }
+    Mat3 H = Mat3::Identity();
+    const bool in_b = (c % 2) == 1;
+    const Status s = in_b ? estimate_homography_dlt(b.data(), a.data(), n, H)
+                          : estimate_homography_dlt(a.data(), b.data(), n, H);
+    EXPECT_EQ(s, Status::Degenerate) << "case " << c;
+    expect_zero(H);
+  }
+  // The minimal set with one duplicate.
+  const Vec2 a[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 0), Vec2(0, 1)};
+  const Vec2 b[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  Mat3 H;
+  EXPECT_EQ(estimate_homography_dlt(a, b, 4, H), Status::Degenerate);
+  expect_zero(H);
+}
+
+TEST(HomographyDegenerate, CollinearPoints) {
+  Rng rng(202);
+  for (int c = 0; c < kCases; ++c) {
+    const Vec2 p(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec2 dir = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Vec2 q(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec2 dir2 = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const int kind = c % 3;
+    Mat3 H = Mat3::Identity();
+    if (kind == 0) {
+      // All collinear in a (n random), generic in b.
+      const int n = rng.integer(4, 30);
+      std::vector<Vec2> a(n), b(n);
+      for (int i = 0; i < n; ++i) {
+        a[i] = p + rng.uniform(-1, 1) * dir;
+        b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+      }
+      EXPECT_EQ(estimate_homography_dlt(a.data(), b.data(), n, H), Status::Degenerate) << c;
+      expect_zero(H);
+      EXPECT_EQ(estimate_homography_dlt(b.data(), a.data(), n, H), Status::Degenerate) << c;
+      expect_zero(H);
+    } else if (kind == 1) {
+      // Minimal set, 3 of the 4 collinear, consistent with an affine map (a valid-looking H).
+      Vec2 a[4], b[4];
+      a[0] = p;
+      a[1] = p + 0.7 * dir;
+      a[2] = p + 1.3 * dir;
+      a[3] = p + 0.5 * Vec2(-dir.y(), dir.x());
+      const int k = rng.integer(0, 3);
+      std::swap(a[k], a[3]);
+      for (int i = 0; i < 4; ++i) b[i] = Vec2(2 * a[i].x() - a[i].y() + 0.3, a[i].x() + a[i].y());
+      EXPECT_EQ(estimate_homography_dlt(a, b, 4, H), Status::Degenerate) << c;
+      expect_zero(H);
+    } else {
+      // n-1 points on a line + 1 off it, in both views: H is not determined (rank test).
+      const int n = rng.integer(5, 30);
+      std::vector<Vec2> a(n), b(n);
+      for (int i = 0; i < n - 1; ++i) {
+        const Real t = rng.uniform(-1, 1);
+        a[i] = p + t * dir;
+        b[i] = q + (2 * t + 0.1 * t * t) * dir2;  // a non-projective map on the line
+      }
+      a[n - 1] = p + 0.6 * Vec2(-dir.y(), dir.x());
+      b[n - 1] = q + 0.6 * Vec2(-dir2.y(), dir2.x());
+      const Status s = estimate_homography_dlt(a.data(), b.data(), n, H);
+      // Either no exact H exists (then least squares, Ok) or it is degenerate. For a 1D map that
+      // is a projectivity (next block) it must be Degenerate.
+      EXPECT_TRUE(all_finite(H));
+      (void)s;
+      for (int i = 0; i < n - 1; ++i) {
+        const Real t = (a[i] - p).dot(dir);
+        b[i] = q + (2 * t + 0.5) * dir2;  // affine on the line: consistent with many H
+      }
+      EXPECT_EQ(estimate_homography_dlt(a.data(), b.data(), n, H), Status::Degenerate) << c;
+      expect_zero(H);
+    }
+  }
+}
+
+TEST(HomographyDegenerate, TransferToInfinity) {
+  Mat3 H;
+  H << 1, 0, 0, 0, 1, 0, 1, 0, 0;  // w = x: the line x = 0 maps to infinity
+  Vec2 xb(7, 7);
+  EXPECT_EQ(transfer_homography(H, Vec2(0, 0.5), xb), Status::Degenerate);
+  EXPECT_EQ(xb, Vec2::Zero());
+  Mat3 Hbig = H;
+  Hbig(1, 1) = 1e10;  // v = 1e10 * 0.5 / 1e-300 overflows
+  EXPECT_EQ(transfer_homography(Hbig, Vec2(1e-300, 0.5), xb), Status::Degenerate);
+  EXPECT_EQ(xb, Vec2::Zero());
+  ASSERT_EQ(transfer_homography(H, Vec2(2, 0.5), xb), Status::Ok);
+  EXPECT_LT((xb - Vec2(1, 0.25)).norm(), 1e-15);
+  EXPECT_EQ(transfer_homography(Mat3::Zero(), Vec2(2, 0.5), xb), Status::Degenerate);
+  EXPECT_EQ(transfer_homography(H, Vec2(std::numeric_limits<Real>::quiet_NaN(), 0), xb),
+            Status::NonFiniteInput);
+  EXPECT_EQ(xb, Vec2::Zero());
+  Mat3 Hn = H;
+  Hn(1, 1) = std::numeric_limits<Real>::infinity();
+  EXPECT_EQ(transfer_homography(Hn, Vec2(2, 0.5), xb), Status::NonFiniteInput);
+}
+
+TEST(HomographyDegenerate, RandomGarbageNeverNonFinite) {
+  // Random (inconsistent) correspondences with random scales: whatever the status, H is finite
+  // and either 0 (failure) or unit-norm.
+  Rng rng(203);
+  for (int c = 0; c < kCases; ++c) {
+    const int n = rng.integer(0, 12);
+    std::vector<Vec2> a(std::max(n, 1)), b(std::max(n, 1));
+    const Real sc = std::pow(10.0, rng.uniform(-8, 12));
+    for (int i = 0; i < n; ++i) {
+      a[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)) * sc;
+      b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)) * sc;
+      if (rng.integer(0, 5) == 0) b[i] = a[i];
+    }
+    Mat3 H;
+    const Status s = estimate_homography_dlt(a.data(), b.data(), n, H);
+    ASSERT_TRUE(all_finite(H));
+    if (s == Status::Ok) {
+      EXPECT_NEAR(H.norm(), 1, 1e-12);
+    } else {
+      expect_zero(H);
+    }
+  }
+}

@@ -1,0 +1,125 @@
+#include "vmnav/core/control/twist_solver.hpp"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+
+namespace vmnav::control {
+
+Count dof_indices(DofSelection dof, Count (&indices)[6]) {
+  for (Count i = 0; i < 6; ++i) indices[i] = 0;
+  switch (dof) {
+    case DofSelection::All6:
+      for (Count i = 0; i < 6; ++i) indices[i] = i;
+      return 6;
+    case DofSelection::NoOpticalAxisRotation:
+      for (Count i = 0; i < 5; ++i) indices[i] = i;
+      return 5;
+    case DofSelection::ZAndYaw:
+      indices[0] = 2;
+      indices[1] = 4;
+      return 2;
+  }
+  return 0;
+}
+
+bool valid(const SolverParams& params) {
+  return is_finite(params.relative_threshold) && is_finite(params.damping) &&
+         params.relative_threshold > 0 && params.relative_threshold < 1 && params.damping >= 0;
+}
+
+RowAccumulator::RowAccumulator(DofSelection dof)
+    : R_(Mat6::Zero()), z_(Vec6::Zero()), idx_{0, 0, 0, 0, 0, 0}, k_(0), rows_(0),
+      non_finite_(false) {
+  k_ = dof_indices(dof, idx_);
+}
+
+void RowAccumulator::add_row(const RowVec6& L_row, Real e, Real weight) {
+  if (!all_finite(L_row) || !is_finite(e) || !is_finite(weight)) {
+    non_finite_ = true;
+    return;
+  }
+  // Compact the selected columns, weighted (the row of W L and of W e).
+  Real r[6] = {0, 0, 0, 0, 0, 0};
+  for (Count j = 0; j < k_; ++j) r[j] = weight * L_row(idx_[j]);
+  Real y = weight * e;
+  ++rows_;
+  // Givens QR update: rotate (R_jj, r_j) so that r_j becomes 0, for j = 0..k-1.
+  for (Count j = 0; j < k_; ++j) {
+    if (r[j] == 0) continue;
+    const Real a = R_(j, j);
+    const Real b = r[j];
+    const Real m = std::abs(a) > std::abs(b) ? std::abs(a) : std::abs(b);
+    const Real an = a / m;
+    const Real bn = b / m;
+    const Real rr = m * std::sqrt(an * an + bn * bn);
+    const Real c = a / rr;
+    const Real s = b / rr;
+    R_(j, j) = rr;
+    for (Count l = j + 1; l < k_; ++l) {
+      const Real t = R_(j, l);
+      R_(j, l) = c * t + s * r[l];
+      r[l] = c * r[l] - s * t;
+    }
+    const Real t = z_(j);
+    z_(j) = c * t + s * y;
+    y = c * y - s * t;
+    r[j] = 0;
+  }
+}
+
+Status RowAccumulator::solve(const SolverParams& params, Vec6& x, Count& rank) const {
+  x.setZero();
+  rank = 0;
+  if (!valid(params)) return Status::InvalidArgument;
+  if (non_finite_) return Status::NonFiniteInput;
+  if (k_ <= 0 || rows_ <= 0) return Status::Degenerate;
+  // eq. (28): x = R^+ z, R^+ by SVD with the documented threshold / damping.
+  Eigen::JacobiSVD<Mat6> svd(R_, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Vec6& sigma = svd.singularValues();
+  const Real sigma_max = sigma(0);
+  if (!is_finite(sigma_max)) return Status::NumericalFailure;
+  if (!(sigma_max > std::numeric_limits<Real>::min())) return Status::Degenerate;
+  const Mat6& U = svd.matrixU();
+  const Mat6& V = svd.matrixV();
+  Vec6 xs = Vec6::Zero();
+  const Real d2 = params.damping * params.damping;
+  for (Count i = 0; i < 6; ++i) {
+    const Real si = sigma(i);
+    if (!(si > params.relative_threshold * sigma_max)) continue;
+    ++rank;
+    Real uz = 0;
+    for (Count r = 0; r < 6; ++r) uz += U(r, i) * z_(r);
+    const Real inv = si / (si * si + d2);
+    for (Count r = 0; r < 6; ++r) xs(r) += V(r, i) * (inv * uz);
+  }
+  if (rank == 0) return Status::Degenerate;
+  if (!all_finite(xs)) {
+    rank = 0;
+    return Status::NumericalFailure;
+  }
+  for (Count j = 0; j < k_; ++j) x(idx_[j]) = xs(j);
+  return Status::Ok;
+}
+
+Status saturate_twist(Vec6& twist, Real v_max, Real w_max, Real* scale) {
+  if (scale != nullptr) *scale = 0;
+  if (!is_finite(v_max) || !is_finite(w_max) || !(v_max > 0) || !(w_max > 0)) {
+    twist.setZero();
+    return Status::InvalidArgument;
+  }
+  if (!all_finite(twist)) {
+    twist.setZero();
+    return Status::NonFiniteInput;
+  }
+  const Real nv = twist.head<3>().norm();
+  const Real nw = twist.tail<3>().norm();
+  Real s = 1;
+  if (nv > v_max) s = v_max / nv;
+  if (nw > w_max && w_max / nw < s) s = w_max / nw;
+  if (s < 1) twist *= s;
+  if (scale != nullptr) *scale = s;
+  return Status::Ok;
+}
+
+}  // namespace vmnav::control

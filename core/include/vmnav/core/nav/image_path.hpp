@@ -1,0 +1,62 @@
+// vmnav/core/nav/image_path.hpp -- the image path psi_0..psi_N and its sets M_i (METHOD.md 1.3).
+//
+// Loaded once (from the visual memory, or built by the simulation from key poses), then
+// read-only for the navigator. Fixed capacity: kMaxPathImages images of at most
+// kMaxPointsPerImage points; M_i holds at most kMaxPointsPerSet ids.
+#pragma once
+
+#include "vmnav/core/nav/tracked_frame.hpp"
+#include "vmnav/core/status.hpp"
+
+namespace vmnav {
+
+/// An interest point of a path image: id and pixel coordinates in that image.
+struct PathImagePoint {
+  PointId id{kInvalidPointId};
+  Vec2 xp{Vec2::Zero()};
+};
+
+/// One image psi_i of the path.
+struct PathImage {
+  Count count{0};
+  PathImagePoint points[kMaxPointsPerImage];
+
+  /// Index of the point with this id in `points`, or -1. Linear search, bounded by count.
+  Count find(PointId id) const {
+    for (Count k = 0; k < count && k < kMaxPointsPerImage; ++k)
+      if (points[k].id == id) return k;
+    return -1;
+  }
+};
+
+/// M_i: the ids of the points matched between psi_i and psi_{i+1}.
+struct PointSet {
+  Count count{0};
+  PointId ids[kMaxPointsPerSet];
+};
+
+/// The image path: N+1 images, N sets, the camera model the images were taken with.
+struct ImagePath {
+  Intrinsics K{};
+  Real width{640};   ///< image width [px]; valid pixels are 0 <= u < width
+  Real height{480};  ///< image height [px]
+  Count image_count{0};                ///< N + 1
+  PathImage images[kMaxPathImages];    ///< psi_0 .. psi_N
+  PointSet sets[kMaxPathImages - 1];   ///< M_0 .. M_{N-1}; sets[i] links images[i], images[i+1]
+
+  Count set_count() const { return image_count > 0 ? image_count - 1 : 0; }
+};
+
+/// Builds M_i for every i from the images: the ids present in both psi_i and psi_{i+1} whose
+/// pixels are at least `margin_px` inside the image border in both (METHOD.md 6.3), at most
+/// kMaxPointsPerSet of them (the first ones in psi_i's order).
+/// Returns InvalidArgument (image_count < 2 or > kMaxPathImages, a count out of range, a
+/// non-positive size), NonFiniteInput (a non-finite coordinate), TooFewPoints (some set has
+/// fewer than 4 points: the path cannot be followed), Ok otherwise.
+Status build_point_sets(ImagePath& path, Real margin_px);
+
+/// Checks every count, size and coordinate of a path (used before the navigator accepts it).
+/// Same statuses as build_point_sets, without modifying anything.
+Status validate_image_path(const ImagePath& path);
+
+}  // namespace vmnav

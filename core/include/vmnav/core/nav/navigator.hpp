@@ -1,0 +1,197 @@
+// vmnav/core/nav/navigator.hpp -- the navigation controller: one step() per camera tick.
+//
+// The loop of METHOD.md 1.4, run every tick on the tracked points of the current frame:
+//   1. tracking input      (TrackedFrame: id + pixel of every tracked point)
+//   2. point transfer      (path points not tracked are predicted in the current view, eq. 1-4)
+//   3. visible points      (for every M_i, which of its points project inside the image)
+//   4. interest set        (furthest set with enough of it in view, never going backwards)
+//   5. control law         (qualitative law, eq. 27-28, on the interest set M_i)
+//   6. final servo         (classical IBVS to psi_N, eq. 7, once M_{N-1} is in view) -> stop
+//
+// The navigator owns no time source: the tick time is passed in. The same inputs give the
+// same outputs, bit for bit. No heap; the state is this fixed-size object.
+#pragma once
+
+#include "vmnav/core/nav/image_path.hpp"
+#include "vmnav/core/nav/tracked_frame.hpp"
+#include "vmnav/core/control/twist_solver.hpp"
+#include "vmnav/core/status.hpp"
+
+namespace vmnav {
+
+/// Which camera velocity components the laws may use (the others are exactly zero):
+/// All6, NoOpticalAxisRotation (5 DOF, experiments 1-2), ZAndYaw (vz, wy: experiment 3).
+using DofSelection = control::DofSelection;
+
+/// Every tunable of the navigator, with the defaults of METHOD.md 6.5 (f = 800 px, dt = 0.04 s).
+struct NavigatorParams {
+  // Qualitative law (section 3).
+  Real lambda{1};            ///< gain [1/s]
+  Real p{0.2};               ///< area interval half-width, fraction of a_n* = 1 (eq. 10) [-]
+  Real alpha_px{40};         ///< visibility margin inside the image border (eq. 19-20) [px]
+  Real k{20};                ///< smooth-step curvature (eq. 12), normalized units [-]
+  Real p_theta{0.1};         ///< orientation interval half-width (eq. 24) [rad]
+  Real z_star{1};            ///< Z* of L_an (eq. 17) [m, unknown scale]
+  Real d_plane{1};           ///< d_{i+1} of L_xj (eq. 21) [m, unknown scale]
+  bool use_eps{true};        ///< keep eps_1, eps_2 in L_an (eq. 18)
+  bool weight_rows{true};    ///< weight rows by activation (METHOD.md 6.2)
+  DofSelection dof{DofSelection::NoOpticalAxisRotation};
+
+  // Interest-set selection (METHOD.md 6.3).
+  Real select_fraction{0.8};       ///< M_j becomes the interest set when this share is in view
+  Real satisfied_tolerance{0.05};  ///< advance when all constraints hold within this share
+  Count min_visible_points{4};     ///< fewer visible points of the interest set = "lost" tick
+  Count lost_ticks_to_fault{10};   ///< consecutive lost ticks before the SetLost fault
+  Count selection_lookahead{3};    ///< sets M_{i+1}..M_{i+L} examined per tick (cost bound)
+
+  // Final servo (section 4).
+  Real final_lambda{1};            ///< IBVS gain [1/s]
+  Real final_threshold{1e-5};      ///< convergence: RMS of s - s* (normalized) below this [-]
+  Count final_converged_ticks{5};  ///< ... for this many consecutive ticks
+
+  // Velocity limits (METHOD.md 6.4), applied in this order: saturation, then rate limit.
+  Real v_max{0.5};                 ///< |v| limit [m/s]
+  Real w_max{0.5};                 ///< |omega| limit [rad/s]
+  Real dv_max{0.1};                ///< max change of |v| per tick [m/s per tick]; <= 0: off
+  Real dw_max{0.1};                ///< max change of |omega| per tick [rad/s per tick]; <= 0: off
+};
+
+enum class NavState : std::uint8_t {
+  Unloaded = 0,   ///< no valid image path: velocity zero, step() refuses to move
+  Navigating,     ///< qualitative law on the interest set
+  FinalServo,     ///< classical IBVS towards psi_N
+  Converged,      ///< final error below threshold: velocity zero, latched
+  Fault,          ///< a fault: velocity zero; `fault` says why
+};
+
+enum class FaultReason : std::uint8_t {
+  None = 0,
+  PathNotLoaded,      ///< step() before a successful load()
+  NonFiniteInput,     ///< a tracked coordinate or the time is NaN/Inf
+  BadInput,           ///< count out of range, duplicated ids, time going backwards
+  TooFewPoints,       ///< too few points of the interest set visible (this tick)
+  SetLost,            ///< too few points for lost_ticks_to_fault consecutive ticks
+  GeometryFailure,    ///< transfer / homography / decomposition failed
+  LawFailure,         ///< the interaction matrix was singular or the law failed
+};
+
+constexpr const char* to_string(NavState s) {
+  switch (s) {
+    case NavState::Unloaded: return "unloaded";
+    case NavState::Navigating: return "navigating";
+    case NavState::FinalServo: return "final-servo";
+    case NavState::Converged: return "converged";
+    case NavState::Fault: return "fault";
+  }
+  return "unknown";
+}
+constexpr const char* to_string(FaultReason f) {
+  switch (f) {
+    case FaultReason::None: return "none";
+    case FaultReason::PathNotLoaded: return "path not loaded";
+    case FaultReason::NonFiniteInput: return "non-finite input";
+    case FaultReason::BadInput: return "bad input";
+    case FaultReason::TooFewPoints: return "too few points";
+    case FaultReason::SetLost: return "interest set lost";
+    case FaultReason::GeometryFailure: return "geometry failure";
+    case FaultReason::LawFailure: return "control law failure";
+  }
+  return "unknown";
+}
+
+/// What one tick reports besides the velocity.
+struct NavStatus {
+  NavState state{NavState::Unloaded};
+  FaultReason fault{FaultReason::PathNotLoaded};
+  Status detail{Status::Ok};        ///< the failing core function's status, if any
+  std::uint32_t tick{0};            ///< ticks since load()
+  Count interest_set{-1};           ///< i of the interest set M_i (-1: none)
+  Count visible_count{0};           ///< points of M_i in view (tracked or transferred)
+  Count tracked_count{0};           ///< points of the frame that belong to the path
+  Count transferred_count{0};       ///< points of M_i predicted by transfer (not tracked)
+  Real V_an{0}, V_s{0}, V_theta{0}; ///< objective values of the qualitative law
+  Real final_error{0};              ///< RMS of s - s* in the final servo (normalized)
+  Real min_border_margin_px{0};     ///< min distance of M_i's points to the image border [px]
+  bool set_changed{false};          ///< the interest set changed this tick
+};
+
+struct NavOutput {
+  Vec6 v{Vec6::Zero()};  ///< camera velocity (vx vy vz [m/s], wx wy wz [rad/s]), camera frame
+  NavStatus status{};
+};
+
+class Navigator {
+ public:
+  /// Validates params and path (validate_image_path) and resets the state. The path must
+  /// outlive the navigator (it is not copied). On failure the navigator stays Unloaded.
+  /// Returns InvalidArgument (bad parameter or null path) or the path's validation status.
+  Status load(const ImagePath* path, const NavigatorParams& params);
+
+  /// One tick. `t` is the tick time [s] (monotonic, passed in by the executive).
+  /// Never fails silently: the status says what happened; on any fault v is exactly zero.
+  NavOutput step(const TrackedFrame& frame, Real t);
+
+  const NavStatus& status() const { return last_.status; }
+
+ private:
+  /// M_j seen from the current camera: every point of the set with its position in the
+  /// current view (tracked, or transferred from psi_{j+1}) and in psi_{j+1}.
+  struct SetView {
+    Count set{-1};
+    Count n{0};                        ///< points of M_j with a known current position
+    Vec2 x[kMaxPointsPerSet];          ///< current view, normalized
+    Vec2 x_next[kMaxPointsPerSet];     ///< psi_{j+1}, normalized
+    Real rho[kMaxPointsPerSet];        ///< depth ratio Z_current / d_{j+1} (eq. 6)
+    Count n_tracked{0};                ///< of n, measured by the tracker
+    Count n_transferred{0};            ///< of n, predicted by transfer (eq. 4)
+    Count n_inside{0};                 ///< of n, inside the image
+    Count set_size{0};                 ///< |M_j|
+    bool has_geometry{false};          ///< structure current <- psi_{j+1} estimated
+    bool general{false};               ///< ... with parallax (eq. 4), else planar DLT
+    Mat3 cHn{Mat3::Zero()};            ///< (virtual) plane homography psi_{j+1} -> current
+    Vec3 c_c{Vec3::Zero()};            ///< epipole in the current view (general case)
+    Count ref_ids[4]{-1, -1, -1, -1};  ///< reference points (general case)
+    Count ref_count{0};                ///< 4 (general) or 0
+    Count ref_pos[4]{-1, -1, -1, -1};  ///< index of each reference point in x / x_next
+    Real min_margin_px{0};             ///< min distance of the n points to the border [px]
+  };
+
+  Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view);
+  Status estimate_motion(SetView& view, Vec3& thetau);
+  NavOutput fault(FaultReason reason, Status detail);
+  Vec6 limit(const Vec6& v);
+  Count find_tracked(const TrackedFrame& frame, PointId id) const;
+
+  const ImagePath* path_{nullptr};
+  NavigatorParams params_{};
+  NavOutput last_{};
+  Vec6 v_prev_{Vec6::Zero()};
+  Real last_t_{0};
+  bool has_last_t_{false};
+  Count interest_set_{0};
+  Count lost_ticks_{0};
+  Count converged_ticks_{0};
+  bool final_servo_{false};
+  bool advance_pending_{false};   ///< all constraints of M_i satisfied last tick
+  bool set_lost_latched_{false};
+  Vec3 normal_prior_{0, 0, 1};
+  bool has_normal_prior_{false};
+  Count prior_set_{-1};
+  Status geometry_status_{Status::Ok};  ///< last transfer estimation's status
+  // Working memory (members, not stack: the M7 stack budget is 16 KiB).
+  SetView view_{};
+  SetView candidate_{};
+  Vec2 corr_a_[kMaxPointsPerImage];   ///< psi_{j+1} side of the current correspondences
+  Vec2 corr_c_[kMaxPointsPerImage];   ///< current side
+  PointId corr_id_[kMaxPointsPerImage];
+  Vec2 set_prev_[kMaxPointsPerSet];   ///< M_j in psi_j
+  Vec2 sub_a_[kMaxPointsPerSet];
+  Vec2 sub_c_[kMaxPointsPerSet];
+  PointId sub_id_[kMaxPointsPerSet];
+  Real beta_[kMaxPointsPerSet];
+  PointId sorted_ids_[kMaxTrackedPoints];  ///< the frame's ids, ascending (binary search)
+  Count sorted_idx_[kMaxTrackedPoints];    ///< ... and their index in the frame
+  Count sorted_count_{0};
+};
+
+}  // namespace vmnav

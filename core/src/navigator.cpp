@@ -1,0 +1,486 @@
+// The navigator: METHOD.md 1.4, one step() per camera tick. See navigator.hpp for the contract.
+#include "vmnav/core/nav/navigator.hpp"
+
+#include "vmnav/core/control/ibvs.hpp"
+#include "vmnav/core/control/qualitative_law.hpp"
+#include "vmnav/core/geometry/decomposition.hpp"
+#include "vmnav/core/geometry/rotation.hpp"
+#include "vmnav/core/geometry/transfer.hpp"
+
+namespace vmnav {
+namespace {
+
+bool params_valid(const NavigatorParams& p) {
+  const Real reals[] = {p.lambda, p.p, p.alpha_px, p.k, p.p_theta, p.z_star, p.d_plane,
+                        p.select_fraction, p.satisfied_tolerance, p.final_lambda,
+                        p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max};
+  for (Real r : reals)
+    if (!is_finite(r)) return false;
+  return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
+         p.z_star > 0 && p.d_plane > 0 && p.select_fraction > 0 && p.select_fraction <= 1 &&
+         p.satisfied_tolerance >= 0 && p.satisfied_tolerance < 1 && p.final_lambda > 0 &&
+         p.final_threshold > 0 && p.v_max > 0 && p.w_max > 0 && p.min_visible_points >= 4 &&
+         p.min_visible_points <= kMaxPointsPerSet && p.lost_ticks_to_fault >= 1 &&
+         p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages &&
+         p.final_converged_ticks >= 1;
+}
+
+control::QualitativeLawParams law_params(const NavigatorParams& p, const Intrinsics& K) {
+  control::QualitativeLawParams q;
+  q.lambda = p.lambda;
+  q.p = p.p;
+  q.alpha = p.alpha_px / K.fx;  // the law works in normalized coordinates
+  q.k = p.k;
+  q.p_theta = p.p_theta;
+  q.use_eps = p.use_eps;
+  q.Z_star = p.z_star;
+  q.d_next = p.d_plane;
+  q.row_weighting = p.weight_rows;
+  q.dof = p.dof;
+  q.v_max = p.v_max;
+  q.w_max = p.w_max;
+  q.tolerance = p.satisfied_tolerance;
+  return q;
+}
+
+control::IbvsParams ibvs_params(const NavigatorParams& p) {
+  control::IbvsParams q;
+  q.lambda = p.final_lambda;
+  q.dof = p.dof;
+  q.interaction = control::InteractionMatrixType::Current;
+  q.default_depth = p.d_plane;
+  q.v_max = p.v_max;
+  q.w_max = p.w_max;
+  q.convergence_threshold = p.final_threshold;
+  return q;
+}
+
+bool inside_image(const ImagePath& path, const Vec2& xn, Real& margin_px) {
+  const Vec2 xp = path.K.to_pixel(xn);
+  const Real mu = xp.x() < path.width - xp.x() ? xp.x() : path.width - xp.x();
+  const Real mv = xp.y() < path.height - xp.y() ? xp.y() : path.height - xp.y();
+  margin_px = mu < mv ? mu : mv;
+  return margin_px >= 0;
+}
+
+// Clamps the change of a 3-vector to max_step (Euclidean norm); max_step <= 0: no limit.
+Eigen::Matrix<Real, 3, 1> rate_limit3(const Vec3& target, const Vec3& prev, Real max_step) {
+  if (!(max_step > 0)) return target;
+  const Vec3 d = target - prev;
+  const Real n = d.norm();
+  if (n <= max_step) return target;
+  return prev + d * (max_step / n);
+}
+
+}  // namespace
+
+Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
+  path_ = nullptr;
+  last_ = NavOutput{};
+  v_prev_ = Vec6::Zero();
+  has_last_t_ = false;
+  interest_set_ = 0;
+  lost_ticks_ = 0;
+  converged_ticks_ = 0;
+  final_servo_ = false;
+  advance_pending_ = false;
+  set_lost_latched_ = false;
+  has_normal_prior_ = false;
+  prior_set_ = -1;
+  view_ = SetView{};
+  if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
+  const Status s = validate_image_path(*path);
+  if (s != Status::Ok) return s;
+  path_ = path;
+  params_ = params;
+  last_.status.state = NavState::Navigating;
+  last_.status.fault = FaultReason::None;
+  last_.status.interest_set = 0;
+  return Status::Ok;
+}
+
+Count Navigator::find_tracked(const TrackedFrame& frame, PointId id) const {
+  (void)frame;
+  Count lo = 0;
+  Count hi = sorted_count_;  // [lo, hi)
+  while (lo < hi) {          // bounded: log2(kMaxTrackedPoints) + 1 iterations
+    const Count mid = lo + (hi - lo) / 2;
+    if (sorted_ids_[mid] < id)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return (lo < sorted_count_ && sorted_ids_[lo] == id) ? sorted_idx_[lo] : -1;
+}
+
+NavOutput Navigator::fault(FaultReason reason, Status detail) {
+  NavOutput out{};
+  out.status = last_.status;
+  out.status.state = (reason == FaultReason::PathNotLoaded) ? NavState::Unloaded : NavState::Fault;
+  out.status.fault = reason;
+  out.status.detail = detail;
+  out.status.set_changed = false;
+  out.v = Vec6::Zero();  // the safe state: zero velocity, immediately (no ramp down)
+  v_prev_ = Vec6::Zero();
+  last_ = out;
+  return out;
+}
+
+Vec6 Navigator::limit(const Vec6& v) {
+  Vec6 out = v;
+  // Saturation already applied by the laws (direction kept); here the rate limit (6.4).
+  out.head<3>() = rate_limit3(v.head<3>(), v_prev_.head<3>(), params_.dv_max);
+  out.tail<3>() = rate_limit3(v.tail<3>(), v_prev_.tail<3>(), params_.dw_max);
+  v_prev_ = out;
+  return out;
+}
+
+// Builds the view of M_j from the current frame: tracked points are taken as measured; the
+// others are transferred from psi_{j+1} (eq. 4 with parallax when >= 8 points of M_j are
+// tracked and not all coplanar; the planar homography otherwise).
+Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& view) {
+  const ImagePath& path = *path_;
+  const PathImage& next = path.images[j + 1];
+  const PathImage& prev = path.images[j];
+  const PointSet& set = path.sets[j];
+  const bool same_set = (view.set == j);
+  const Count old_refs[4] = {view.ref_ids[0], view.ref_ids[1], view.ref_ids[2], view.ref_ids[3]};
+  const Count old_ref_count = same_set ? view.ref_count : 0;
+  view.set = j;
+  view.set_size = set.count;
+  view.n = view.n_tracked = view.n_transferred = view.n_inside = 0;
+  view.has_geometry = false;
+  view.general = false;
+  view.ref_count = 0;
+  for (Count r = 0; r < 4; ++r) view.ref_pos[r] = -1;
+
+  // Correspondences psi_{j+1} <-> current view, over every tracked point of psi_{j+1}.
+  Count m = 0;
+  for (Count k = 0; k < next.count; ++k) {
+    const Count t = find_tracked(frame, next.points[k].id);
+    if (t < 0) continue;
+    corr_a_[m] = path.K.to_normalized(next.points[k].xp);
+    corr_c_[m] = path.K.to_normalized(frame.points[t].xp);
+    corr_id_[m] = next.points[k].id;
+    ++m;
+  }
+  // M_j in psi_{j+1} (view.x_next, full, index-aligned with set.ids) and in psi_j; the
+  // tracked subset (sub_*) is where the reference points are chosen.
+  Count ns = 0;
+  for (Count k = 0; k < set.count; ++k) {
+    const PointId id = set.ids[k];
+    view.x_next[k] = path.K.to_normalized(next.points[next.find(id)].xp);
+    set_prev_[k] = path.K.to_normalized(prev.points[prev.find(id)].xp);
+    beta_[k] = 0;
+    const Count t = find_tracked(frame, id);
+    if (t < 0) continue;
+    sub_a_[ns] = view.x_next[k];
+    sub_c_[ns] = path.K.to_normalized(frame.points[t].xp);
+    sub_id_[ns] = id;
+    ++ns;
+  }
+
+  // Geometry current <- psi_{j+1}. General case, eq. (1)-(4): the same 4 reference points
+  // (tracked, in M_j) define the structure of psi_{j+1} w.r.t. the current view and w.r.t.
+  // psi_j, so the parallax beta measured between psi_{j+1} and psi_j (eq. 3) transfers.
+  geometry_status_ = Status::TooFewPoints;
+  if (m >= 8 && ns >= 8) {
+    Count ref_sub[4] = {-1, -1, -1, -1};
+    bool have_refs = false;
+    if (old_ref_count == 4) {  // sticky references: the virtual plane stays the same
+      have_refs = true;
+      for (Count r = 0; r < 4 && have_refs; ++r) {
+        ref_sub[r] = -1;
+        for (Count q = 0; q < ns; ++q)
+          if (sub_id_[q] == old_refs[r]) ref_sub[r] = q;
+        have_refs = ref_sub[r] >= 0;
+      }
+    }
+    if (!have_refs) have_refs = choose_reference_points(sub_a_, sub_c_, ns, ref_sub) == Status::Ok;
+    if (have_refs) {
+      Count ref_corr[4];
+      Count ref_set[4];
+      for (Count r = 0; r < 4; ++r) {
+        const PointId id = sub_id_[ref_sub[r]];
+        view.ref_ids[r] = id;
+        ref_corr[r] = ref_set[r] = -1;
+        for (Count q = 0; q < m; ++q)
+          if (corr_id_[q] == id) ref_corr[r] = q;
+        for (Count q = 0; q < set.count; ++q)
+          if (set.ids[q] == id) ref_set[r] = q;
+      }
+      AffineStructure cSn;
+      AffineStructure pSn;
+      Status s = estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
+      if (s == Status::Ok) s = estimate_affine_structure(view.x_next, set_prev_, set.count, ref_set, pSn);
+      if (s == Status::Ok) {
+        bool betas_ok = true;
+        // eq. (3): parallax of every point of M_j, measured between psi_{j+1} and psi_j.
+        for (Count k = 0; k < set.count && betas_ok; ++k)
+          betas_ok = parallax(pSn, view.x_next[k], set_prev_[k], beta_[k]) == Status::Ok;
+        if (betas_ok) {
+          view.cHn = cSn.bHa;
+          view.c_c = cSn.c_b;
+          view.general = true;
+          view.has_geometry = true;
+          view.ref_count = 4;
+        }
+      }
+      geometry_status_ = s;
+    }
+  }
+  if (!view.has_geometry && m >= 4) {  // planar case: beta = 0
+    AffineStructure cSn;
+    geometry_status_ = estimate_planar_structure(corr_a_, corr_c_, m, cSn);
+    if (geometry_status_ == Status::Ok) {
+      view.cHn = cSn.bHa;
+      view.c_c = Vec3::Zero();
+      view.has_geometry = true;
+      for (Count k = 0; k < set.count; ++k) beta_[k] = 0;
+    }
+  }
+
+  // Visible points update: every point of M_j with a current position, compacted in place
+  // (index n <= k, so x_next[k] is read before it can be overwritten).
+  Real min_margin = 0;
+  bool first = true;
+  for (Count k = 0; k < set.count; ++k) {
+    const PointId id = set.ids[k];
+    const Count t = find_tracked(frame, id);
+    Vec2 xc;
+    if (t >= 0) {
+      xc = path.K.to_normalized(frame.points[t].xp);
+      ++view.n_tracked;
+    } else if (view.has_geometry) {
+      AffineStructure cSn;
+      cSn.bHa = view.cHn;
+      cSn.c_b = view.c_c;
+      cSn.planar = !view.general;
+      // eq. (4): x_c ~ cHn x_n + beta c_c, for a point the camera does not see.
+      if (transfer_point(cSn, view.x_next[k], beta_[k], xc) != Status::Ok) continue;
+      ++view.n_transferred;
+    } else {
+      continue;
+    }
+    for (Count r = 0; r < view.ref_count; ++r)
+      if (view.ref_ids[r] == id) view.ref_pos[r] = view.n;
+    Real margin = 0;
+    if (inside_image(path, xc, margin)) ++view.n_inside;
+    if (first || margin < min_margin) min_margin = margin;
+    first = false;
+    view.x[view.n] = xc;
+    view.x_next[view.n] = view.x_next[k];
+    view.rho[view.n] = 1;
+    ++view.n;
+  }
+  view.min_margin_px = min_margin;
+  return view.n > 0 ? Status::Ok : Status::TooFewPoints;
+}
+
+// Rotation and depth ratios between the current view and psi_{i+1}, from the Euclidean
+// homography of the (virtual) plane: decomposition, theta-u of nRc (METHOD.md 6.1), rho_j
+// (eq. 5-6).
+Status Navigator::estimate_motion(SetView& view, Vec3& thetau) {
+  thetau = Vec3::Zero();
+  if (!view.has_geometry) return Status::TooFewPoints;
+  // Points on the plane of cHn: the 3 reference points (general case) or all points (planar).
+  Vec2 pa[kMaxPointsPerSet];
+  Vec2 pc[kMaxPointsPerSet];
+  Count np = 0;
+  if (view.general) {
+    for (Count r = 0; r < 3; ++r) {
+      const Count k = view.ref_pos[r];
+      if (k < 0 || k >= view.n) return Status::Degenerate;
+      pa[np] = view.x_next[k];
+      pc[np] = view.x[k];
+      ++np;
+    }
+  } else {
+    for (Count k = 0; k < view.n; ++k) {
+      pa[np] = view.x_next[k];
+      pc[np] = view.x[k];
+      ++np;
+    }
+  }
+  geometry::HomographyDecomposition dec;
+  const Vec3* prior = (has_normal_prior_ && prior_set_ == view.set) ? &normal_prior_ : nullptr;
+  const Status s = geometry::decompose_homography(view.cHn, pa, pc, np, prior, dec);
+  if (s != Status::Ok) return s;
+  normal_prior_ = dec.n_a;
+  has_normal_prior_ = true;
+  prior_set_ = view.set;
+  // theta-u of nRc = cRn^T: the rotation taking current camera coordinates into psi_{i+1}'s.
+  const Status st = geometry::theta_u_from_rotation(dec.bRa.transpose(), thetau);
+  if (st != Status::Ok) return st;
+  for (Count k = 0; k < view.n; ++k) {
+    Real tau = 1;
+    Real rho = 1;
+    // eq. (5)-(6): rho_j = Z_current / d_{i+1}.
+    if (geometry::depth_ratios(dec.bRa, dec.bta_over_d, view.x_next[k], view.x[k], tau, rho) ==
+            Status::Ok &&
+        rho > 0) {
+      view.rho[k] = rho;
+    } else {
+      // No translation (at a key pose): Z_current ~ Z_next = d / (n^T m_next).
+      const Real nm = dec.n_a.x() * view.x_next[k].x() + dec.n_a.y() * view.x_next[k].y() + dec.n_a.z();
+      view.rho[k] = nm > static_cast<Real>(1e-6) ? 1 / nm : 1;
+    }
+  }
+  return Status::Ok;
+}
+
+NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
+  last_.status.tick += 1;
+  if (path_ == nullptr) return fault(FaultReason::PathNotLoaded, Status::InvalidArgument);
+  if (set_lost_latched_) return fault(FaultReason::SetLost, Status::TooFewPoints);
+
+  // 1. Tracking input: validate everything before using anything.
+  if (!is_finite(t)) return fault(FaultReason::NonFiniteInput, Status::NonFiniteInput);
+  if (has_last_t_ && !(t > last_t_)) return fault(FaultReason::BadInput, Status::InvalidArgument);
+  last_t_ = t;  // a valid tick time, even if the frame turns out bad
+  has_last_t_ = true;
+  if (frame.count < 0 || frame.count > kMaxTrackedPoints)
+    return fault(FaultReason::BadInput, Status::CapacityExceeded);
+  sorted_count_ = 0;
+  for (Count k = 0; k < frame.count; ++k) {
+    if (!all_finite(frame.points[k].xp)) return fault(FaultReason::NonFiniteInput, Status::NonFiniteInput);
+    const PointId id = frame.points[k].id;
+    if (id < 0) return fault(FaultReason::BadInput, Status::InvalidArgument);
+    // insertion into the sorted index (bounded: k steps)
+    Count pos = sorted_count_;
+    while (pos > 0 && sorted_ids_[pos - 1] > id) {
+      sorted_ids_[pos] = sorted_ids_[pos - 1];
+      sorted_idx_[pos] = sorted_idx_[pos - 1];
+      --pos;
+    }
+    if (pos > 0 && sorted_ids_[pos - 1] == id) return fault(FaultReason::BadInput, Status::InvalidArgument);
+    sorted_ids_[pos] = id;
+    sorted_idx_[pos] = k;
+    ++sorted_count_;
+  }
+  NavOutput out{};
+  out.status = last_.status;
+  out.status.fault = FaultReason::None;
+  out.status.detail = Status::Ok;
+  out.status.set_changed = false;
+  if (last_.status.state == NavState::Converged) {
+    out.status.state = NavState::Converged;
+    v_prev_ = Vec6::Zero();
+    last_ = out;
+    return out;
+  }
+
+  const ImagePath& path = *path_;
+  const Count last_set = path.set_count() - 1;
+  Count tracked_in_path = 0;
+  for (Count k = 0; k < frame.count; ++k)
+    for (Count i = 0; i < path.image_count; ++i)
+      if (path.images[i].find(frame.points[k].id) >= 0) {
+        ++tracked_in_path;
+        break;
+      }
+  out.status.tracked_count = tracked_in_path;
+
+  // 4. Interest set selection (METHOD.md 6.3): the furthest M_j (within the lookahead) with
+  // at least select_fraction of its points in view, never going backwards; or M_{i+1} when
+  // every constraint of M_i was satisfied last tick.
+  Count i = interest_set_;
+  if (!final_servo_) {
+    const Count last_candidate =
+        (i + params_.selection_lookahead < last_set) ? i + params_.selection_lookahead : last_set;
+    for (Count j = last_candidate; j > i; --j) {
+      candidate_.set = -1;
+      if (compute_set_view(frame, j, candidate_) != Status::Ok) continue;
+      const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
+      if (static_cast<Real>(candidate_.n_inside) >= needed) {
+        i = j;
+        break;
+      }
+    }
+    if (i == interest_set_ && advance_pending_ && i < last_set) {
+      candidate_.set = -1;
+      if (compute_set_view(frame, i + 1, candidate_) == Status::Ok &&
+          candidate_.n_inside >= params_.min_visible_points)
+        i = i + 1;
+    }
+    advance_pending_ = false;
+    if (i != interest_set_) {
+      out.status.set_changed = true;
+      interest_set_ = i;
+      view_.set = -1;  // new set: new reference points, no normal prior
+      has_normal_prior_ = false;
+    }
+    if (i == last_set) final_servo_ = true;  // 6. M_{N-1} in view: classical servo to psi_N
+  }
+
+  // 2-3. Transfer and visible points of the interest set.
+  const Status vs = compute_set_view(frame, i, view_);
+  out.status.interest_set = i;
+  out.status.visible_count = view_.n_inside;
+  out.status.transferred_count = view_.n_transferred;
+  out.status.min_border_margin_px = view_.min_margin_px;
+  if (vs != Status::Ok || view_.n_inside < params_.min_visible_points) {
+    ++lost_ticks_;
+    last_ = out;
+    if (lost_ticks_ >= params_.lost_ticks_to_fault) {
+      set_lost_latched_ = true;
+      return fault(FaultReason::SetLost, Status::TooFewPoints);
+    }
+    return fault(FaultReason::TooFewPoints, Status::TooFewPoints);
+  }
+  lost_ticks_ = 0;
+
+  Vec3 thetau;
+  const Status ms = estimate_motion(view_, thetau);
+
+  Vec6 v = Vec6::Zero();
+  if (final_servo_) {
+    // 6. Final servo, eq. (7): s = M_{N-1} in the current view, s* = the same in psi_N.
+    Real Z[kMaxPointsPerSet];
+    for (Count k = 0; k < view_.n; ++k) Z[k] = params_.d_plane * view_.rho[k];
+    control::IbvsInput in;
+    in.s = view_.x;
+    in.s_star = view_.x_next;
+    in.Z = (ms == Status::Ok) ? Z : nullptr;
+    in.n = view_.n;
+    control::IbvsOutput io;
+    const Status s = control::compute_ibvs(in, ibvs_params(params_), io);
+    if (s != Status::Ok) return fault(FaultReason::LawFailure, s);
+    out.status.final_error = io.error_rms;
+    out.status.state = NavState::FinalServo;
+    converged_ticks_ = io.converged ? converged_ticks_ + 1 : 0;
+    if (converged_ticks_ >= params_.final_converged_ticks) {
+      out.status.state = NavState::Converged;
+      out.v = Vec6::Zero();
+      v_prev_ = Vec6::Zero();
+      last_ = out;
+      return out;
+    }
+    v = io.v;
+  } else {
+    if (ms != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
+    // 5. Control law update: the qualitative law on M_i, eq. (27)-(28).
+    control::QualitativeLawInput in;
+    in.points = view_.x;
+    in.points_next = view_.x_next;
+    in.rho = view_.rho;
+    in.n = view_.n;
+    in.thetau = thetau;
+    in.bounds = control::ImageBounds::from_pixels(path.K, path.width, path.height);
+    control::QualitativeLawOutput lo;
+    const Status s = control::compute_qualitative_law(in, law_params(params_, path.K), lo);
+    if (s != Status::Ok) return fault(FaultReason::LawFailure, s);
+    out.status.V_an = lo.V_an;
+    out.status.V_s = lo.V_s;
+    out.status.V_theta = lo.V_theta;
+    out.status.state = NavState::Navigating;
+    advance_pending_ = lo.all_satisfied;
+    v = lo.v;
+  }
+  if (!all_finite(v)) return fault(FaultReason::LawFailure, Status::NumericalFailure);
+  out.v = limit(v);
+  last_ = out;
+  return out;
+}
+
+}  // namespace vmnav

@@ -1,0 +1,306 @@
+// The navigator's tick: input validation and safe state, determinism, transfer of occluded
+// points, and a small closed loop (camera integrated with the core's exp_se3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "synthetic.hpp"
+#include "vmnav/core/geometry/rotation.hpp"
+#include "vmnav/core/nav/navigator.hpp"
+
+namespace vmnav {
+namespace {
+
+using test::Pose;
+
+// World: three planes (a box corner) 3-5 m in front of the start; 12 points each.
+std::vector<Vec3> corner_scene() {
+  std::vector<Vec3> pts;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 3; ++b) {
+      pts.emplace_back(-0.6 + 0.4 * a, -0.4 + 0.4 * b, 5.0);          // back wall
+      pts.emplace_back(-0.9, -0.4 + 0.4 * b, 3.6 + 0.4 * a);          // left wall
+      pts.emplace_back(-0.6 + 0.4 * a, 0.6, 3.6 + 0.4 * b);           // floor
+    }
+  return pts;
+}
+
+// Camera at centre C looking along +z, rotated by yaw about y.
+Pose camera_at(const Vec3& C, Real yaw = 0) {
+  Pose p;
+  const Mat3 wRc = test::axis_angle(Vec3(0, 1, 0), yaw);
+  p.cRw = wRc.transpose();
+  p.ctw = -p.cRw * C;
+  return p;
+}
+
+struct World {
+  std::vector<Vec3> points = corner_scene();
+  Intrinsics K{};
+  Real width = 640, height = 480;
+
+  void render(const Pose& pose, TrackedFrame& frame, const std::vector<bool>* hidden = nullptr) const {
+    frame.count = 0;
+    for (size_t k = 0; k < points.size(); ++k) {
+      if (hidden && (*hidden)[k]) continue;
+      Vec2 xn;
+      if (!test::project(pose, points[k], xn)) continue;
+      const Vec2 xp = K.to_pixel(xn);
+      if (xp.x() < 0 || xp.x() > width || xp.y() < 0 || xp.y() > height) continue;
+      frame.points[frame.count].id = static_cast<PointId>(k);
+      frame.points[frame.count].xp = xp;
+      ++frame.count;
+    }
+  }
+
+  std::unique_ptr<ImagePath> make_path(const std::vector<Pose>& keys) const {
+    auto path = std::make_unique<ImagePath>();
+    path->K = K;
+    path->width = width;
+    path->height = height;
+    path->image_count = static_cast<Count>(keys.size());
+    TrackedFrame f;
+    for (size_t i = 0; i < keys.size(); ++i) {
+      render(keys[i], f);
+      PathImage& img = path->images[i];
+      img.count = 0;
+      for (Count k = 0; k < f.count && img.count < kMaxPointsPerImage; ++k) {
+        img.points[img.count].id = f.points[k].id;
+        img.points[img.count].xp = f.points[k].xp;
+        ++img.count;
+      }
+    }
+    EXPECT_EQ(build_point_sets(*path, 40), Status::Ok);
+    return path;
+  }
+};
+
+std::vector<Pose> straight_path() {
+  return {camera_at(Vec3(0, 0, 0)), camera_at(Vec3(0.1, 0, 0.6), 0.05),
+          camera_at(Vec3(0.15, -0.05, 1.2), 0.1), camera_at(Vec3(0.2, -0.05, 1.7), 0.1)};
+}
+
+// A 5-DOF camera (3 translations, pan about the world vertical y, tilt about the camera x):
+// wRc = Ry(pan) Rx(tilt), never any roll. Commanded (wx, wy) in the camera frame become
+// tilt rate wx and pan rate wy / cos(tilt). (Integrating the body twist with wz = 0 instead
+// accumulates roll through non-commuting rotations: the final image becomes unreachable.)
+Pose integrate(const Pose& p, const Vec6& v, Real dt) {
+  const Mat3 wRc = p.cRw.transpose();
+  const Vec3 wtc = -wRc * p.ctw;
+  const Vec3 z = wRc.col(2);
+  Real tilt = std::atan2(-z.y(), std::sqrt(z.x() * z.x() + z.z() * z.z()));
+  Real pan = std::atan2(z.x(), z.z());
+  Mat3 dR;
+  Vec3 dt_c;
+  geometry::exp_se3(v * dt, dR, dt_c);
+  const Vec3 wtc2 = wtc + wRc * dt_c;
+  tilt += v[3] * dt;
+  pan += v[4] * dt / std::cos(tilt);
+  const Mat3 wRc2 = test::axis_angle(Vec3(0, 1, 0), pan) * test::axis_angle(Vec3(1, 0, 0), tilt);
+  Pose q;
+  q.cRw = wRc2.transpose();
+  q.ctw = -q.cRw * wtc2;
+  return q;
+}
+
+// A free-flying 6-DOF camera: wMc <- wMc exp(dt [v, w]).
+[[maybe_unused]] Pose integrate6(const Pose& p, const Vec6& v, Real dt) {
+  Mat3 dR;
+  Vec3 dt_c;
+  geometry::exp_se3(v * dt, dR, dt_c);
+  const Mat3 wRc = p.cRw.transpose();
+  const Vec3 wtc = -wRc * p.ctw;
+  const Mat3 wRc2 = wRc * dR;
+  const Vec3 wtc2 = wtc + wRc * dt_c;
+  Pose q;
+  q.cRw = wRc2.transpose();
+  q.ctw = -q.cRw * wtc2;
+  return q;
+}
+
+class NavigatorTest : public ::testing::Test {
+ protected:
+  World world;
+  std::vector<Pose> keys = straight_path();
+  std::unique_ptr<ImagePath> path = world.make_path(keys);
+  std::unique_ptr<Navigator> nav = std::make_unique<Navigator>();
+  std::unique_ptr<TrackedFrame> frame = std::make_unique<TrackedFrame>();
+  NavigatorParams params{};
+};
+
+TEST_F(NavigatorTest, StepBeforeLoadIsUnloadedWithZeroVelocity) {
+  world.render(keys[0], *frame);
+  const NavOutput out = nav->step(*frame, 0.0);
+  EXPECT_EQ(out.status.state, NavState::Unloaded);
+  EXPECT_EQ(out.status.fault, FaultReason::PathNotLoaded);
+  EXPECT_TRUE(out.v.isZero(0));
+}
+
+TEST_F(NavigatorTest, LoadRejectsBadParametersAndPaths) {
+  NavigatorParams bad = params;
+  bad.lambda = std::nan("");
+  EXPECT_EQ(nav->load(path.get(), bad), Status::InvalidArgument);
+  bad = params;
+  bad.v_max = -1;
+  EXPECT_EQ(nav->load(path.get(), bad), Status::InvalidArgument);
+  EXPECT_EQ(nav->load(nullptr, params), Status::InvalidArgument);
+  ImagePath one = *path;
+  one.image_count = 1;
+  EXPECT_NE(nav->load(&one, params), Status::Ok);
+  ImagePath nan_path = *path;
+  nan_path.images[1].points[0].xp.x() = std::nan("");
+  EXPECT_EQ(nav->load(&nan_path, params), Status::NonFiniteInput);
+  world.render(keys[0], *frame);
+  EXPECT_EQ(nav->step(*frame, 0.0).status.state, NavState::Unloaded);
+  EXPECT_EQ(nav->load(path.get(), params), Status::Ok);
+}
+
+TEST_F(NavigatorTest, BadInputGivesFaultAndExactlyZeroVelocity) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  NavOutput ok = nav->step(*frame, 0.0);
+  ASSERT_EQ(ok.status.fault, FaultReason::None) << to_string(ok.status.fault);
+
+  TrackedFrame f = *frame;
+  f.points[3].xp.y() = std::numeric_limits<Real>::infinity();
+  NavOutput out = nav->step(f, 0.04);
+  EXPECT_EQ(out.status.state, NavState::Fault);
+  EXPECT_EQ(out.status.fault, FaultReason::NonFiniteInput);
+  EXPECT_TRUE(out.v.isZero(0));
+
+  f = *frame;
+  f.points[2].id = f.points[5].id;  // duplicated id
+  out = nav->step(f, 0.08);
+  EXPECT_EQ(out.status.fault, FaultReason::BadInput);
+  EXPECT_TRUE(out.v.isZero(0));
+
+  out = nav->step(*frame, 0.08);  // time not increasing
+  EXPECT_EQ(out.status.fault, FaultReason::BadInput);
+  out = nav->step(*frame, std::nan(""));
+  EXPECT_EQ(out.status.fault, FaultReason::NonFiniteInput);
+
+  f = *frame;
+  f.count = kMaxTrackedPoints + 1;
+  out = nav->step(f, 0.12);
+  EXPECT_EQ(out.status.fault, FaultReason::BadInput);
+  EXPECT_TRUE(out.v.isZero(0));
+
+  out = nav->step(*frame, 0.16);  // a good tick resumes
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_TRUE(out.v.allFinite());
+}
+
+TEST_F(NavigatorTest, EmptyFrameIsLostThenLatchedSetLost) {
+  params.lost_ticks_to_fault = 3;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  TrackedFrame empty;
+  NavOutput out;
+  for (int k = 0; k < 2; ++k) {
+    out = nav->step(empty, 0.04 * k);
+    EXPECT_EQ(out.status.fault, FaultReason::TooFewPoints);
+    EXPECT_TRUE(out.v.isZero(0));
+  }
+  out = nav->step(empty, 0.08);
+  EXPECT_EQ(out.status.fault, FaultReason::SetLost);
+  world.render(keys[0], *frame);
+  out = nav->step(*frame, 0.12);  // latched until a new load()
+  EXPECT_EQ(out.status.fault, FaultReason::SetLost);
+  EXPECT_TRUE(out.v.isZero(0));
+}
+
+// Runs the closed loop from `start`; returns the final pose and the number of ticks.
+struct RunResult {
+  Pose pose;
+  int ticks = 0;
+  NavStatus status;
+  std::vector<Vec6> velocities;
+  Count max_transferred = 0;
+};
+
+RunResult run_loop(const World& world, const ImagePath& path, const NavigatorParams& params,
+                   Pose pose, int max_ticks, const std::vector<bool>* hidden = nullptr) {
+  Navigator nav;
+  EXPECT_EQ(nav.load(&path, params), Status::Ok);
+  auto frame = std::make_unique<TrackedFrame>();
+  RunResult r;
+  const Real dt = 0.04;
+  for (int k = 0; k < max_ticks; ++k) {
+    world.render(pose, *frame, hidden);
+    const NavOutput out = nav.step(*frame, dt * k);
+    r.status = out.status;
+    r.velocities.push_back(out.v);
+    r.max_transferred = std::max(r.max_transferred, out.status.transferred_count);
+    r.ticks = k + 1;
+    if (out.status.state == NavState::Converged || out.status.state == NavState::Fault) break;
+    pose = integrate(pose, out.v, dt);
+  }
+  r.pose = pose;
+  return r;
+}
+
+TEST_F(NavigatorTest, ClosedLoopReachesTheLastImage) {
+  const RunResult r = run_loop(world, *path, params, keys[0], 3000);
+  ASSERT_EQ(r.status.state, NavState::Converged)
+      << "state " << to_string(r.status.state) << " fault " << to_string(r.status.fault)
+      << " set " << r.status.interest_set << " after " << r.ticks << " ticks";
+  const Pose& goal = keys.back();
+  const Real t_err = (r.pose.cRw.transpose() * r.pose.ctw - goal.cRw.transpose() * goal.ctw).norm();
+  Vec3 tu;
+  ASSERT_EQ(geometry::theta_u_from_rotation(r.pose.cRw * goal.cRw.transpose(), tu), Status::Ok);
+  std::printf("closed loop: %d ticks, final error %.3g m, %.3g deg\n", r.ticks, t_err,
+              tu.norm() * 180 / M_PI);
+  EXPECT_LT(t_err, 1e-3);
+  EXPECT_LT(tu.norm() * 180 / M_PI, 0.1);
+  for (const Vec6& v : r.velocities) {
+    ASSERT_TRUE(v.allFinite());
+    EXPECT_LE(v.head<3>().norm(), params.v_max + 1e-12);
+    EXPECT_LE(v.tail<3>().norm(), params.w_max + 1e-12);
+    EXPECT_EQ(v[5], 0.0);  // 5 DOF: no rotation about the optical axis
+  }
+}
+
+TEST_F(NavigatorTest, OccludedPointsAreTransferredAndTheLoopStillConverges) {
+  std::vector<bool> hidden(world.points.size(), false);
+  for (size_t k = 0; k < hidden.size(); k += 4) hidden[k] = true;  // a quarter never tracked
+  const RunResult r = run_loop(world, *path, params, keys[0], 3000, &hidden);
+  EXPECT_GT(r.max_transferred, 0);
+  EXPECT_EQ(r.status.state, NavState::Converged) << to_string(r.status.fault);
+}
+
+TEST_F(NavigatorTest, WithoutLookaheadTheQualitativeLawWalksEverySet) {
+  params.selection_lookahead = 0;  // advance only when M_i is satisfied (METHOD.md 6.3)
+  Navigator n;
+  ASSERT_EQ(n.load(path.get(), params), Status::Ok);
+  Pose pose = keys[0];
+  int navigating = 0;
+  Count last_set = 0;
+  NavOutput out;
+  for (int k = 0; k < 4000; ++k) {
+    world.render(pose, *frame);
+    out = n.step(*frame, 0.04 * k);
+    ASSERT_NE(out.status.state, NavState::Fault) << to_string(out.status.fault) << " at " << k;
+    if (out.status.state == NavState::Navigating) ++navigating;
+    EXPECT_GE(out.status.interest_set, last_set);  // never backwards
+    EXPECT_LE(out.status.interest_set, last_set + 1);
+    last_set = out.status.interest_set;
+    if (out.status.state == NavState::Converged) break;
+    pose = integrate(pose, out.v, 0.04);
+  }
+  EXPECT_EQ(out.status.state, NavState::Converged);
+  EXPECT_GT(navigating, 10);
+  EXPECT_EQ(last_set, path->set_count() - 1);
+}
+
+TEST_F(NavigatorTest, SameInputsGiveBitIdenticalOutputs) {
+  const RunResult a = run_loop(world, *path, params, keys[0], 400);
+  const RunResult b = run_loop(world, *path, params, keys[0], 400);
+  ASSERT_EQ(a.velocities.size(), b.velocities.size());
+  for (size_t k = 0; k < a.velocities.size(); ++k)
+    for (int c = 0; c < 6; ++c)
+      ASSERT_EQ(std::memcmp(&a.velocities[k][c], &b.velocities[k][c], sizeof(Real)), 0) << k;
+}
+
+}  // namespace
+}  // namespace vmnav

@@ -1,0 +1,71 @@
+// vmnav/sim/runner.hpp -- the lockstep simulation loop and its outputs.
+//
+// Time is owned by the loop: t = tick * dt (no wall clock anywhere), so the same scenario and
+// controller give bit-identical logs. One tick:
+//   track (project the scene at the current pose -> TrackedFrame) -> controller.step(frame, t)
+//   -> log -> robot integrates the velocity over dt.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vmnav/sim/controller.hpp"
+#include "vmnav/sim/scenario.hpp"
+
+namespace vmnav::sim {
+
+struct TickRecord {
+  int tick{0};
+  Real t{0};
+  Pose pose;             ///< camera pose at which the frame was taken
+  Vec3 err_t{Vec3::Zero()};   ///< camera centre in the last key view's frame [m]
+  Vec3 err_tu{Vec3::Zero()};  ///< theta-u of R_N^T R_c [rad]
+  Vec6 v{Vec6::Zero()};       ///< commanded velocity
+  Vec6 v_applied{Vec6::Zero()};
+  NavStatus status;
+  int frame_points{0};
+  Real min_margin_px{0};      ///< true min border distance of the interest set's points [px]
+  int interest_behind{0};     ///< interest-set points behind the camera
+};
+
+struct RunSummary {
+  std::string scenario, controller;
+  bool converged{false};
+  int iterations{0};
+  NavState final_state{NavState::Unloaded};
+  FaultReason final_fault{FaultReason::None};
+  Real final_translation_error_m{0};
+  Real final_rotation_error_deg{0};
+  Real min_border_margin_px{0};
+  int interest_set_changes{0};
+  Real path_length_m{0};
+  Real max_velocity_jump{0};
+  Real max_speed{0}, max_rot_speed{0};
+  std::vector<Real> closest_approach_to_intermediate_m;
+  Real initial_m0_visible_fraction{0};
+  Real sim_time_s{0};
+};
+
+struct RunOptions {
+  std::string controller{"qualitative"};  ///< qualitative | baseline
+  int max_iterations{-1};                 ///< < 0: the scenario's
+  bool quiet{false};
+  std::function<void(const std::string&)> log;  ///< progress lines (stdout if empty)
+};
+
+struct RunResult {
+  std::vector<TickRecord> ticks;
+  RunSummary summary;
+};
+
+/// Renders the path, builds the controller and robot, runs the loop. Throws ScenarioError.
+RunResult run_scenario(const Scenario& sc, const RenderedPath& path, const RunOptions& opt);
+
+/// trajectory.csv, summary.json; plots (gnuplot) when `plots` and gnuplot is found.
+void write_trajectory_csv(const RunResult& r, const std::string& file);
+std::string summary_json(const RunResult& r);
+void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir, bool plots,
+                   bool quiet);
+
+}  // namespace vmnav::sim

@@ -1,0 +1,321 @@
+#include "vmnav/sim/runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace vmnav::sim {
+
+namespace {
+
+constexpr Real kRad2Deg = Real(180) / Real(M_PI);
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+}  // namespace
+
+RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOptions& opt) {
+  auto log = [&](const std::string& s) {
+    if (opt.quiet) return;
+    if (opt.log) opt.log(s);
+    else std::cout << s << "\n";
+  };
+  const ImagePath& path = *rp.path;
+  std::unique_ptr<Controller> ctrl;
+  if (opt.controller == "qualitative") ctrl = std::make_unique<QualitativeController>(path, sc.nav);
+  else if (opt.controller == "baseline") ctrl = std::make_unique<BaselineController>(rp, sc.nav, sc.baseline);
+  else throw ScenarioError("unknown controller '" + opt.controller + "' (qualitative | baseline)");
+  std::unique_ptr<RobotModel> robot = make_robot(sc);
+  Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
+  auto frame = std::make_unique<TrackedFrame>();
+
+  RunResult res;
+  RunSummary& S = res.summary;
+  S.scenario = sc.name;
+  S.controller = ctrl->name();
+  S.initial_m0_visible_fraction = visible_fraction(sc, path, 0, robot->camera_pose());
+  const Pose& goal = sc.key_poses.back();
+  const int max_it = opt.max_iterations >= 0 ? opt.max_iterations : sc.sim.max_iterations;
+  const std::size_t n_inter = sc.key_poses.size() > 2 ? sc.key_poses.size() - 2 : 0;
+  S.closest_approach_to_intermediate_m.assign(n_inter, std::numeric_limits<Real>::infinity());
+  S.min_border_margin_px = std::numeric_limits<Real>::infinity();
+  res.ticks.reserve(static_cast<std::size_t>(max_it));
+
+  int fault_run = 0;
+  Count last_set = -1;
+  Vec6 last_v = Vec6::Zero();
+  for (int tick = 0; tick < max_it; ++tick) {
+    const Real t = static_cast<Real>(tick) * sc.sim.dt;
+    TickRecord rec;
+    rec.tick = tick;
+    rec.t = t;
+    rec.pose = robot->camera_pose();
+    tracker.track(rec.pose, *frame);
+    rec.frame_points = frame->count;
+    const NavOutput out = ctrl->step(*frame, t);
+    rec.v = out.v;
+    rec.status = out.status;
+    const Pose rel = relative(goal, rec.pose);
+    rec.err_t = rel.t;
+    rec.err_tu = log_so3(rel.R);
+    // True border margin of the interest set's points.
+    rec.min_margin_px = std::numeric_limits<Real>::quiet_NaN();
+    const Count is = out.status.interest_set;
+    if (is >= 0 && is < path.set_count()) {
+      Real m = std::numeric_limits<Real>::infinity();
+      const PointSet& set = path.sets[is];
+      for (Count k = 0; k < set.count; ++k) {
+        const int idx = sc.scene.find(set.ids[k]);
+        if (idx < 0) continue;
+        const Projection pr = project_point(sc.scene, sc.camera, rec.pose, idx, sc.camera.max_incidence_deg);
+        if (!pr.in_front) {
+          ++rec.interest_behind;
+          continue;
+        }
+        m = std::min(m, border_margin(sc.camera, pr.xp));
+      }
+      if (std::isfinite(m)) {
+        rec.min_margin_px = m;
+        S.min_border_margin_px = std::min(S.min_border_margin_px, m);
+      }
+      if (last_set >= 0 && is != last_set) ++S.interest_set_changes;
+      last_set = is;
+    }
+    // Velocity statistics.
+    if (tick > 0) S.max_velocity_jump = std::max(S.max_velocity_jump, (out.v - last_v).norm());
+    last_v = out.v;
+    S.max_speed = std::max(S.max_speed, out.v.head<3>().norm());
+    S.max_rot_speed = std::max(S.max_rot_speed, out.v.tail<3>().norm());
+    for (std::size_t k = 0; k < n_inter; ++k)
+      S.closest_approach_to_intermediate_m[k] = std::min(
+          S.closest_approach_to_intermediate_m[k], (rec.pose.t - sc.key_poses[k + 1].t).norm());
+
+    const NavState state = out.status.state;
+    if (!opt.quiet && (tick % 100 == 0 || out.status.set_changed)) {
+      std::ostringstream l;
+      l << "tick " << tick << " t=" << fmt("%.2f", t) << "s state=" << to_string(state)
+        << " set=" << is << " visible=" << out.status.visible_count << " tracked=" << frame->count
+        << " |v|=" << fmt("%.4f", out.v.head<3>().norm()) << " |w|=" << fmt("%.4f", out.v.tail<3>().norm())
+        << " err=" << fmt("%.4f", rel.t.norm()) << "m/" << fmt("%.3f", rec.err_tu.norm() * kRad2Deg) << "deg"
+        << (out.status.set_changed ? " [set changed]" : "");
+      if (state == NavState::Fault) l << " fault=" << to_string(out.status.fault);
+      log(l.str());
+    }
+    const bool stop_conv = state == NavState::Converged;
+    fault_run = state == NavState::Fault ? fault_run + 1 : 0;
+    const bool stop_fault = fault_run >= sc.sim.fault_stop_ticks;
+    if (!stop_conv && !stop_fault) rec.v_applied = robot->step(out.v, sc.sim.dt);
+    res.ticks.push_back(rec);
+    if (tick > 0) S.path_length_m += (rec.pose.t - res.ticks[res.ticks.size() - 2].pose.t).norm();
+    S.final_state = state;
+    S.final_fault = out.status.fault;
+    if (stop_conv || stop_fault) break;
+  }
+  // Final pose = the pose after the last integration.
+  const Pose& fin = robot->camera_pose();
+  if (!res.ticks.empty()) S.path_length_m += (fin.t - res.ticks.back().pose.t).norm();
+  S.iterations = static_cast<int>(res.ticks.size());
+  S.converged = S.final_state == NavState::Converged;
+  S.final_translation_error_m = (fin.t - goal.t).norm();
+  S.final_rotation_error_deg = rotation_angle_between(goal, fin) * kRad2Deg;
+  S.sim_time_s = static_cast<Real>(S.iterations) * sc.sim.dt;
+  if (!std::isfinite(S.min_border_margin_px)) S.min_border_margin_px = 0;
+  if (!opt.quiet) {
+    std::ostringstream l;
+    l << "== " << sc.name << " [" << S.controller << "]: " << (S.converged ? "CONVERGED" : "NOT converged")
+      << " after " << S.iterations << " iterations (" << fmt("%.2f", S.sim_time_s) << " s), final state "
+      << to_string(S.final_state);
+    if (S.final_state == NavState::Fault) l << " (" << to_string(S.final_fault) << ")";
+    l << "\n   final error " << fmt("%.6f", S.final_translation_error_m) << " m, "
+      << fmt("%.5f", S.final_rotation_error_deg) << " deg; path length " << fmt("%.3f", S.path_length_m)
+      << " m; interest-set changes " << S.interest_set_changes << "; min border margin "
+      << fmt("%.1f", S.min_border_margin_px) << " px; max velocity jump " << fmt("%.4f", S.max_velocity_jump);
+    log(l.str());
+  }
+  return res;
+}
+
+void write_trajectory_csv(const RunResult& r, const std::string& file) {
+  std::ofstream f(file);
+  if (!f) throw ScenarioError("cannot write " + file);
+  f << "tick,time_s,x,y,z,tu_x,tu_y,tu_z,qw,qx,qy,qz,err_x,err_y,err_z,err_tu_x,err_tu_y,err_tu_z,"
+       "vx,vy,vz,wx,wy,wz,interest_set,state,fault,visible,tracked,transferred,frame_points,"
+       "V_an,V_s,V_theta,final_error,min_margin_px,interest_behind,set_changed,"
+       "applied_vx,applied_vy,applied_vz,applied_wx,applied_wy,applied_wz\n";
+  char b[96];
+  auto num = [&](double v) {
+    std::snprintf(b, sizeof b, "%.10g", v);
+    f << b;
+  };
+  for (const TickRecord& k : r.ticks) {
+    f << k.tick << ',';
+    num(k.t);
+    const Vec3 tu = log_so3(k.pose.R);
+    const Eigen::Quaternion<Real> q(k.pose.R);
+    const Real vals[] = {k.pose.t.x(), k.pose.t.y(), k.pose.t.z(), tu.x(), tu.y(), tu.z(),
+                         q.w(), q.x(), q.y(), q.z(), k.err_t.x(), k.err_t.y(), k.err_t.z(),
+                         k.err_tu.x(), k.err_tu.y(), k.err_tu.z(), k.v(0), k.v(1), k.v(2),
+                         k.v(3), k.v(4), k.v(5)};
+    for (Real v : vals) {
+      f << ',';
+      num(v);
+    }
+    f << ',' << k.status.interest_set << ',' << to_string(k.status.state) << ','
+      << (k.status.state == NavState::Fault || k.status.fault != FaultReason::None ? to_string(k.status.fault) : "none")
+      << ',' << k.status.visible_count << ',' << k.status.tracked_count << ','
+      << k.status.transferred_count << ',' << k.frame_points;
+    for (Real v : {k.status.V_an, k.status.V_s, k.status.V_theta, k.status.final_error, k.min_margin_px}) {
+      f << ',';
+      num(v);
+    }
+    f << ',' << k.interest_behind << ',' << (k.status.set_changed ? 1 : 0);
+    for (int c = 0; c < 6; ++c) {
+      f << ',';
+      num(k.v_applied(c));
+    }
+    f << '\n';
+  }
+}
+
+std::string summary_json(const RunResult& r) {
+  const RunSummary& S = r.summary;
+  nlohmann::ordered_json j;
+  j["scenario"] = S.scenario;
+  j["controller"] = S.controller;
+  j["converged"] = S.converged;
+  j["iterations"] = S.iterations;
+  j["sim_time_s"] = S.sim_time_s;
+  j["final_state"] = to_string(S.final_state);
+  j["final_fault"] = to_string(S.final_fault);
+  j["final_translation_error_m"] = S.final_translation_error_m;
+  j["final_rotation_error_deg"] = S.final_rotation_error_deg;
+  j["min_border_margin_px"] = S.min_border_margin_px;
+  j["interest_set_changes"] = S.interest_set_changes;
+  j["path_length_m"] = S.path_length_m;
+  j["max_velocity_jump"] = S.max_velocity_jump;
+  j["max_speed_m_s"] = S.max_speed;
+  j["max_rot_speed_rad_s"] = S.max_rot_speed;
+  j["closest_approach_to_intermediate_m"] = S.closest_approach_to_intermediate_m;
+  j["initial_m0_visible_fraction"] = S.initial_m0_visible_fraction;
+  return j.dump(2) + "\n";
+}
+
+namespace {
+
+bool have_gnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+
+void write_plots(const Scenario& sc, const RunResult& r, const std::filesystem::path& dir, bool quiet) {
+  namespace fs = std::filesystem;
+  const fs::path data = dir / "plot_data";
+  fs::create_directories(data);
+  {
+    std::ofstream f(data / "traj.dat");
+    for (const auto& k : r.ticks)
+      f << k.tick << ' ' << k.pose.t.x() << ' ' << k.pose.t.y() << ' ' << k.pose.t.z() << ' '
+        << k.err_t.x() << ' ' << k.err_t.y() << ' ' << k.err_t.z() << ' ' << k.err_tu.x() * kRad2Deg
+        << ' ' << k.err_tu.y() * kRad2Deg << ' ' << k.err_tu.z() * kRad2Deg << ' ' << k.v(0) << ' '
+        << k.v(1) << ' ' << k.v(2) << ' ' << k.v(3) << ' ' << k.v(4) << ' ' << k.v(5) << '\n';
+  }
+  {
+    std::ofstream f(data / "keys.dat");
+    for (std::size_t i = 0; i < sc.key_poses.size(); ++i) {
+      const Pose& p = sc.key_poses[i];
+      const Vec3 a = p.t + 0.15 * p.R.col(2);  // a short optical-axis tick
+      f << p.t.x() << ' ' << p.t.y() << ' ' << p.t.z() << ' ' << i << ' ' << (a - p.t).x() << ' '
+        << (a - p.t).y() << ' ' << (a - p.t).z() << '\n';
+    }
+  }
+  {
+    std::ofstream f(data / "planes.dat");
+    for (const Plane& pl : sc.scene.planes) {
+      const Real su[] = {-1, 1, 1, -1, -1}, sv[] = {-1, -1, 1, 1, -1};
+      for (int c = 0; c < 5; ++c) {
+        const Vec3 q = pl.centre + su[c] * pl.half_u * pl.axis_u + sv[c] * pl.half_v * pl.axis_v;
+        f << q.x() << ' ' << q.y() << ' ' << q.z() << '\n';
+      }
+      f << "\n\n";
+    }
+    std::ofstream g(data / "points.dat");
+    for (const ScenePoint& p : sc.scene.points) g << p.X.x() << ' ' << p.X.y() << ' ' << p.X.z() << '\n';
+  }
+  std::string arrows;
+  for (const auto& k : r.ticks)
+    if (k.status.set_changed)
+      arrows += "set arrow from " + std::to_string(k.tick) + ", graph 0 to " + std::to_string(k.tick) +
+                ", graph 1 nohead lc rgb '#aaaaaa' dt 2\n";
+  const std::string d = data.string();
+  const std::string o = dir.string();
+  const std::string title = sc.name + " (" + r.summary.controller + ")";
+  std::ofstream s(data / "plots.gp");
+  s << "set terminal pngcairo size 1000,750 noenhanced\n"
+    << "set datafile separator whitespace\n"
+    << "set output '" << o << "/trajectory.png'\n"
+    << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside right top\n";
+  if (sc.robot.kind == RobotKind::FreeFlying) {
+    // 3D view with the scene's planes and the key poses (optical axes as short ticks).
+    s << "set title '" << title << ": camera trajectory, key poses psi_i (red)'\n"
+      << "set zlabel 'z [m]'\nset view equal xyz\nset view 62,35\n"
+      << "splot '" << d << "/planes.dat' with lines lc rgb '#999999' title 'scene planes', \\\n"
+      << "  '" << d << "/points.dat' with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
+      << "  '" << d << "/traj.dat' using 2:3:4 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
+      << "  '" << d << "/keys.dat' using 1:2:3 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
+      << "  '" << d << "/keys.dat' using 1:2:3:5:6:7 with vectors nohead lc rgb '#d00000' notitle, \\\n"
+      << "  '" << d << "/keys.dat' using 1:2:3:(sprintf('%d',$4)) with labels offset 1,1 font ',8' notitle\n";
+  } else {
+    // Top view for the planar robots, key poses with their optical axis.
+    s << "set title '" << title << ": top view, key poses psi_i (red, with optical axis)'\n"
+      << "set size ratio -1\nset grid\n"
+      << "plot '" << d << "/planes.dat' using 1:2 with lines lc rgb '#999999' title 'scene planes', \\\n"
+      << "  '" << d << "/points.dat' using 1:2 with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
+      << "  '" << d << "/traj.dat' using 2:3 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
+      << "  '" << d << "/keys.dat' using 1:2 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
+      << "  '" << d << "/keys.dat' using 1:2:($5*4):($6*4) with vectors lc rgb '#d00000' notitle, \\\n"
+      << "  '" << d << "/keys.dat' using 1:2:(sprintf('%d',$4)) with labels offset 0,-1 font ',8' notitle\n";
+  }
+  s
+    // time series
+    << "reset\nset terminal pngcairo size 1000,600 noenhanced\nset grid\nset xlabel 'iteration'\n" << arrows
+    << "set output '" << o << "/translation.png'\n"
+    << "set title '" << title << ": camera translation w.r.t. the last key view psi_N'\nset ylabel '[m]'\n"
+    << "plot '" << d << "/traj.dat' u 1:5 w l lw 2 t 't_x', '' u 1:6 w l lw 2 t 't_y', '' u 1:7 w l lw 2 t 't_z'\n"
+    << "set output '" << o << "/thetau.png'\n"
+    << "set title '" << title << ": theta-u of R_N^T R_c'\nset ylabel '[deg]'\n"
+    << "plot '" << d << "/traj.dat' u 1:8 w l lw 2 t 'thetau_x', '' u 1:9 w l lw 2 t 'thetau_y', '' u 1:10 w l lw 2 t 'thetau_z'\n"
+    << "set output '" << o << "/velocity.png'\n"
+    << "set title '" << title << ": camera velocity (dashed: interest-set changes)'\nset ylabel '[m/s], [rad/s]'\n"
+    << "plot '" << d << "/traj.dat' u 1:11 w l t 'v_x', '' u 1:12 w l t 'v_y', '' u 1:13 w l t 'v_z', "
+    << "'' u 1:14 w l t 'w_x', '' u 1:15 w l t 'w_y', '' u 1:16 w l t 'w_z'\n";
+  s.close();
+  const std::string cmd = "gnuplot '" + (data / "plots.gp").string() + "' > '" + d + "/gnuplot.log' 2>&1";
+  if (std::system(cmd.c_str()) != 0 && !quiet)
+    std::cerr << "warning: gnuplot failed, see " << d << "/gnuplot.log\n";
+}
+
+}  // namespace
+
+void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir_s, bool plots, bool quiet) {
+  namespace fs = std::filesystem;
+  const fs::path dir(dir_s);
+  fs::create_directories(dir);
+  write_trajectory_csv(r, (dir / "trajectory.csv").string());
+  std::ofstream(dir / "summary.json") << summary_json(r);
+  if (!plots) return;
+  if (!have_gnuplot()) {
+    std::cerr << "warning: gnuplot not found: plots skipped\n";
+    return;
+  }
+  write_plots(sc, r, dir, quiet);
+}
+
+}  // namespace vmnav::sim

@@ -1,0 +1,173 @@
+// Scenario files: the four experiments parse and render; strict parsing catches typos.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "vmnav/sim/scenario.hpp"
+
+using namespace vmnav;
+using namespace vmnav::sim;
+
+namespace {
+
+std::string scenario_file(const std::string& name) { return std::string(VMNAV_SCENARIO_DIR) + "/" + name; }
+
+std::string read(const std::string& f) {
+  std::ifstream in(f);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const char* kFiles[] = {"exp1_object_5dof.json", "exp2_object_5dof_other_start.json",
+                        "exp3_corridor_2dof.json", "exp4_corridor_unicycle.json"};
+
+// Parses `text` and returns the error message (empty if none).
+std::string error_of(const std::string& text) {
+  try {
+    parse_scenario(text, "test");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(SimScenario, AllFourExperimentsParseAndShareEnoughPoints) {
+  for (const char* f : kFiles) {
+    SCOPED_TRACE(f);
+    const Scenario sc = load_scenario(scenario_file(f));
+    EXPECT_FALSE(sc.name.empty());
+    EXPECT_EQ(sc.sim.dt, 0.04);
+    EXPECT_EQ(sc.camera.width, 640);
+    EXPECT_EQ(sc.camera.K.fx, 800);
+    EXPECT_EQ(sc.nav.alpha_px, 40);
+    const RenderedPath rp = render_path(sc);
+    ASSERT_EQ(rp.path->image_count, static_cast<Count>(sc.key_poses.size()));
+    EXPECT_EQ(validate_image_path(*rp.path), Status::Ok);
+    for (Count i = 0; i < rp.path->set_count(); ++i) EXPECT_GE(rp.path->sets[i].count, 8) << "M_" << i;
+    // psi_0 is (near) the initial pose: most of M_0 is in view at the start.
+    EXPECT_GE(visible_fraction(sc, *rp.path, 0, sc.initial_pose), sc.nav.select_fraction);
+    EXPECT_NO_THROW(make_robot(sc));
+  }
+  const Scenario e1 = load_scenario(scenario_file(kFiles[0]));
+  EXPECT_EQ(e1.key_poses.size(), 20u);
+  EXPECT_EQ(e1.scene.planes.size(), 7u);
+  EXPECT_EQ(e1.nav.dof, DofSelection::NoOpticalAxisRotation);
+  EXPECT_EQ(e1.robot.kind, RobotKind::FreeFlying);
+  const Scenario e3 = load_scenario(scenario_file(kFiles[2]));
+  EXPECT_EQ(e3.nav.dof, DofSelection::ZAndYaw);
+  EXPECT_EQ(e3.robot.kind, RobotKind::Plane);
+  const Scenario e4 = load_scenario(scenario_file(kFiles[3]));
+  EXPECT_EQ(e4.robot.kind, RobotKind::Unicycle);
+  EXPECT_DOUBLE_EQ(e4.robot.camera_offset_m, 0.3);
+}
+
+TEST(SimScenario, MinimalFileUsesTheStructDefaults) {
+  const std::string minimal = R"({
+    "name": "minimal",
+    "camera": {},
+    "scene": {"planes": [{"centre": [0, 0, 3], "normal": [0, 0, -1], "axis_u": [1, 0, 0],
+                          "half_size": [1, 1], "points": {"rows": 4, "cols": 4,
+                          "feature_size_m": [0.01, 0.05]}}]},
+    "path": {"key_poses": [{"position": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, -1, 0]},
+                           {"position": [0.1, 0, 0.5], "rpy_deg": [0, -90, 0]}]},
+    "initial_pose": {"position": [0, 0, 0], "look_at": [0, 0, 1], "up": [0, -1, 0]}
+  })";
+  const Scenario sc = parse_scenario(minimal);
+  const NavigatorParams d{};
+  EXPECT_EQ(sc.nav.lambda, d.lambda);
+  EXPECT_EQ(sc.nav.p, d.p);
+  EXPECT_EQ(sc.nav.k, d.k);
+  EXPECT_EQ(sc.nav.p_theta, d.p_theta);
+  EXPECT_EQ(sc.nav.dof, d.dof);
+  EXPECT_EQ(sc.nav.final_threshold, d.final_threshold);
+  EXPECT_EQ(sc.nav.v_max, d.v_max);
+  EXPECT_EQ(sc.nav.dv_max, d.dv_max);
+  EXPECT_EQ(sc.scene.points.size(), 16u);
+  EXPECT_EQ(sc.scene.points[5].id, 5);
+  for (const ScenePoint& p : sc.scene.points) {
+    EXPECT_GE(p.size, 0.01);
+    EXPECT_LE(p.size, 0.05);
+  }
+  EXPECT_EQ(sc.camera.min_feature_px, 0);  // off by default
+  EXPECT_EQ(sc.robot.kind, RobotKind::FreeFlying);
+  EXPECT_EQ(sc.sim.max_iterations, 3000);
+  // rpy pitch -90 deg: looks straight up (+Z)
+  EXPECT_NEAR((sc.key_poses[1].R.col(2) - Vec3(0, 0, 1)).norm(), 0, 1e-12);
+  // up = -y: camera y = +y world.
+  EXPECT_NEAR((sc.key_poses[0].R.col(1) - Vec3(0, 1, 0)).norm(), 0, 1e-12);
+}
+
+TEST(SimScenario, UnknownKeysAndBadValuesAreClearErrors) {
+  const nlohmann::json base = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  {
+    auto j = base;
+    j["controller"]["lamda"] = 1.0;
+    const std::string e = error_of(j.dump());
+    EXPECT_NE(e.find("scenario.controller"), std::string::npos) << e;
+    EXPECT_NE(e.find("unknown key 'lamda'"), std::string::npos) << e;
+  }
+  {
+    auto j = base;
+    j["simulaton"] = nlohmann::json::object();
+    EXPECT_NE(error_of(j.dump()).find("unknown key 'simulaton'"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["path"]["key_poses"][3]["lookat"] = {0, 0, 0};
+    const std::string e = error_of(j.dump());
+    EXPECT_NE(e.find("scenario.path.key_poses[3]"), std::string::npos) << e;
+  }
+  {
+    auto j = base;
+    j["scene"]["planes"][2]["points"]["colums"] = 3;
+    EXPECT_NE(error_of(j.dump()).find("unknown key 'colums'"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["controller"]["dof"] = "all5";
+    EXPECT_NE(error_of(j.dump()).find("unknown value 'all5'"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["robot"]["model"] = "tank";
+    EXPECT_NE(error_of(j.dump()).find("scenario.robot.model"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["controller"]["lambda"] = "fast";
+    EXPECT_NE(error_of(j.dump()).find("must be a number"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j.erase("initial_pose");
+    EXPECT_NE(error_of(j.dump()).find("scenario.initial_pose: missing"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["initial_pose"]["rpy_deg"] = {0, 0, 0};  // both look_at and rpy_deg
+    EXPECT_NE(error_of(j.dump()).find("exactly one of"), std::string::npos);
+  }
+  EXPECT_NE(error_of("{ not json").find("JSON syntax error"), std::string::npos);
+  EXPECT_THROW(load_scenario("/nonexistent/file.json"), ScenarioError);
+}
+
+TEST(SimScenario, TooFewSharedPointsIsReported) {
+  nlohmann::json j = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  // Teleport psi_5 far away: M_4 and M_5 lose their points.
+  j["path"]["key_poses"][5] = {{"position", {0, -3.0, 5.0}}, {"look_at", {0, -2.0, 5.0}}};
+  const Scenario sc = parse_scenario(j.dump());
+  try {
+    render_path(sc);
+    FAIL() << "expected a ScenarioError";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("M_4"), std::string::npos) << m;
+    EXPECT_NE(m.find("M_5"), std::string::npos) << m;
+  }
+}

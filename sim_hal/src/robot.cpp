@@ -15,12 +15,34 @@ Vec6 dof_mask(DofSelection dof) {
   return m;
 }
 
-FreeFlyingCamera::FreeFlyingCamera(const Pose& initial, DofSelection dof) : mask_(dof_mask(dof)) {
+FreeFlyingCamera::FreeFlyingCamera(const Pose& initial, DofSelection dof)
+    : mask_(dof_mask(dof)), pan_tilt_(dof == DofSelection::NoOpticalAxisRotation) {
   T_wc_ = initial;
 }
 
 Vec6 FreeFlyingCamera::step(const Vec6& xi_cmd, Real dt) {
-  const Vec6 xi = xi_cmd.cwiseProduct(mask_);
+  Vec6 xi = xi_cmd.cwiseProduct(mask_);
+  if (pan_tilt_) {
+    // 5 DOF = 3 translations + tilt (about camera x) + pan (about the world vertical): the
+    // camera never rolls. Commanded omega_y is realised by the pan rate wy / u_y, u = world up
+    // in camera coordinates; this induces omega_z = pan * u_z (returned as applied). A body
+    // twist with omega_z = 0 instead accumulates roll through non-commuting rotations and the
+    // final image becomes unreachable for a 5-DOF law.
+    const Vec3 u = T_wc_.R.transpose() * Vec3(0, 0, 1);
+    const Real pan = std::abs(u.y()) > 1e-6 ? xi(4) / u.y() : 0;
+    xi.tail<3>() = Vec3(xi(3), 0, 0) + pan * u;
+    T_wc_ = integrate(T_wc_, xi, dt);
+    // Re-level (second-order drift of the discrete step): camera x horizontal, axis kept.
+    const Vec3 z = T_wc_.R.col(2);
+    Vec3 x = z.cross(Vec3(0, 0, 1));  // horizontal and orthogonal to the optical axis
+    if (x.norm() > 1e-9) {
+      x.normalize();
+      if (x.dot(T_wc_.R.col(0)) < 0) x = -x;
+      T_wc_.R.col(0) = x;
+      T_wc_.R.col(1) = z.cross(x);
+    }
+    return xi;
+  }
   T_wc_ = integrate(T_wc_, xi, dt);
   return xi;
 }

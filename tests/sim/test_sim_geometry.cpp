@@ -206,15 +206,34 @@ TEST(SimSe3, ExpOfConstantTwistMatchesClosedForm) {
 }
 
 TEST(SimRobot, FreeFlyingIgnoresComponentsOutsideTheDofSelection) {
-  FreeFlyingCamera r(Pose{}, DofSelection::NoOpticalAxisRotation);
+  FreeFlyingCamera r(Pose{}, DofSelection::ZAndYaw);
   Vec6 xi;
   xi << 0.1, 0.2, 0.3, 0.1, 0.2, 0.9;
   const Vec6 applied = r.step(xi, 0.04);
-  EXPECT_EQ(applied(5), 0);
-  Vec6 ex = xi;
-  ex(5) = 0;
+  Vec6 ex = Vec6::Zero();
+  ex(2) = xi(2);
+  ex(4) = xi(4);
+  EXPECT_EQ(applied, ex);
   const Pose expect = exp_se3(0.04 * ex);
   EXPECT_NEAR((r.camera_pose().t - expect.t).norm(), 0, 1e-15);
+}
+
+TEST(SimRobot, FiveDofCameraPansAndTiltsButNeverRolls) {
+  const Pose start = from_rpy(Vec3(0, -3, 0.5), 0, 0.2, 0.3);
+  FreeFlyingCamera r(start, DofSelection::NoOpticalAxisRotation);
+  std::mt19937_64 g(5);
+  std::uniform_real_distribution<Real> u(-0.5, 0.5);
+  for (int k = 0; k < 2000; ++k) {
+    Vec6 xi;
+    for (int c = 0; c < 6; ++c) xi(c) = u(g);
+    const Vec6 applied = r.step(xi, 0.04);
+    EXPECT_EQ(applied.head<3>(), xi.head<3>());  // translations as commanded
+    EXPECT_NEAR(applied(3), xi(3), 1e-12);       // tilt as commanded
+    EXPECT_NEAR(applied(4), xi(4), 1e-12);       // omega_y realised by the pan
+    EXPECT_NEAR(r.camera_pose().R.col(0).z(), 0, 1e-12) << "camera x left the horizontal";
+    const Mat3& R = r.camera_pose().R;
+    EXPECT_NEAR((R.transpose() * R - Mat3::Identity()).norm(), 0, 1e-12);
+  }
 }
 
 TEST(SimRobot, PlaneRobotStaysOnItsPlaneAndOnlyUsesVzWy) {

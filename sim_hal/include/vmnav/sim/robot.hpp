@@ -28,7 +28,9 @@ class RobotModel {
 };
 
 /// (a) Free-flying camera: T_wc <- T_wc exp(dt (mask .* xi)). Components outside the DOF
-/// selection are ignored (set to zero).
+/// selection are ignored (set to zero). With NoOpticalAxisRotation it is a roll-free 5-DOF
+/// camera (3 translations, tilt about camera x, pan about the world vertical z): omega_y is
+/// realised by panning, which induces an omega_z (reported in the applied twist).
 class FreeFlyingCamera : public RobotModel {
  public:
   FreeFlyingCamera(const Pose& initial, DofSelection dof);
@@ -37,6 +39,7 @@ class FreeFlyingCamera : public RobotModel {
 
  private:
   Vec6 mask_;
+  bool pan_tilt_;
 };
 
 /// (b) Camera on a plane (experiment 3): only v_z and omega_y are applied,

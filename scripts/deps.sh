@@ -2,7 +2,7 @@
 # Installs the Debian packages vmnav needs (only those missing), saying what it installs.
 # Sourced by scripts/main.sh and scripts/test.sh. Needs root (or sudo) on a fresh machine.
 set -euo pipefail
-VMNAV_DEBS=(cmake make g++ clang libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox)
+VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox)
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

@@ -407,7 +407,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     if (i != interest_set_) {
       out.status.set_changed = true;
       interest_set_ = i;
-      view_.set = -1;  // new set: new reference points, no normal prior
+      view_.set = -1;  // set changed: fresh reference points, no normal prior
       has_normal_prior_ = false;
     }
     if (i == last_set) final_servo_ = true;  // 6. M_{N-1} in view: classical servo to psi_N

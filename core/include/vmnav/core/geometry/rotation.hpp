@@ -42,7 +42,7 @@ Mat3 rotation_from_theta_u(const Vec3& thetau);
 inline Mat3 exp_so3(const Vec3& w) { return rotation_from_theta_u(w); }
 
 /// Exponential of a twist over one step: v_dt = (v dt, omega dt) (translation first, then
-/// rotation; both in the CURRENT frame c). Returns the displacement of the new frame c' in c:
+/// rotation; both in the CURRENT frame c). Returns the displacement of the moved frame c' in c:
 ///   X_c = dR X_c' + dt,  i.e. dR = cRc', dt = ctc',
 /// dR = exp([phi]x), dt = V rho, V = I + ((1 - cos)/theta^2) [phi]x + ((theta - sin)/theta^3) [phi]x^2,
 /// phi = omega dt, rho = v dt, theta = |phi|. Exact for small angles (series for theta < 0.25).

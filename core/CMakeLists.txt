@@ -1,5 +1,6 @@
 # vmnav::core -- the pure control core. No heap, no exceptions, no RTTI, no OS/I-O.
 # Every .cpp under core/src is part of it; headers live under core/include/vmnav/core.
+include(GNUInstallDirs)  # before the INSTALL_INTERFACE below uses CMAKE_INSTALL_INCLUDEDIR
 file(GLOB VMNAV_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(vmnav_core STATIC ${VMNAV_CORE_SOURCES})
 add_library(vmnav::core ALIAS vmnav_core)
@@ -24,7 +25,6 @@ target_compile_options(vmnav_core PRIVATE
 # Consumers inline core headers: they must not contract either.
 target_compile_options(vmnav_core INTERFACE -ffp-contract=off)
 
-include(GNUInstallDirs)
 install(TARGETS vmnav_core EXPORT vmnavTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

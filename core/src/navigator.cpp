@@ -99,8 +99,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   return Status::Ok;
 }
 
-Count Navigator::find_tracked(const TrackedFrame& frame, PointId id) const {
-  (void)frame;
+Count Navigator::find_tracked(PointId id) const {
   Count lo = 0;
   Count hi = sorted_count_;  // [lo, hi)
   while (lo < hi) {          // bounded: log2(kMaxTrackedPoints) + 1 iterations
@@ -157,7 +156,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // Correspondences psi_{j+1} <-> current view, over every tracked point of psi_{j+1}.
   Count m = 0;
   for (Count k = 0; k < next.count; ++k) {
-    const Count t = find_tracked(frame, next.points[k].id);
+    const Count t = find_tracked(next.points[k].id);
     if (t < 0) continue;
     corr_a_[m] = path.K.to_normalized(next.points[k].xp);
     corr_c_[m] = path.K.to_normalized(frame.points[t].xp);
@@ -172,7 +171,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     view.x_next[k] = path.K.to_normalized(next.points[next.find(id)].xp);
     set_prev_[k] = path.K.to_normalized(prev.points[prev.find(id)].xp);
     beta_[k] = 0;
-    const Count t = find_tracked(frame, id);
+    const Count t = find_tracked(id);
     if (t < 0) continue;
     sub_a_[ns] = view.x_next[k];
     sub_c_[ns] = path.K.to_normalized(frame.points[t].xp);
@@ -183,7 +182,6 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // Geometry current <- psi_{j+1}. General case, eq. (1)-(4): the same 4 reference points
   // (tracked, in M_j) define the structure of psi_{j+1} w.r.t. the current view and w.r.t.
   // psi_j, so the parallax beta measured between psi_{j+1} and psi_j (eq. 3) transfers.
-  geometry_status_ = Status::TooFewPoints;
   if (m >= 8 && ns >= 8) {
     Count ref_sub[4] = {-1, -1, -1, -1};
     bool have_refs = false;
@@ -226,13 +224,11 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
           view.ref_count = 4;
         }
       }
-      geometry_status_ = s;
     }
   }
   if (!view.has_geometry && m >= 4) {  // planar case: beta = 0
     AffineStructure cSn;
-    geometry_status_ = estimate_planar_structure(corr_a_, corr_c_, m, cSn);
-    if (geometry_status_ == Status::Ok) {
+    if (estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok) {
       view.cHn = cSn.bHa;
       view.c_c = Vec3::Zero();
       view.has_geometry = true;
@@ -246,7 +242,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   bool first = true;
   for (Count k = 0; k < set.count; ++k) {
     const PointId id = set.ids[k];
-    const Count t = find_tracked(frame, id);
+    const Count t = find_tracked(id);
     Vec2 xc;
     if (t >= 0) {
       xc = path.K.to_normalized(frame.points[t].xp);
@@ -372,14 +368,6 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
 
   const ImagePath& path = *path_;
   const Count last_set = path.set_count() - 1;
-  Count tracked_in_path = 0;
-  for (Count k = 0; k < frame.count; ++k)
-    for (Count i = 0; i < path.image_count; ++i)
-      if (path.images[i].find(frame.points[k].id) >= 0) {
-        ++tracked_in_path;
-        break;
-      }
-  out.status.tracked_count = tracked_in_path;
 
   // 4. Interest set selection (METHOD.md 6.3): the furthest M_j (within the lookahead) with
   // at least select_fraction of its points in view, never going backwards; or M_{i+1} when
@@ -417,6 +405,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   const Status vs = compute_set_view(frame, i, view_);
   out.status.interest_set = i;
   out.status.visible_count = view_.n_inside;
+  out.status.tracked_count = view_.n_tracked;
   out.status.transferred_count = view_.n_transferred;
   out.status.min_border_margin_px = view_.min_margin_px;
   if (vs != Status::Ok || view_.n_inside < params_.min_visible_points) {

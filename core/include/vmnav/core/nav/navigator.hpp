@@ -107,7 +107,7 @@ struct NavStatus {
   std::uint32_t tick{0};            ///< ticks since load()
   Count interest_set{-1};           ///< i of the interest set M_i (-1: none)
   Count visible_count{0};           ///< points of M_i in view (tracked or transferred)
-  Count tracked_count{0};           ///< points of the frame that belong to the path
+  Count tracked_count{0};           ///< points of M_i measured by the tracker this tick
   Count transferred_count{0};       ///< points of M_i predicted by transfer (not tracked)
   Real V_an{0}, V_s{0}, V_theta{0}; ///< objective values of the qualitative law
   Real final_error{0};              ///< RMS of s - s* in the final servo (normalized)
@@ -160,7 +160,8 @@ class Navigator {
   Status estimate_motion(SetView& view, Vec3& thetau);
   NavOutput fault(FaultReason reason, Status detail);
   Vec6 limit(const Vec6& v);
-  Count find_tracked(const TrackedFrame& frame, PointId id) const;
+  /// Index in the current frame of the tracked point `id`, or -1 (binary search).
+  Count find_tracked(PointId id) const;
 
   const ImagePath* path_{nullptr};
   NavigatorParams params_{};
@@ -177,7 +178,6 @@ class Navigator {
   Vec3 normal_prior_{0, 0, 1};
   bool has_normal_prior_{false};
   Count prior_set_{-1};
-  Status geometry_status_{Status::Ok};  ///< last transfer estimation's status
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

@@ -42,4 +42,8 @@ if(TARGET vmnav::sim)
     target_link_libraries(${n} PRIVATE vmnav::sim)
     target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   endforeach()
+  # The full-run no-heap replay counts allocations: link the counting allocator into it.
+  if(TARGET test_sim_noheap_run)
+    target_sources(test_sim_noheap_run PRIVATE $<TARGET_OBJECTS:vmnav_alloc_counter>)
+  endif()
 endif()

@@ -1,7 +1,11 @@
 // The navigator: METHOD.md 1.4, one step() per camera tick. See navigator.hpp for the contract.
 #include "vmnav/core/nav/navigator.hpp"
 
+#include <cmath>
+
+#include "vmnav/core/control/ground_regulation.hpp"
 #include "vmnav/core/control/ibvs.hpp"
+#include "vmnav/core/control/moments.hpp"
 #include "vmnav/core/control/qualitative_law.hpp"
 #include "vmnav/core/geometry/decomposition.hpp"
 #include "vmnav/core/geometry/rotation.hpp"
@@ -13,7 +17,9 @@ namespace {
 bool params_valid(const NavigatorParams& p) {
   const Real reals[] = {p.lambda, p.p, p.alpha_px, p.k, p.p_theta, p.z_star, p.d_plane,
                         p.select_fraction, p.satisfied_tolerance, p.final_lambda,
-                        p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max};
+                        p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max,
+                        p.base_offset_m, p.final_k_bearing, p.final_h_approach,
+                        p.skip_scale_margin, p.final_ibvs_distance_m};
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
@@ -22,7 +28,11 @@ bool params_valid(const NavigatorParams& p) {
          p.final_threshold > 0 && p.v_max > 0 && p.w_max > 0 && p.min_visible_points >= 4 &&
          p.min_visible_points <= kMaxPointsPerSet && p.lost_ticks_to_fault >= 1 &&
          p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages &&
-         p.final_converged_ticks >= 1;
+         p.final_converged_ticks >= 1 && p.base_offset_m >= 0 && p.final_k_bearing > 0 &&
+         p.final_h_approach > 0 && p.skip_scale_margin >= 0 &&
+         p.final_ibvs_distance_m >= 0 &&
+         (p.final_servo == FinalServoKind::ImageBased ||
+          (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw));
 }
 
 control::QualitativeLawParams law_params(const NavigatorParams& p, const Intrinsics& K) {
@@ -53,6 +63,70 @@ control::IbvsParams ibvs_params(const NavigatorParams& p) {
   q.w_max = p.w_max;
   q.convergence_threshold = p.final_threshold;
   return q;
+}
+
+control::GroundRegulationParams ground_params(const NavigatorParams& p) {
+  control::GroundRegulationParams q;
+  q.gamma = p.final_lambda;
+  q.k = p.final_k_bearing;
+  q.h = p.final_h_approach;
+  q.v_max = p.v_max;
+  q.w_max = p.w_max;
+  return q;
+}
+
+// RMS over the n points of |s - s*| (normalized), the final servo's convergence measure.
+Real rms_error(const Vec2* s, const Vec2* s_star, Count n) {
+  Real sum = 0;
+  for (Count k = 0; k < n; ++k) sum += (s[k] - s_star[k]).squaredNorm();
+  return n > 0 ? std::sqrt(sum / static_cast<Real>(n)) : 0;
+}
+
+// Has the camera reached psi_j's scale of M_j (METHOD.md 6.3, amended)? Along a corridor or
+// any approach, far sets are in view long before the robot is near them; skipping to M_j on
+// visibility alone made the robot drive straight to the goal. So a skip also needs the area
+// of M_j (eq. 8, same points) to have passed its value in psi_j, in the direction it changes
+// from psi_j to psi_{j+1}; no condition when that change is below `margin` (sideways moves).
+// Undecidable (degenerate moments): not reached.
+bool scale_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Count n, Real margin) {
+  control::Moments mc;
+  control::Moments mp;
+  control::Moments mn;
+  if (control::compute_moments(x, n, mc) != Status::Ok ||
+      control::compute_moments(x_prev, n, mp) != Status::Ok ||
+      control::compute_moments(x_next, n, mn) != Status::Ok)
+    return false;
+  if (mn.a > mp.a * (1 + margin)) return mc.a >= mp.a;  // approaching M_j
+  if (mn.a < mp.a * (1 - margin)) return mc.a <= mp.a;  // moving away from M_j
+  return true;
+}
+
+// Of the candidates with every point in front of both cameras, the one closest to a ground
+// motion: rotation about the camera's y axis only, translation with no y component.
+// Statuses: those of homography_candidates; NoValidSolution (no visible candidate).
+Status select_planar_motion(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n,
+                            geometry::HomographyDecomposition& out) {
+  out = geometry::HomographyDecomposition{};
+  geometry::HomographyCandidates cands;
+  const Status s = geometry::homography_candidates(cHn, xn, xc, n, cands);
+  if (s != Status::Ok) return s;
+  Count best = -1;
+  Real best_score = 0;
+  for (Count k = 0; k < cands.count; ++k) {
+    if (!cands.visible[k] && cands.count > 1) continue;
+    const Mat3& R = cands.solution[k].bRa;
+    const Vec3& t = cands.solution[k].bta_over_d;
+    const Real tn = t.norm();
+    const Real score = std::fabs(R(0, 1)) + std::fabs(R(1, 0)) + std::fabs(R(1, 2)) +
+                       std::fabs(R(2, 1)) + (tn > 0 ? std::fabs(t.y()) / tn : 0);
+    if (best < 0 || score < best_score) {
+      best = k;
+      best_score = score;
+    }
+  }
+  if (best < 0) return Status::NoValidSolution;
+  out = cands.solution[best];
+  return Status::Ok;
 }
 
 bool inside_image(const ImagePath& path, const Vec2& xn, Real& margin_px) {
@@ -87,6 +161,10 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   set_lost_latched_ = false;
   has_normal_prior_ = false;
   prior_set_ = -1;
+  cRn_ = Mat3::Identity();
+  ctn_over_d_ = Vec3::Zero();
+  ground_backward_ = false;
+  ground_ibvs_ = false;
   view_ = SetView{};
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
@@ -266,6 +344,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     first = false;
     view.x[view.n] = xc;
     view.x_next[view.n] = view.x_next[k];
+    view.x_prev[view.n] = set_prev_[k];
     view.rho[view.n] = 1;
     ++view.n;
   }
@@ -299,11 +378,21 @@ Status Navigator::estimate_motion(SetView& view, Vec3& thetau) {
     }
   }
   geometry::HomographyDecomposition dec;
-  const Vec3* prior = (has_normal_prior_ && prior_set_ == view.set) ? &normal_prior_ : nullptr;
-  const Status s = geometry::decompose_homography(view.cHn, pa, pc, np, prior, dec);
-  if (s != Status::Ok) return s;
+  if (params_.dof == DofSelection::ZAndYaw) {
+    // A camera on the ground: the true motion is a yaw with a horizontal translation, which
+    // picks the physical candidate far better than a normal prior (the virtual plane of the
+    // reference points changes with them, and the twin solution is then chosen at random).
+    const Status s = select_planar_motion(view.cHn, pa, pc, np, dec);
+    if (s != Status::Ok) return s;
+  } else {
+    const Vec3* prior = (has_normal_prior_ && prior_set_ == view.set) ? &normal_prior_ : nullptr;
+    const Status s = geometry::decompose_homography(view.cHn, pa, pc, np, prior, dec);
+    if (s != Status::Ok) return s;
+  }
   normal_prior_ = dec.n_a;
   has_normal_prior_ = true;
+  cRn_ = dec.bRa;
+  ctn_over_d_ = dec.bta_over_d;
   prior_set_ = view.set;
   // theta-u of nRc = cRn^T: the rotation taking current camera coordinates into psi_{i+1}'s.
   const Status st = geometry::theta_u_from_rotation(dec.bRa.transpose(), thetau);
@@ -380,7 +469,10 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
       candidate_.set = -1;
       if (compute_set_view(frame, j, candidate_) != Status::Ok) continue;
       const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
-      if (static_cast<Real>(candidate_.n_inside) >= needed) {
+      if (static_cast<Real>(candidate_.n_inside) >= needed &&
+          (!params_.skip_needs_scale ||
+           scale_reached(candidate_.x, candidate_.x_prev, candidate_.x_next, candidate_.n,
+                        params_.skip_scale_margin))) {
         i = j;
         break;
       }
@@ -423,7 +515,39 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   const Status ms = estimate_motion(view_, thetau);
 
   Vec6 v = Vec6::Zero();
-  if (final_servo_) {
+  if (final_servo_ && params_.final_servo == FinalServoKind::GroundRobot && !ground_ibvs_) {
+    // 6'. Final servo of a (v, omega) base: the pose of the current view in psi_N's frame
+    // from cHn's decomposition (metric with d_plane), then the polar law.
+    if (ms != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
+    const Mat3 nRc = cRn_.transpose();
+    const Vec3 ntc = -(nRc * ctn_over_d_) * params_.d_plane;
+    control::PlanarPose pose;
+    const Status ps = control::planar_pose_from_camera(nRc, ntc, params_.base_offset_m, pose);
+    if (ps != Status::Ok) return fault(FaultReason::GeometryFailure, ps);
+    control::GroundRegulationOutput go;
+    const Status gs =
+        control::compute_ground_regulation(pose, ground_backward_, ground_params(params_), go);
+    if (gs != Status::Ok) return fault(FaultReason::LawFailure, gs);
+    ground_backward_ = go.backward;
+    // Close to the goal the polar angles lose their meaning (atan2 of a vanishing t/d); the
+    // lateral offset is gone, so eq. (7) with (v_z, w_y) can finish the last millimetres.
+    if (go.e < params_.final_ibvs_distance_m) ground_ibvs_ = true;
+    out.status.final_error = rms_error(view_.x, view_.x_next, view_.n);
+    out.status.final_distance = go.e;
+    out.status.state = NavState::FinalServo;
+    converged_ticks_ = out.status.final_error < params_.final_threshold ? converged_ticks_ + 1 : 0;
+    if (converged_ticks_ >= params_.final_converged_ticks) {
+      out.status.state = NavState::Converged;
+      out.v = Vec6::Zero();
+      v_prev_ = Vec6::Zero();
+      last_ = out;
+      return out;
+    }
+    // Only (v_z, omega_y) are commanded (dof ZAndYaw): the sideways motion of a camera
+    // ahead of the axle (camera_twist_from_base's v_x) is the base's doing, not an input.
+    v = control::camera_twist_from_base(go.v, go.omega, params_.base_offset_m);
+    v(0) = 0;
+  } else if (final_servo_) {
     // 6. Final servo, eq. (7): s = M_{N-1} in the current view, s* = the same in psi_N.
     Real Z[kMaxPointsPerSet];
     for (Count k = 0; k < view_.n; ++k) Z[k] = params_.d_plane * view_.rho[k];

@@ -148,7 +148,18 @@ def exp3():
         "path": {"key_poses": keys, "max_incidence_deg": 82, "min_shared_points": 8},
         "initial_pose": keys[0],
         "robot": {"model": "plane"},
-        "controller": controller("z_and_yaw"),
+        # (v_z, w_y) cannot cancel a lateral offset with eq. (7): pose regulation ends the motion.
+        # p_theta 0.5: with (v_z, w_y) yaw is also the only lateral visibility control; at 0.1
+        # the robot backed away from M_0 and stalled (orientation against visibility).
+        # skip_needs_scale: the whole corridor is in view from psi_0; on visibility alone the
+        # selection jumped to M_8 at tick 2 and the robot drove straight to the goal.
+        # d_plane 4 m: the scene's distance from the key views (it scales the pose the
+        # ground-robot final servo regulates; at 1 m the pose was 4x too small and the
+        # robot with the 0.3 m camera offset was lost; exp4 stalls at 0.67 mm with 5 m).
+        "controller": controller("z_and_yaw", p_theta=0.5, skip_needs_scale=True, d_plane=4.0,
+                                 final_servo="ground_robot", base_offset_m=0.0,
+                                 final_k_bearing=6.0, final_h_approach=8.0,
+                                 final_ibvs_distance_m=0.002),
         "baseline": BASELINE,
         "simulation": {"dt": 0.04, "max_iterations": 4000, "noise_px": 0.0, "loss_rate": 0.0,
                        "seed": 1, "fault_stop_ticks": 25},
@@ -161,6 +172,7 @@ def exp4():
     s["description"] = ("exp3's corridor and path with a differential-drive robot carrying the "
                         "camera 0.3 m ahead of its wheel axis.")
     s["robot"] = {"model": "unicycle", "camera_offset_m": 0.3, "rotation_weight_m": 1.0}
+    s["controller"]["base_offset_m"] = 0.3  # the controller's model of the robot
     return s
 
 

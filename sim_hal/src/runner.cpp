@@ -64,6 +64,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     tracker.track(rec.pose, *frame);
     rec.frame_points = frame->count;
     const NavOutput out = ctrl->step(*frame, t);
+    if (opt.on_tick) opt.on_tick(*frame, t, out);
     rec.v = out.v;
     rec.status = out.status;
     const Pose rel = relative(goal, rec.pose);

@@ -220,9 +220,22 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.satisfied_tolerance = o.num("satisfied_tolerance", n.satisfied_tolerance);
   n.min_visible_points = static_cast<Count>(o.integer("min_visible_points", n.min_visible_points));
   n.lost_ticks_to_fault = static_cast<Count>(o.integer("lost_ticks_to_fault", n.lost_ticks_to_fault));
+  n.selection_lookahead = static_cast<Count>(o.integer("selection_lookahead", n.selection_lookahead));
+  n.skip_needs_scale = o.boolean("skip_needs_scale", n.skip_needs_scale);
+  n.skip_scale_margin = o.num("skip_scale_margin", n.skip_scale_margin);
   n.final_lambda = o.positive("final_lambda", n.final_lambda);
   n.final_threshold = o.positive("final_threshold", n.final_threshold);
   n.final_converged_ticks = static_cast<Count>(o.integer("final_converged_ticks", n.final_converged_ticks));
+  if (o.has("final_servo")) {
+    const std::string fs = o.str("final_servo", "");
+    if (fs == "image_based") n.final_servo = FinalServoKind::ImageBased;
+    else if (fs == "ground_robot") n.final_servo = FinalServoKind::GroundRobot;
+    else o.fail_key("final_servo", "unknown value '" + fs + "' (image_based | ground_robot)");
+  }
+  n.base_offset_m = o.num("base_offset_m", n.base_offset_m);
+  n.final_k_bearing = o.positive("final_k_bearing", n.final_k_bearing);
+  n.final_h_approach = o.positive("final_h_approach", n.final_h_approach);
+  n.final_ibvs_distance_m = o.num("final_ibvs_distance_m", n.final_ibvs_distance_m);
   n.v_max = o.positive("v_max", n.v_max);
   n.w_max = o.positive("w_max", n.w_max);
   n.dv_max = o.num("dv_max", n.dv_max);
@@ -234,6 +247,13 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   if (n.min_visible_points < 1) o.fail_key("min_visible_points", "must be >= 1");
   if (n.lost_ticks_to_fault < 1) o.fail_key("lost_ticks_to_fault", "must be >= 1");
   if (n.final_converged_ticks < 1) o.fail_key("final_converged_ticks", "must be >= 1");
+  if (n.selection_lookahead < 0 || n.selection_lookahead >= kMaxPathImages)
+    o.fail_key("selection_lookahead", "must be in [0, 31]");
+  if (!(n.skip_scale_margin >= 0)) o.fail_key("skip_scale_margin", "must be >= 0");
+  if (!(n.final_ibvs_distance_m >= 0)) o.fail_key("final_ibvs_distance_m", "must be >= 0");
+  if (!(n.base_offset_m >= 0)) o.fail_key("base_offset_m", "must be >= 0");
+  if (n.final_servo == FinalServoKind::GroundRobot && n.dof != DofSelection::ZAndYaw)
+    o.fail_key("final_servo", "ground_robot needs dof z_and_yaw");
   o.finish();
 }
 

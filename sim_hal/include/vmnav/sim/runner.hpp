@@ -52,6 +52,8 @@ struct RunOptions {
   int max_iterations{-1};                 ///< < 0: the scenario's
   bool quiet{false};
   std::function<void(const std::string&)> log;  ///< progress lines (stdout if empty)
+  /// Called every tick with the controller's exact input and output (recording, replay).
+  std::function<void(const TrackedFrame&, Real t, const NavOutput&)> on_tick;
 };
 
 struct RunResult {

@@ -23,6 +23,13 @@ namespace vmnav {
 /// All6, NoOpticalAxisRotation (5 DOF, experiments 1-2), ZAndYaw (vz, wy: experiment 3).
 using DofSelection = control::DofSelection;
 
+/// How the motion ends once M_{N-1} is the interest set (METHOD.md 4).
+enum class FinalServoKind : std::uint8_t {
+  ImageBased = 0,  ///< classical IBVS to psi_N, eq. (7): holonomic cameras (5 or 6 DOF)
+  GroundRobot,     ///< pose regulation of a (v, omega) base from cHn (ground_regulation.hpp):
+                   ///< with (v_z, omega_y) only, eq. (7) cannot cancel a lateral offset
+};
+
 /// Every tunable of the navigator, with the defaults of METHOD.md 6.5 (f = 800 px, dt = 0.04 s).
 struct NavigatorParams {
   // Qualitative law (section 3).
@@ -43,11 +50,22 @@ struct NavigatorParams {
   Count min_visible_points{4};     ///< fewer visible points of the interest set = "lost" tick
   Count lost_ticks_to_fault{10};   ///< consecutive lost ticks before the SetLost fault
   Count selection_lookahead{3};    ///< sets M_{i+1}..M_{i+L} examined per tick (cost bound)
+  bool skip_needs_scale{false};    ///< skipping to M_j also needs psi_j's scale of M_j reached
+                                   ///< (area of M_j, eq. 8): for long views (corridors), where
+                                   ///< far sets are in view long before the robot nears them
+  Real skip_scale_margin{0.05};    ///< ... checked only when M_j's area changes by more than
+                                   ///< this share from psi_j to psi_{j+1} [-]
 
   // Final servo (section 4).
   Real final_lambda{1};            ///< IBVS gain [1/s]
   Real final_threshold{1e-5};      ///< convergence: RMS of s - s* (normalized) below this [-]
   Count final_converged_ticks{5};  ///< ... for this many consecutive ticks
+  FinalServoKind final_servo{FinalServoKind::ImageBased};  ///< GroundRobot needs dof ZAndYaw
+  Real base_offset_m{0};           ///< GroundRobot: camera ahead of the wheel axis [m], >= 0
+  Real final_k_bearing{3};         ///< GroundRobot: bearing gain k [1/s] (final_lambda = gamma)
+  Real final_h_approach{1};        ///< GroundRobot: approach-direction weight h [-]
+  Real final_ibvs_distance_m{0.02};///< GroundRobot: eq. (7) takes over (latched) below this
+                                   ///< base distance to psi_N (d_plane units) [m]; 0: never
 
   // Velocity limits (METHOD.md 6.4), applied in this order: saturation, then rate limit.
   Real v_max{0.5};                 ///< |v| limit [m/s]
@@ -111,6 +129,7 @@ struct NavStatus {
   Count transferred_count{0};       ///< points of M_i predicted by transfer (not tracked)
   Real V_an{0}, V_s{0}, V_theta{0}; ///< objective values of the qualitative law
   Real final_error{0};              ///< RMS of s - s* in the final servo (normalized)
+  Real final_distance{0};           ///< GroundRobot final servo: base distance to psi_N's [m]
   Real min_border_margin_px{0};     ///< min distance of M_i's points to the image border [px]
   bool set_changed{false};          ///< the interest set changed this tick
 };
@@ -141,6 +160,7 @@ class Navigator {
     Count n{0};                        ///< points of M_j with a known current position
     Vec2 x[kMaxPointsPerSet];          ///< current view, normalized
     Vec2 x_next[kMaxPointsPerSet];     ///< psi_{j+1}, normalized
+    Vec2 x_prev[kMaxPointsPerSet];     ///< psi_j, normalized
     Real rho[kMaxPointsPerSet];        ///< depth ratio Z_current / d_{j+1} (eq. 6)
     Count n_tracked{0};                ///< of n, measured by the tracker
     Count n_transferred{0};            ///< of n, predicted by transfer (eq. 4)
@@ -178,6 +198,10 @@ class Navigator {
   Vec3 normal_prior_{0, 0, 1};
   bool has_normal_prior_{false};
   Count prior_set_{-1};
+  Mat3 cRn_{Mat3::Identity()};     ///< last estimate_motion: rotation psi_{i+1} -> current
+  Vec3 ctn_over_d_{Vec3::Zero()};  ///< ... and translation / d_{i+1}, current frame
+  bool ground_backward_{false};    ///< GroundRobot final servo: backing up to the goal
+  bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

@@ -82,13 +82,15 @@ Real rms_error(const Vec2* s, const Vec2* s_star, Count n) {
   return n > 0 ? std::sqrt(sum / static_cast<Real>(n)) : 0;
 }
 
-// Has the camera reached psi_j's scale of M_j (METHOD.md 6.3, amended)? Along a corridor or
-// any approach, far sets are in view long before the robot is near them; skipping to M_j on
-// visibility alone made the robot drive straight to the goal. So a skip also needs the area
-// of M_j (eq. 8, same points) to have passed its value in psi_j, in the direction it changes
-// from psi_j to psi_{j+1}; no condition when that change is below `margin` (sideways moves).
-// Undecidable (degenerate moments): not reached.
-bool scale_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Count n, Real margin) {
+// Has the camera made psi_j's progress on M_j (METHOD.md 6.3, amended)? When the scene stays
+// in view (an object, a corridor) far sets are "visible" long before the robot is near them;
+// skipping to M_j on visibility alone made the robot jump to the last set within 5 ticks and
+// run the final servo from the start. So a skip also needs: when M_j's area (eq. 8, same
+// points) changes by more than `margin` from psi_j to psi_{j+1}, the current area has passed
+// psi_j's in that direction; otherwise (rising, turning, sideways) the current image of M_j is
+// no further from psi_{j+1}'s than psi_j's is (RMS, within 1 + margin). Undecidable
+// (degenerate moments): no.
+bool progress_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Count n, Real margin) {
   control::Moments mc;
   control::Moments mp;
   control::Moments mn;
@@ -98,7 +100,14 @@ bool scale_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Count 
     return false;
   if (mn.a > mp.a * (1 + margin)) return mc.a >= mp.a;  // approaching M_j
   if (mn.a < mp.a * (1 - margin)) return mc.a <= mp.a;  // moving away from M_j
-  return true;
+  // No scale change (rising, turning, sideways): the image of M_j must be no further from psi_{j+1}'s than psi_j's is.
+  Real d_next = 0;
+  Real d_key = 0;
+  for (Count k = 0; k < n; ++k) {
+    d_next += (x[k] - x_next[k]).squaredNorm();
+    d_key += (x_prev[k] - x_next[k]).squaredNorm();
+  }
+  return d_next <= d_key * (1 + margin) * (1 + margin);
 }
 
 // Of the candidates with every point in front of both cameras, the one closest to a ground
@@ -120,6 +129,33 @@ Status select_planar_motion(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Cou
     const Real score = std::fabs(R(0, 1)) + std::fabs(R(1, 0)) + std::fabs(R(1, 2)) +
                        std::fabs(R(2, 1)) + (tn > 0 ? std::fabs(t.y()) / tn : 0);
     if (best < 0 || score < best_score) {
+      best = k;
+      best_score = score;
+    }
+  }
+  if (best < 0) return Status::NoValidSolution;
+  out = cands.solution[best];
+  return Status::Ok;
+}
+
+// Of the candidates with every point in front of both cameras, the one whose translation is
+// most nearly parallel to the measured epipole (either sign: the epipole is projective).
+// Statuses: those of homography_candidates; NoValidSolution (no visible candidate).
+Status select_along_epipole(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n,
+                            const Vec3& epipole, geometry::HomographyDecomposition& out) {
+  out = geometry::HomographyDecomposition{};
+  geometry::HomographyCandidates cands;
+  const Status s = geometry::homography_candidates(cHn, xn, xc, n, cands);
+  if (s != Status::Ok) return s;
+  const Vec3 e = epipole.normalized();
+  Count best = -1;
+  Real best_score = 0;
+  for (Count k = 0; k < cands.count; ++k) {
+    if (!cands.visible[k] && cands.count > 1) continue;
+    const Vec3& t = cands.solution[k].bta_over_d;
+    const Real tn = t.norm();
+    const Real score = tn > 0 ? std::fabs(t.dot(e)) / tn : 1;
+    if (best < 0 || score > best_score) {
       best = k;
       best_score = score;
     }
@@ -384,6 +420,12 @@ Status Navigator::estimate_motion(SetView& view, Vec3& thetau) {
     // reference points changes with them, and the twin solution is then chosen at random).
     const Status s = select_planar_motion(view.cHn, pa, pc, np, dec);
     if (s != Status::Ok) return s;
+  } else if (view.general && view.c_c.norm() > 0) {
+    // With parallax the epipole c_c (the direction of c t n) is measured by all the points:
+    // the physical candidate is the one whose translation lies along it; the normal prior
+    // cannot tell the twins apart at a change of set (it is reset) or of reference points.
+    const Status s = select_along_epipole(view.cHn, pa, pc, np, view.c_c, dec);
+    if (s != Status::Ok) return s;
   } else {
     const Vec3* prior = (has_normal_prior_ && prior_set_ == view.set) ? &normal_prior_ : nullptr;
     const Status s = geometry::decompose_homography(view.cHn, pa, pc, np, prior, dec);
@@ -470,8 +512,8 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
       if (compute_set_view(frame, j, candidate_) != Status::Ok) continue;
       const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
       if (static_cast<Real>(candidate_.n_inside) >= needed &&
-          (!params_.skip_needs_scale ||
-           scale_reached(candidate_.x, candidate_.x_prev, candidate_.x_next, candidate_.n,
+          (!params_.skip_needs_progress ||
+           progress_reached(candidate_.x, candidate_.x_prev, candidate_.x_next, candidate_.n,
                         params_.skip_scale_margin))) {
         i = j;
         break;

@@ -151,12 +151,10 @@ def exp3():
         # (v_z, w_y) cannot cancel a lateral offset with eq. (7): pose regulation ends the motion.
         # p_theta 0.5: with (v_z, w_y) yaw is also the only lateral visibility control; at 0.1
         # the robot backed away from M_0 and stalled (orientation against visibility).
-        # skip_needs_scale: the whole corridor is in view from psi_0; on visibility alone the
-        # selection jumped to M_8 at tick 2 and the robot drove straight to the goal.
         # d_plane 4 m: the scene's distance from the key views (it scales the pose the
         # ground-robot final servo regulates; at 1 m the pose was 4x too small and the
         # robot with the 0.3 m camera offset was lost; exp4 stalls at 0.67 mm with 5 m).
-        "controller": controller("z_and_yaw", p_theta=0.5, skip_needs_scale=True, d_plane=4.0,
+        "controller": controller("z_and_yaw", p_theta=0.5, d_plane=4.0,
                                  final_servo="ground_robot", base_offset_m=0.0,
                                  final_k_bearing=6.0, final_h_approach=8.0,
                                  final_ibvs_distance_m=0.002),

@@ -221,7 +221,7 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.min_visible_points = static_cast<Count>(o.integer("min_visible_points", n.min_visible_points));
   n.lost_ticks_to_fault = static_cast<Count>(o.integer("lost_ticks_to_fault", n.lost_ticks_to_fault));
   n.selection_lookahead = static_cast<Count>(o.integer("selection_lookahead", n.selection_lookahead));
-  n.skip_needs_scale = o.boolean("skip_needs_scale", n.skip_needs_scale);
+  n.skip_needs_progress = o.boolean("skip_needs_progress", n.skip_needs_progress);
   n.skip_scale_margin = o.num("skip_scale_margin", n.skip_scale_margin);
   n.final_lambda = o.positive("final_lambda", n.final_lambda);
   n.final_threshold = o.positive("final_threshold", n.final_threshold);

@@ -119,7 +119,9 @@ TEST(GroundRegulation, LyapunovFunctionDecreases) {
       ASSERT_EQ(compute_ground_regulation(p, false, params, out), Status::Ok);
       ASSERT_FALSE(out.backward);
       const Real V = (out.e * out.e + out.alpha * out.alpha + params.h * out.theta * out.theta) / 2;
-      if (V_prev >= 0) ASSERT_LE(V, V_prev + 1e-12) << "trial " << trial << " tick " << k;
+      if (V_prev >= 0) {
+        ASSERT_LE(V, V_prev + 1e-12) << "trial " << trial << " tick " << k;
+      }
       V_prev = V;
       integrate(p, out.v, out.omega, 1e-3);
     }

@@ -6,7 +6,9 @@
 //   3. visible points      (for every M_i, which of its points project inside the image)
 //   4. interest set        (furthest set with enough of it in view, never going backwards)
 //   5. control law         (qualitative law, eq. 27-28, on the interest set M_i)
-//   6. final servo         (classical IBVS to psi_N, eq. 7, once M_{N-1} is in view) -> stop
+//   6. final servo         (classical IBVS to psi_N, eq. 7, once M_{N-1} is in view) -> stop;
+//                          for a (v, omega) ground robot, pose regulation from cHn first
+//                          (FinalServoKind::GroundRobot, control/ground_regulation.hpp)
 //
 // The navigator owns no time source: the tick time is passed in. The same inputs give the
 // same outputs, bit for bit. No heap; the state is this fixed-size object.
@@ -39,7 +41,8 @@ struct NavigatorParams {
   Real k{20};                ///< smooth-step curvature (eq. 12), normalized units [-]
   Real p_theta{0.1};         ///< orientation interval half-width (eq. 24) [rad]
   Real z_star{1};            ///< Z* of L_an (eq. 17) [m, unknown scale]
-  Real d_plane{1};           ///< d_{i+1} of L_xj (eq. 21) [m, unknown scale]
+  Real d_plane{1};           ///< d_{i+1} of L_xj (eq. 21) [m, unknown scale]; also the metric
+                             ///< scale of the GroundRobot final servo's pose
   bool use_eps{true};        ///< keep eps_1, eps_2 in L_an (eq. 18)
   bool weight_rows{true};    ///< weight rows by activation (METHOD.md 6.2)
   DofSelection dof{DofSelection::NoOpticalAxisRotation};
@@ -50,11 +53,11 @@ struct NavigatorParams {
   Count min_visible_points{4};     ///< fewer visible points of the interest set = "lost" tick
   Count lost_ticks_to_fault{10};   ///< consecutive lost ticks before the SetLost fault
   Count selection_lookahead{3};    ///< sets M_{i+1}..M_{i+L} examined per tick (cost bound)
-  bool skip_needs_scale{false};    ///< skipping to M_j also needs psi_j's scale of M_j reached
-                                   ///< (area of M_j, eq. 8): for long views (corridors), where
-                                   ///< far sets are in view long before the robot nears them
-  Real skip_scale_margin{0.05};    ///< ... checked only when M_j's area changes by more than
-                                   ///< this share from psi_j to psi_{j+1} [-]
+  bool skip_needs_progress{true};  ///< skipping to M_j also needs psi_j's progress on M_j: its
+                                   ///< area (eq. 8) or, without scale change, its image (see
+                                   ///< navigator.cpp progress_reached); false = METHOD.md 6.3
+  Real skip_scale_margin{0.05};    ///< area change psi_j -> psi_{j+1} that counts as a scale
+                                   ///< change, and the image-distance tolerance [-]
 
   // Final servo (section 4).
   Real final_lambda{1};            ///< IBVS gain [1/s]

@@ -2,7 +2,8 @@
 # Installs the Debian packages vmnav needs (only those missing), saying what it installs.
 # Sourced by scripts/main.sh and scripts/test.sh. Needs root (or sudo) on a fresh machine.
 set -euo pipefail
-VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox)
+VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox
+  graphviz)  # graphviz: the memory graph picture (vmnav-sim memory ..., memory.png)
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

@@ -82,6 +82,25 @@ def object_path():
     return keys
 
 
+def look(pos, target):
+    return {"position": r3(pos), "look_at": r3(target), "up": [0, 0, 1]}
+
+
+# The visual memory (issue 4): the key views with one view between each pair, plus views
+# that are not on the path: branches (the object from both sides, a view past the goal),
+# dead ends (looking away from the object) and another part of the scene (the back wall).
+OBJECT_MEMORY = {
+    "start_from_memory": True, "between": 1,
+    "extra_views": [
+        look([1.5, -2.5, 0.5], [0, 0, 0.4]), look([-1.5, -2.5, 0.5], [0, 0, 0.4]),
+        look([0.9, -1.2, 1.4], [0.9, -0.41, 0.78]), look([0, -4.5, 0.3], [0, -3.5, 0.3]),
+        look([0, -3.5, 0.3], [-1, -3.5, 0.3]), look([0.0, -0.2, 1.2], [0, 1.0, 0.9]),
+    ],
+    "keypoints": {"seed": 7, "flipped_bits": 8, "random_fraction": 0.0, "swapped_fraction": 0.0},
+    "min_edge_matches": 20, "hop_cost": 0.003, "max_replans": 5,
+}
+
+
 def exp1():
     keys = object_path()
     return {
@@ -93,6 +112,7 @@ def exp1():
         "path": {"key_poses": keys, "max_incidence_deg": 70, "min_shared_points": 8},
         "initial_pose": keys[0],
         "robot": {"model": "free_flying"},
+        "memory": OBJECT_MEMORY,
         "controller": controller("no_optical_axis_rotation"),
         "baseline": BASELINE,
         "simulation": {"dt": 0.04, "max_iterations": 4000, "noise_px": 0.0, "loss_rate": 0.0,
@@ -137,6 +157,22 @@ def corridor_keys():
     return [{"position": [x, y, H], "rpy_deg": [0.0, 0.0, yaw]} for (x, y, yaw) in spec]
 
 
+def yaw_view(x, y, yaw_deg):
+    return {"position": [x, y, H], "rpy_deg": [0.0, 0.0, yaw_deg]}
+
+
+# Corridor memory: 3 views between the key views, a side lane (views 1 m to the left and
+# right of the path), a view back down the corridor, dead ends facing the walls.
+CORRIDOR_MEMORY = {
+    "start_from_memory": True, "between": 3,
+    "extra_views": [yaw_view(2.0, 1.0, 0.0), yaw_view(4.0, 1.0, 0.0), yaw_view(6.0, -1.0, 0.0),
+                    yaw_view(4.0, 0.0, 180.0), yaw_view(9.0, 0.0, 90.0), yaw_view(5.0, 0.0, -70.0)],
+    "keypoints": {"seed": 9, "flipped_bits": 8, "random_fraction": 0.0, "swapped_fraction": 0.0},
+    "min_edge_matches": 20, "min_edge_share": 0.5, "hop_cost": 0.001,
+    "max_replans": 5,
+}
+
+
 def exp3():
     keys = corridor_keys()
     return {
@@ -148,6 +184,7 @@ def exp3():
         "path": {"key_poses": keys, "max_incidence_deg": 82, "min_shared_points": 8},
         "initial_pose": keys[0],
         "robot": {"model": "plane"},
+        "memory": CORRIDOR_MEMORY,
         # (v_z, w_y) cannot cancel a lateral offset with eq. (7): pose regulation ends the motion.
         # p_theta 0.5: with (v_z, w_y) yaw is also the only lateral visibility control; at 0.1
         # the robot backed away from M_0 and stalled (orientation against visibility).

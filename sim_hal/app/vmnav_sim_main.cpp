@@ -1,85 +1,268 @@
-// vmnav-sim: runs a scenario in lockstep and writes trajectory.csv, summary.json and plots.
-//   vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline] [--quiet]
-//             [--max-iterations N] [--no-plots]
+// vmnav-sim: the host simulation's command line (usage() below is the manual).
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "vmnav/sim/memory_run.hpp"
 #include "vmnav/sim/runner.hpp"
 
 namespace {
-void usage(std::ostream& o) {
-  o << "usage: vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline]\n"
-       "                 [--quiet] [--max-iterations N] [--no-plots]\n";
-}
-}  // namespace
 
-int main(int argc, char** argv) {
-  std::string scenario_file, out_dir;
+using vmnav::sim::Scenario;
+
+void usage(std::ostream& o) {
+  o << "usage:\n"
+       "  vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline]\n"
+       "            [--quiet] [--max-iterations N] [--no-plots] [--memory FILE.vmm] [--from-path]\n"
+       "      Runs a scenario in lockstep; writes DIR/trajectory.csv, summary.json and PNG plots.\n"
+       "      A scenario with a \"memory\" section (start_from_memory true) starts from its visual\n"
+       "      memory: learnt from the scenario's views (or loaded with --memory), the initial\n"
+       "      view localized, the image path planned, re-planned when the interest set is lost;\n"
+       "      DIR/memory.png shows the graph with the first plan. --from-path: the key poses'\n"
+       "      path instead (the baseline always uses it).\n"
+       "  vmnav-sim memory build --scenario FILE --out FILE.vmm [--png FILE.png]\n"
+       "      Learns the scenario's memory and writes the memory file (docs/memory-format.md).\n"
+       "  vmnav-sim memory inspect FILE.vmm [--png FILE.png]\n"
+       "      Loads a memory file (every check of the robot's loader) and prints the graph.\n"
+       "  vmnav-sim memory plan --memory FILE.vmm --scenario FILE [--pose x,y,z,r,p,y]\n"
+       "                        [--png FILE.png]\n"
+       "      Localizes the view from the scenario's initial pose (or --pose: metres and\n"
+       "      roll, pitch, yaw in degrees) and plans to the goal; prints the path.\n"
+       "exit status: 0 converged / done, 1 not converged / not localized / bad memory,\n"
+       "             2 command line, 3 scenario or I/O error\n";
+}
+
+[[noreturn]] void bad_usage(const std::string& what) {
+  std::cerr << "vmnav-sim: " << what << "\n";
+  usage(std::cerr);
+  std::exit(2);
+}
+
+struct Args {
+  std::vector<std::string> v;
+  std::size_t i{0};
+  bool done() const { return i >= v.size(); }
+  std::string next() { return v[i++]; }
+  std::string value(const std::string& flag) {
+    if (done()) bad_usage(flag + " needs a value");
+    return next();
+  }
+};
+
+// Writes the graph as DOT and, when graphviz is installed, as PNG. Returns false without PNG.
+bool write_graph_png(const std::string& dot_text, const std::string& png_file) {
+  const std::string dot_file = png_file + ".dot";
+  {
+    std::ofstream f(dot_file);
+    if (!f) throw std::runtime_error("cannot write " + dot_file);
+    f << dot_text;
+  }
+  const std::string cmd = "neato -Tpng '" + dot_file + "' -o '" + png_file + "' 2>/dev/null";
+  if (std::system(cmd.c_str()) != 0) {
+    std::cerr << "warning: graphviz (neato) not available: only " << dot_file << " written\n";
+    return false;
+  }
+  return true;
+}
+
+vmnav::sim::Pose parse_pose_arg(const std::string& s) {
+  std::vector<double> x;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    x.push_back(std::strtod(item.c_str(), &end));
+    if (end == item.c_str() || *end) bad_usage("--pose needs x,y,z,roll,pitch,yaw");
+  }
+  if (x.size() != 6) bad_usage("--pose needs x,y,z,roll,pitch,yaw");
+  const double d = M_PI / 180;
+  return vmnav::sim::from_rpy(vmnav::Vec3(x[0], x[1], x[2]), x[3] * d, x[4] * d, x[5] * d);
+}
+
+void print_plan(const vmnav::memory::PlanResult& r, vmnav::memory::MemoryStatus st,
+                const vmnav::ImagePath& path) {
+  std::cout << "localization: " << (r.localization.node >= 0 ? "node " + std::to_string(r.localization.node)
+                                                             : std::string("not localized"))
+            << ", score " << r.localization.score << ", " << r.localization.verified_matches
+            << " verified matches (best candidate " << r.localization.best_candidate << ", runner-up "
+            << r.localization.runner_up << ")\n";
+  std::cout << "plan: " << vmnav::memory::to_string(st);
+  if (r.nodes.count > 0) {
+    std::cout << ", nodes";
+    for (vmnav::Count k = 0; k < r.nodes.count; ++k) std::cout << " " << r.nodes.nodes[k];
+    std::cout << " (cost " << r.nodes.cost << ")";
+  }
+  std::cout << "\n";
+  if (st == vmnav::memory::MemoryStatus::Ok) {
+    std::cout << "image path: " << path.image_count << " images, |M_i|:";
+    for (vmnav::Count i = 0; i < path.set_count(); ++i) std::cout << " " << path.sets[i].count;
+    std::cout << "\n";
+  }
+}
+
+int cmd_memory(Args& a) {
+  if (a.done()) bad_usage("memory needs build, inspect or plan");
+  const std::string sub = a.next();
+  std::string scenario_file, out_file, png_file, memory_file, pose_arg;
+  while (!a.done()) {
+    const std::string f = a.next();
+    if (f == "--scenario") scenario_file = a.value(f);
+    else if (f == "--out") out_file = a.value(f);
+    else if (f == "--png") png_file = a.value(f);
+    else if (f == "--memory") memory_file = a.value(f);
+    else if (f == "--pose") pose_arg = a.value(f);
+    else if (sub == "inspect" && memory_file.empty() && f.rfind("--", 0) != 0) memory_file = f;
+    else bad_usage("unknown argument '" + f + "'");
+  }
+  using namespace vmnav;
+  if (sub == "build") {
+    if (scenario_file.empty() || out_file.empty()) bad_usage("memory build needs --scenario and --out");
+    const Scenario sc = sim::load_scenario(scenario_file);
+    const sim::BuiltMemory bm = sim::build_memory(sc);
+    sim::save_memory_file(*bm.memory, out_file);
+    std::cout << "memory of " << sc.name << ": " << bm.memory->image_count << " images, "
+              << bm.memory->edge_count << " edges (" << bm.report.edges << " learnt, "
+              << bm.report.dropped_edges << " dropped), goal node " << bm.goal_node << "\n"
+              << "matches: " << bm.report.raw << " raw (" << bm.report.wrong_raw << " wrong), "
+              << bm.report.verified << " verified (" << bm.report.wrong_verified << " wrong)\n"
+              << "written to " << out_file << "\n";
+    if (!png_file.empty()) write_graph_png(sim::memory_to_dot(*bm.memory, nullptr, -1, bm.goal_node), png_file);
+    return 0;
+  }
+  if (sub == "inspect") {
+    if (memory_file.empty()) bad_usage("memory inspect needs a memory file");
+    auto m = sim::make_memory();
+    std::size_t bytes = 0;
+    const memory::MemoryStatus st = sim::load_memory_from_disk(memory_file, *m, &bytes);
+    if (st != memory::MemoryStatus::Ok) {
+      std::cout << memory_file << ": refused: " << memory::to_string(st) << "\n";
+      return 1;
+    }
+    std::cout << memory_file << ": " << bytes << " bytes\n" << sim::describe_memory(*m);
+    if (!png_file.empty()) write_graph_png(sim::memory_to_dot(*m, nullptr), png_file);
+    return 0;
+  }
+  if (sub == "plan") {
+    if (scenario_file.empty() || memory_file.empty()) bad_usage("memory plan needs --memory and --scenario");
+    const Scenario sc = sim::load_scenario(scenario_file);
+    auto m = sim::make_memory();
+    const memory::MemoryStatus ls = sim::load_memory_from_disk(memory_file, *m);
+    if (ls != memory::MemoryStatus::Ok) {
+      std::cout << memory_file << ": refused: " << memory::to_string(ls) << "\n";
+      return 1;
+    }
+    int goal = -1;
+    sim::memory_view_poses(sc, &goal);
+    if (goal >= m->image_count) {
+      std::cout << "the memory has no node " << goal << " (the scenario's goal view)\n";
+      return 1;
+    }
+    const sim::Pose from = pose_arg.empty() ? sc.initial_pose : parse_pose_arg(pose_arg);
+    const sim::MemoryPlan plan = sim::plan_from_pose(sc, *m, goal, from, sc.memory.query.seed);
+    print_plan(plan.result, plan.status, *plan.path);
+    if (!png_file.empty())
+      write_graph_png(sim::memory_to_dot(*m, plan.status == memory::MemoryStatus::Ok ? &plan.result.nodes : nullptr,
+                                         plan.result.localization.node, goal),
+                      png_file);
+    return plan.status == memory::MemoryStatus::Ok ? 0 : 1;
+  }
+  bad_usage("unknown memory command '" + sub + "' (build | inspect | plan)");
+}
+
+int cmd_run(Args& a) {
+  std::string scenario_file, out_dir, memory_file;
   vmnav::sim::RunOptions opt;
   bool plots = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << "vmnav-sim: " << a << " needs a value\n";
-        usage(std::cerr);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--scenario") scenario_file = value();
-    else if (a == "--out") out_dir = value();
-    else if (a == "--controller") opt.controller = value();
-    else if (a == "--quiet") opt.quiet = true;
-    else if (a == "--no-plots") plots = false;
-    else if (a == "--max-iterations") {
-      const std::string v = value();
+  bool from_path = false;
+  while (!a.done()) {
+    const std::string f = a.next();
+    if (f == "--scenario") scenario_file = a.value(f);
+    else if (f == "--out") out_dir = a.value(f);
+    else if (f == "--controller") opt.controller = a.value(f);
+    else if (f == "--quiet") opt.quiet = true;
+    else if (f == "--no-plots") plots = false;
+    else if (f == "--memory") memory_file = a.value(f);
+    else if (f == "--from-path") from_path = true;
+    else if (f == "--max-iterations") {
+      const std::string v = a.value(f);
       char* end = nullptr;
       const long n = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || n < 1) {
-        std::cerr << "vmnav-sim: --max-iterations needs a positive integer\n";
-        return 2;
-      }
+      if (!end || *end || n < 1) bad_usage("--max-iterations needs a positive integer");
       opt.max_iterations = static_cast<int>(n);
-    } else if (a == "-h" || a == "--help") {
+    } else if (f == "-h" || f == "--help") {
       usage(std::cout);
       return 0;
     } else {
-      std::cerr << "vmnav-sim: unknown argument '" << a << "'\n";
-      usage(std::cerr);
-      return 2;
+      bad_usage("unknown argument '" + f + "'");
     }
   }
-  if (scenario_file.empty() || out_dir.empty()) {
-    usage(std::cerr);
-    return 2;
+  if (scenario_file.empty() || out_dir.empty()) bad_usage("--scenario and --out are required");
+  if (opt.controller != "qualitative" && opt.controller != "baseline")
+    bad_usage("--controller must be qualitative or baseline");
+  using namespace vmnav;
+  const Scenario sc = sim::load_scenario(scenario_file);
+  const sim::RenderedPath rp = sim::render_path(sc);
+  if (!opt.quiet) {
+    std::cout << "scenario " << sc.name << ": " << sc.scene.planes.size() << " planes, "
+              << sc.scene.points.size() << " points, " << rp.path->image_count << " key views, robot "
+              << sim::to_string(sc.robot.kind) << ", dof " << sim::dof_to_string(sc.nav.dof)
+              << ", controller " << opt.controller << "\n  sets:";
+    for (Count i = 0; i < rp.path->set_count(); ++i) std::cout << " " << rp.path->sets[i].count;
+    std::cout << "\n";
   }
-  if (opt.controller != "qualitative" && opt.controller != "baseline") {
-    std::cerr << "vmnav-sim: --controller must be qualitative or baseline\n";
-    return 2;
+  const bool use_memory = opt.controller == "qualitative" && !from_path &&
+                          (!memory_file.empty() || (sc.memory.present && sc.memory.start_from_memory));
+  std::unique_ptr<memory::VisualMemory> mem;
+  if (use_memory) {
+    int goal = -1;
+    sim::memory_view_poses(sc, &goal);
+    if (!memory_file.empty()) {
+      mem = sim::make_memory();
+      const memory::MemoryStatus ls = sim::load_memory_from_disk(memory_file, *mem);
+      if (ls != memory::MemoryStatus::Ok) {
+        // The robot refuses to move: no run at all.
+        std::cerr << "vmnav-sim: " << memory_file << " refused: " << memory::to_string(ls) << "\n";
+        return 1;
+      }
+    } else {
+      sim::BuiltMemory bm = sim::build_memory(sc);
+      mem = std::move(bm.memory);
+      if (!opt.quiet)
+        std::cout << "memory: " << mem->image_count << " images, " << mem->edge_count << " edges\n";
+    }
+    opt.memory = mem.get();
+    opt.goal_node = goal;
   }
+  const sim::RunResult r = sim::run_scenario(sc, rp, opt);
+  sim::write_outputs(sc, r, out_dir, plots, opt.quiet);
+  if (use_memory && plots) {
+    memory::NodePath first;
+    first.count = static_cast<Count>(r.summary.plan_nodes.size());
+    for (std::size_t k = 0; k < r.summary.plan_nodes.size(); ++k) first.nodes[k] = r.summary.plan_nodes[k];
+    write_graph_png(sim::memory_to_dot(*mem, first.count > 0 ? &first : nullptr, r.summary.localized_node,
+                                       opt.goal_node),
+                    out_dir + "/memory.png");
+  }
+  if (!opt.quiet) std::cout << "outputs written to " << out_dir << "\n";
+  return r.summary.converged ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) a.v.emplace_back(argv[i]);
   try {
-    const vmnav::sim::Scenario sc = vmnav::sim::load_scenario(scenario_file);
-    const vmnav::sim::RenderedPath rp = vmnav::sim::render_path(sc);
-    if (!opt.quiet) {
-      std::cout << "scenario " << sc.name << ": " << sc.scene.planes.size() << " planes, "
-                << sc.scene.points.size() << " points, " << rp.path->image_count
-                << " key views, robot " << vmnav::sim::to_string(sc.robot.kind) << ", dof "
-                << vmnav::sim::dof_to_string(sc.nav.dof) << ", controller " << opt.controller << "\n  sets:";
-      for (vmnav::Count i = 0; i < rp.path->set_count(); ++i) std::cout << " " << rp.path->sets[i].count;
-      std::cout << "\n  share of M_i visible from the initial pose:";
-      for (vmnav::Count i = 0; i < rp.path->set_count(); ++i)
-        std::cout << " " << static_cast<int>(100 * vmnav::sim::visible_fraction(sc, *rp.path, i, sc.initial_pose) + 0.5) << "%";
-      std::cout << "\n";
+    if (!a.done() && a.v[0] == "memory") {
+      a.next();
+      return cmd_memory(a);
     }
-    const vmnav::Real f0 = vmnav::sim::visible_fraction(sc, *rp.path, 0, sc.initial_pose);
-    if (f0 < sc.nav.select_fraction)
-      std::cerr << "warning: only " << f0 * 100 << "% of M_0 is visible from the initial pose\n";
-    const vmnav::sim::RunResult r = vmnav::sim::run_scenario(sc, rp, opt);
-    vmnav::sim::write_outputs(sc, r, out_dir, plots, opt.quiet);
-    if (!opt.quiet) std::cout << "outputs written to " << out_dir << "\n";
-    return r.summary.converged ? 0 : 1;
+    if (!a.done() && a.v[0] == "run") a.next();
+    return cmd_run(a);
   } catch (const std::exception& e) {
     std::cerr << "vmnav-sim: error: " << e.what() << "\n";
     return 3;

@@ -8,10 +8,11 @@
 
 namespace vmnav::sim {
 
-QualitativeController::QualitativeController(const ImagePath& path, const NavigatorParams& params)
+QualitativeController::QualitativeController(const ImagePath& path, const NavigatorParams& params,
+                                             bool must_load)
     : nav_(std::make_unique<Navigator>()) {
   const Status s = nav_->load(&path, params);
-  if (s != Status::Ok)
+  if (s != Status::Ok && must_load)
     throw ScenarioError(std::string("Navigator::load failed: ") + vmnav::to_string(s));
 }
 

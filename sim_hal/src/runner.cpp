@@ -1,5 +1,7 @@
 #include "vmnav/sim/runner.hpp"
 
+#include "vmnav/sim/memory_run.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -31,20 +33,59 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     if (opt.log) opt.log(s);
     else std::cout << s << "\n";
   };
-  const ImagePath& path = *rp.path;
+  std::unique_ptr<RobotModel> robot = make_robot(sc);
+  RunResult res;
+  RunSummary& S = res.summary;
+
+  // Occlusion windows: the points of the named planes (all if none) are not seen.
+  auto hidden_at = [&](int tick) {
+    return [&sc, tick](PointId id) {
+      for (const Occlusion& w : sc.sim.occlusions) {
+        if (tick < w.from_tick || tick >= w.to_tick) continue;
+        if (w.planes.empty()) return true;
+        const int idx = sc.scene.find(id);
+        if (idx < 0) continue;
+        const int pl = sc.scene.points[static_cast<std::size_t>(idx)].plane;
+        if (pl < 0) continue;
+        for (const std::string& name : w.planes)
+          if (sc.scene.planes[static_cast<std::size_t>(pl)].name == name) return true;
+      }
+      return false;
+    };
+  };
+
+  // The image path: the rendered key-pose path, or planned from the memory like the robot.
+  std::vector<std::unique_ptr<ImagePath>> planned;  // every plan outlives its navigator
+  const ImagePath* path_ptr = rp.path.get();
+  auto query_seed = [&](int tick) {
+    return sc.memory.query.seed ^ (0x9E3779B97F4A7C15ull * static_cast<std::uint64_t>(tick + 1));
+  };
+  if (opt.memory != nullptr) {
+    if (opt.controller != "qualitative")
+      throw ScenarioError("a run from a memory needs the qualitative controller");
+    MemoryPlan plan = plan_from_pose(sc, *opt.memory, opt.goal_node, robot->camera_pose(),
+                                     query_seed(0), hidden_at(0));
+    S.start = "memory";
+    S.plan_status = memory::to_string(plan.status);
+    S.localized_node = plan.result.localization.node;
+    S.localization_score = plan.result.localization.score;
+    for (Count k = 0; k < plan.result.nodes.count; ++k) S.plan_nodes.push_back(plan.result.nodes.nodes[k]);
+    log("plan from the initial view: " + S.plan_status + ", localized at node " +
+        std::to_string(S.localized_node) + ", " + std::to_string(plan.path->image_count) + " images");
+    planned.push_back(std::move(plan.path));
+    path_ptr = planned.back().get();
+  }
   std::unique_ptr<Controller> ctrl;
-  if (opt.controller == "qualitative") ctrl = std::make_unique<QualitativeController>(path, sc.nav);
+  if (opt.controller == "qualitative")
+    ctrl = std::make_unique<QualitativeController>(*path_ptr, sc.nav, opt.memory == nullptr);
   else if (opt.controller == "baseline") ctrl = std::make_unique<BaselineController>(rp, sc.nav, sc.baseline);
   else throw ScenarioError("unknown controller '" + opt.controller + "' (qualitative | baseline)");
-  std::unique_ptr<RobotModel> robot = make_robot(sc);
   Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
   auto frame = std::make_unique<TrackedFrame>();
 
-  RunResult res;
-  RunSummary& S = res.summary;
   S.scenario = sc.name;
   S.controller = ctrl->name();
-  S.initial_m0_visible_fraction = visible_fraction(sc, path, 0, robot->camera_pose());
+  S.initial_m0_visible_fraction = path_ptr->set_count() > 0 ? visible_fraction(sc, *path_ptr, 0, robot->camera_pose()) : 0;
   const Pose& goal = sc.key_poses.back();
   const int max_it = opt.max_iterations >= 0 ? opt.max_iterations : sc.sim.max_iterations;
   const std::size_t n_inter = sc.key_poses.size() > 2 ? sc.key_poses.size() - 2 : 0;
@@ -62,7 +103,16 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     rec.t = t;
     rec.pose = robot->camera_pose();
     tracker.track(rec.pose, *frame);
+    if (!sc.sim.occlusions.empty()) {
+      const auto hidden = hidden_at(tick);
+      Count n = 0;
+      for (Count k = 0; k < frame->count; ++k)
+        if (!hidden(frame->points[k].id)) frame->points[n++] = frame->points[k];
+      if (n != frame->count) ++S.occluded_ticks;
+      frame->count = n;
+    }
     rec.frame_points = frame->count;
+    const ImagePath& path = *path_ptr;
     const NavOutput out = ctrl->step(*frame, t);
     if (opt.on_tick) opt.on_tick(*frame, t, out);
     rec.v = out.v;
@@ -114,7 +164,31 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       log(l.str());
     }
     const bool stop_conv = state == NavState::Converged;
-    fault_run = state == NavState::Fault ? fault_run + 1 : 0;
+    // Re-planning (from a memory): the interest set is lost, or there was no plan. The robot
+    // stands still (the fault's zero velocity) while the current view cannot be localized.
+    const bool can_replan = opt.memory != nullptr && S.replans < sc.memory.max_replans &&
+                            (out.status.fault == FaultReason::SetLost ||
+                             out.status.fault == FaultReason::PathNotLoaded);
+    if (can_replan) {
+      MemoryPlan plan = plan_from_pose(sc, *opt.memory, opt.goal_node, rec.pose, query_seed(tick),
+                                       hidden_at(tick));
+      if (plan.status == memory::MemoryStatus::Ok) {
+        planned.push_back(std::move(plan.path));
+        path_ptr = planned.back().get();
+        ctrl = std::make_unique<QualitativeController>(*path_ptr, sc.nav, true);
+        ++S.replans;
+        S.replan_ticks.push_back(tick);
+        last_set = -1;
+        log("tick " + std::to_string(tick) + ": re-planned from node " +
+            std::to_string(plan.result.localization.node) + " (" +
+            std::to_string(path_ptr->image_count) + " images)");
+      }
+    }
+    // While a re-plan is still possible the fault streak does not stop the run.
+    // (Not localized at the start: retried every tick, but the streak counts.)
+    const bool waiting = can_replan && out.status.fault == FaultReason::SetLost;
+    const bool faulted = state == NavState::Fault || state == NavState::Unloaded;
+    fault_run = (faulted && !waiting) ? fault_run + 1 : 0;
     const bool stop_fault = fault_run >= sc.sim.fault_stop_ticks;
     if (!stop_conv && !stop_fault) rec.v_applied = robot->step(out.v, sc.sim.dt);
     res.ticks.push_back(rec);
@@ -202,6 +276,16 @@ std::string summary_json(const RunResult& r) {
   j["final_translation_error_m"] = S.final_translation_error_m;
   j["final_rotation_error_deg"] = S.final_rotation_error_deg;
   j["min_border_margin_px"] = S.min_border_margin_px;
+  j["start"] = S.start;
+  if (S.start == "memory") {
+    j["plan_status"] = S.plan_status;
+    j["localized_node"] = S.localized_node;
+    j["localization_score"] = S.localization_score;
+    j["plan_nodes"] = S.plan_nodes;
+    j["replans"] = S.replans;
+    j["replan_ticks"] = S.replan_ticks;
+  }
+  j["occluded_ticks"] = S.occluded_ticks;
   j["interest_set_changes"] = S.interest_set_changes;
   j["path_length_m"] = S.path_length_m;
   j["max_velocity_jump"] = S.max_velocity_jump;

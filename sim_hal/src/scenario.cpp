@@ -257,6 +257,48 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   o.finish();
 }
 
+KeypointModel parse_keypoint_model(const json& j, const std::string& path, KeypointModel m) {
+  Obj o(j, path);
+  const long long seed = o.integer("seed", static_cast<long long>(m.seed & 0x7FFFFFFFFFFFll));
+  if (seed < 0) o.fail_key("seed", "must be >= 0");
+  m.seed = static_cast<std::uint64_t>(seed);
+  m.flipped_bits = static_cast<int>(o.integer("flipped_bits", m.flipped_bits));
+  m.random_fraction = o.num("random_fraction", m.random_fraction);
+  m.swapped_fraction = o.num("swapped_fraction", m.swapped_fraction);
+  m.pixel_noise_px = o.num("pixel_noise_px", m.pixel_noise_px);
+  if (m.flipped_bits < 0 || m.flipped_bits > 64) o.fail_key("flipped_bits", "must be in [0, 64]");
+  if (!(m.random_fraction >= 0 && m.random_fraction <= 1)) o.fail_key("random_fraction", "must be in [0, 1]");
+  if (!(m.swapped_fraction >= 0 && m.swapped_fraction <= 1)) o.fail_key("swapped_fraction", "must be in [0, 1]");
+  if (!(m.pixel_noise_px >= 0)) o.fail_key("pixel_noise_px", "must be >= 0");
+  o.finish();
+  return m;
+}
+
+void parse_memory(const json& j, const std::string& path, MemorySpec& m) {
+  Obj o(j, path);
+  m.present = true;
+  m.start_from_memory = o.boolean("start_from_memory", m.start_from_memory);
+  m.between = static_cast<int>(o.integer("between", m.between));
+  if (m.between < 0 || m.between > 10) o.fail_key("between", "must be in [0, 10]");
+  if (o.has("extra_views")) {
+    const json& ev = o.at("extra_views");
+    if (!ev.is_array()) o.fail_key("extra_views", "must be an array of poses");
+    for (std::size_t k = 0; k < ev.size(); ++k)
+      m.extra_views.push_back(parse_pose(ev[k], o.sub("extra_views[" + std::to_string(k) + "]")));
+  }
+  if (o.has("keypoints")) m.keypoints = parse_keypoint_model(o.at("keypoints"), o.sub("keypoints"), m.keypoints);
+  m.query = m.keypoints;  // the robot's camera sees the world like the memory's did, unless said
+  if (o.has("query")) m.query = parse_keypoint_model(o.at("query"), o.sub("query"), m.query);
+  m.min_edge_matches = static_cast<int>(o.integer("min_edge_matches", m.min_edge_matches));
+  m.hop_cost = o.positive("hop_cost", m.hop_cost);
+  m.min_edge_share = o.num("min_edge_share", m.min_edge_share);
+  if (!(m.min_edge_share >= 0 && m.min_edge_share <= 1)) o.fail_key("min_edge_share", "must be in [0, 1]");
+  m.max_replans = static_cast<int>(o.integer("max_replans", m.max_replans));
+  if (m.min_edge_matches < 8) o.fail_key("min_edge_matches", "must be >= 8");
+  if (m.max_replans < 0) o.fail_key("max_replans", "must be >= 0");
+  o.finish();
+}
+
 }  // namespace
 
 const char* to_string(RobotKind k) {
@@ -381,8 +423,33 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
     if (!(sc.sim.noise_px >= 0)) s.fail_key("noise_px", "must be >= 0");
     if (!(sc.sim.loss_rate >= 0 && sc.sim.loss_rate < 1)) s.fail_key("loss_rate", "must be in [0, 1)");
     if (sc.sim.fault_stop_ticks < 1) s.fail_key("fault_stop_ticks", "must be >= 1");
+    if (s.has("occlusions")) {
+      const json& oc = s.at("occlusions");
+      if (!oc.is_array()) s.fail_key("occlusions", "must be an array");
+      for (std::size_t k = 0; k < oc.size(); ++k) {
+        Obj w(oc[k], s.sub("occlusions[" + std::to_string(k) + "]"));
+        Occlusion occ;
+        occ.from_tick = static_cast<int>(w.integer("from_tick", 0));
+        occ.to_tick = static_cast<int>(w.integer("to_tick", 0));
+        if (occ.from_tick < 0 || occ.to_tick <= occ.from_tick) w.fail("needs 0 <= from_tick < to_tick");
+        if (w.has("planes")) {
+          const json& pl = w.at("planes");
+          if (!pl.is_array()) w.fail_key("planes", "must be an array of plane names");
+          for (const json& name : pl) {
+            if (!name.is_string()) w.fail_key("planes", "must be an array of plane names");
+            bool found = false;
+            for (const Plane& p : sc.scene.planes) found = found || p.name == name.get<std::string>();
+            if (!found) w.fail_key("planes", "no plane named '" + name.get<std::string>() + "'");
+            occ.planes.push_back(name.get<std::string>());
+          }
+        }
+        w.finish();
+        sc.sim.occlusions.push_back(occ);
+      }
+    }
     s.finish();
   }
+  if (o.has("memory")) parse_memory(o.at("memory"), o.sub("memory"), sc.memory);
   o.finish();
   return sc;
 }

@@ -20,10 +20,12 @@ class Controller {
   virtual NavOutput step(const TrackedFrame& frame, Real t) = 0;
 };
 
-/// Wraps vmnav::Navigator (loaded on the rendered path). Throws ScenarioError if load() fails.
+/// Wraps vmnav::Navigator (loaded on the rendered path). Throws ScenarioError if load() fails,
+/// unless `must_load` is false: the navigator then stays Unloaded (zero velocity, fault
+/// PathNotLoaded every tick), as a robot that could not plan.
 class QualitativeController : public Controller {
  public:
-  QualitativeController(const ImagePath& path, const NavigatorParams& params);
+  QualitativeController(const ImagePath& path, const NavigatorParams& params, bool must_load = true);
   const char* name() const override { return "qualitative"; }
   NavOutput step(const TrackedFrame& frame, Real t) override { return nav_->step(frame, t); }
 

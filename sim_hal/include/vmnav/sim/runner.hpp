@@ -43,6 +43,15 @@ struct RunSummary {
   Real max_velocity_jump{0};
   Real max_speed{0}, max_rot_speed{0};
   std::vector<Real> closest_approach_to_intermediate_m;
+  // Runs from a visual memory (RunOptions::memory); start = "path" otherwise.
+  std::string start{"path"};
+  std::string plan_status;              ///< of the first plan (memory::to_string)
+  int localized_node{-1};               ///< memory image of the initial view
+  Real localization_score{0};
+  std::vector<int> plan_nodes;          ///< memory nodes of the first plan
+  int replans{0};                       ///< successful re-plans after the interest set was lost
+  std::vector<int> replan_ticks;
+  int occluded_ticks{0};                ///< ticks with an occlusion window active
   Real initial_m0_visible_fraction{0};
   Real sim_time_s{0};
 };
@@ -52,6 +61,11 @@ struct RunOptions {
   int max_iterations{-1};                 ///< < 0: the scenario's
   bool quiet{false};
   std::function<void(const std::string&)> log;  ///< progress lines (stdout if empty)
+  /// Start from this visual memory (the scenario's): localize the initial view, plan to
+  /// goal_node, re-plan (up to scenario memory.max_replans) when the interest set is lost.
+  /// Qualitative controller only. Null: the rendered key-pose path.
+  const memory::VisualMemory* memory{nullptr};
+  int goal_node{-1};
   /// Called every tick with the controller's exact input and output (recording, replay).
   std::function<void(const TrackedFrame&, Real t, const NavOutput&)> on_tick;
 };

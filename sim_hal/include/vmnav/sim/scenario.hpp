@@ -10,6 +10,7 @@
 
 #include "vmnav/core/nav/image_path.hpp"
 #include "vmnav/core/nav/navigator.hpp"
+#include "vmnav/sim/memory_learning.hpp"
 #include "vmnav/sim/robot.hpp"
 #include "vmnav/sim/scene.hpp"
 
@@ -39,6 +40,28 @@ struct BaselineParams {
   int stall_ticks{0};
 };
 
+/// A window of ticks [from_tick, to_tick) during which the tracker loses every point of the
+/// named planes (all points when `planes` is empty): a section of the path occluded.
+struct Occlusion {
+  int from_tick{0};
+  int to_tick{0};
+  std::vector<std::string> planes;
+};
+
+/// The scenario's visual memory (docs/scenario-format.md, "memory").
+struct MemorySpec {
+  bool present{false};
+  bool start_from_memory{true};  ///< a run localizes its start and plans (else: the key poses)
+  int between{1};                ///< views interpolated between consecutive key poses
+  std::vector<Pose> extra_views; ///< branches, dead ends, other parts of the scene
+  KeypointModel keypoints{};     ///< descriptors / pixels of the memory views
+  KeypointModel query{};         ///< ... of the robot's current view when it (re)plans
+  int min_edge_matches{20};      ///< verified matches for an edge
+  double hop_cost{0.02};         ///< fixed part of an edge weight
+  double min_edge_share{0};      ///< an edge needs this share of the larger view verified
+  int max_replans{5};            ///< re-plans allowed after the interest set is lost
+};
+
 struct SimParams {
   Real dt{0.04};                  ///< tick [s]
   int max_iterations{3000};
@@ -46,6 +69,7 @@ struct SimParams {
   Real loss_rate{0};              ///< per point and frame probability of a tracking loss
   std::uint64_t seed{1};          ///< seed of the tracker's random stream
   int fault_stop_ticks{25};       ///< stop after this many consecutive Fault ticks
+  std::vector<Occlusion> occlusions;
 };
 
 struct Scenario {
@@ -62,6 +86,7 @@ struct Scenario {
   NavigatorParams nav;
   BaselineParams baseline;
   SimParams sim;
+  MemorySpec memory;
 };
 
 /// Parses a scenario (strict: unknown keys, wrong types and bad values throw ScenarioError

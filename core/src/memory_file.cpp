@@ -1,0 +1,240 @@
+// The memory file: explicit little-endian serialization, CRC-32, and a loader that checks
+// every size and value before using it (memory_file.hpp, docs/memory-format.md).
+#include "vmnav/core/memory/memory_file.hpp"
+
+#include <cstring>
+
+namespace vmnav::memory {
+
+std::uint32_t crc32(const std::uint8_t* data, std::size_t size, std::uint32_t crc) {
+  if (data == nullptr) return crc;
+  std::uint32_t c = ~crc;
+  for (std::size_t i = 0; i < size; ++i) {
+    c ^= data[i];
+    for (int bit = 0; bit < 8; ++bit) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+namespace {
+
+std::size_t clamp_count(Count c, Count cap) {
+  return static_cast<std::size_t>(c < 0 ? 0 : (c > cap ? cap : c));
+}
+
+/// Bounded little-endian writer (the caller checked the size first).
+struct Writer {
+  std::uint8_t* p;
+  std::size_t pos;
+  void u8(std::uint8_t v) { p[pos++] = v; }
+  void u16(std::uint16_t v) {
+    u8(static_cast<std::uint8_t>(v & 0xFFu));
+    u8(static_cast<std::uint8_t>(v >> 8));
+  }
+  void u32(std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) u8(static_cast<std::uint8_t>((v >> (8 * k)) & 0xFFu));
+  }
+  void u64(std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) u8(static_cast<std::uint8_t>((v >> (8 * k)) & 0xFFu));
+  }
+  void f32(float v) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &v, sizeof bits);  // the bit pattern, not a value conversion
+    u32(bits);
+  }
+  void f64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    u64(bits);
+  }
+};
+
+/// Little-endian reader that never reads past `size`: every read checks first and latches
+/// `ok = false` (the values read after that are 0).
+struct Reader {
+  const std::uint8_t* p;
+  std::size_t size;
+  std::size_t pos;
+  bool ok;
+  bool have(std::size_t n) {
+    if (!ok || size - pos < n) ok = false;  // pos <= size always holds
+    return ok;
+  }
+  std::uint8_t u8() { return have(1) ? p[pos++] : std::uint8_t(0); }
+  std::uint16_t u16() {
+    if (!have(2)) return 0;
+    const std::uint16_t v = static_cast<std::uint16_t>(p[pos] | (p[pos + 1] << 8));
+    pos += 2;
+    return v;
+  }
+  std::uint32_t u32() {
+    if (!have(4)) return 0;
+    std::uint32_t v = 0;
+    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p[pos + static_cast<std::size_t>(k)]) << (8 * k);
+    pos += 4;
+    return v;
+  }
+  std::uint64_t u64() {
+    if (!have(8)) return 0;
+    std::uint64_t v = 0;
+    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(p[pos + static_cast<std::size_t>(k)]) << (8 * k);
+    pos += 8;
+    return v;
+  }
+  float f32() {
+    const std::uint32_t bits = u32();
+    float v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  double f64() {
+    const std::uint64_t bits = u64();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+};
+
+std::size_t payload_size(const VisualMemory& m) {
+  const std::size_t images = clamp_count(m.image_count, kMaxMemoryImages);
+  std::size_t bytes = kMemoryCameraBytes + 2 + 2 + 4;
+  for (std::size_t i = 0; i < images; ++i)
+    bytes += 4 + clamp_count(m.images[i].count, kMaxKeypointsPerImage) * kMemoryKeypointBytes;
+  return bytes + clamp_count(m.edge_count, kMaxMemoryEdges) * kMemoryEdgeBytes;
+}
+
+}  // namespace
+
+std::size_t memory_file_size(const VisualMemory& memory) {
+  return kMemoryHeaderBytes + payload_size(memory);
+}
+
+MemoryStatus write_memory_file(const VisualMemory& memory, std::uint8_t* buffer,
+                               std::size_t capacity, std::size_t& written) {
+  written = 0;
+  if (buffer == nullptr) return MemoryStatus::InvalidArgument;
+  if (!memory.valid) return MemoryStatus::NotLoaded;
+  const std::size_t total = memory_file_size(memory);
+  if (capacity < total) return MemoryStatus::BufferTooSmall;
+
+  Writer w{buffer, kMemoryHeaderBytes};
+  const MemoryCamera& c = memory.camera;
+  w.f64(static_cast<double>(c.fx));
+  w.f64(static_cast<double>(c.fy));
+  w.f64(static_cast<double>(c.cx));
+  w.f64(static_cast<double>(c.cy));
+  w.f64(static_cast<double>(c.width));
+  w.f64(static_cast<double>(c.height));
+  w.u16(static_cast<std::uint16_t>(memory.image_count));  // valid: <= kMaxMemoryImages <= 65535
+  w.u16(0);
+  w.u32(static_cast<std::uint32_t>(memory.edge_count));
+  for (Count i = 0; i < memory.image_count; ++i) {
+    const KeypointList& img = memory.images[i];
+    w.u16(static_cast<std::uint16_t>(img.count));
+    w.u16(0);
+    for (Count k = 0; k < img.count; ++k) {
+      const Keypoint& kp = img.points[k];
+      w.f32(kp.u);
+      w.f32(kp.v);
+      for (Count q = 0; q < kDescriptorWords; ++q) w.u32(kp.descriptor.words[q]);
+      w.u32(static_cast<std::uint32_t>(kp.debug_id));
+    }
+  }
+  for (Count e = 0; e < memory.edge_count; ++e) {
+    const MemoryEdge& edge = memory.edges[e];
+    w.u16(edge.a);
+    w.u16(edge.b);
+    w.u16(edge.verified_matches);
+    w.u16(edge.reserved);
+    w.f32(edge.weight);
+  }
+  const std::size_t payload = w.pos - kMemoryHeaderBytes;
+  Writer h{buffer, 0};
+  for (int k = 0; k < 4; ++k) h.u8(kMemoryMagic[k]);
+  h.u16(kMemoryFormatVersion);
+  h.u16(0);
+  h.u32(static_cast<std::uint32_t>(payload));
+  h.u32(crc32(buffer + kMemoryHeaderBytes, payload));
+  written = w.pos;
+  return MemoryStatus::Ok;
+}
+
+namespace {
+
+MemoryStatus parse(const std::uint8_t* data, std::size_t size, VisualMemory& out) {
+  if (data == nullptr) return MemoryStatus::InvalidArgument;
+  if (size < kMemoryHeaderBytes) return MemoryStatus::Truncated;
+  Reader h{data, kMemoryHeaderBytes, 0, true};
+  for (int k = 0; k < 4; ++k)
+    if (h.u8() != kMemoryMagic[k]) return MemoryStatus::BadMagic;
+  if (h.u16() != kMemoryFormatVersion) return MemoryStatus::UnsupportedVersion;
+  if (h.u16() != 0) return MemoryStatus::ValueOutOfRange;
+  const std::uint32_t payload = h.u32();
+  const std::uint32_t crc = h.u32();
+  // size >= 16 here, so the subtraction cannot wrap; the comparison works for any u32 payload.
+  if (size - kMemoryHeaderBytes < payload) return MemoryStatus::Truncated;
+  if (size - kMemoryHeaderBytes > payload) return MemoryStatus::SizeMismatch;
+  if (crc32(data + kMemoryHeaderBytes, payload) != crc) return MemoryStatus::BadCrc;
+
+  Reader r{data + kMemoryHeaderBytes, payload, 0, true};
+  MemoryCamera& c = out.camera;
+  c.fx = static_cast<Real>(r.f64());
+  c.fy = static_cast<Real>(r.f64());
+  c.cx = static_cast<Real>(r.f64());
+  c.cy = static_cast<Real>(r.f64());
+  c.width = static_cast<Real>(r.f64());
+  c.height = static_cast<Real>(r.f64());
+  const std::uint16_t images = r.u16();
+  const std::uint16_t reserved = r.u16();
+  const std::uint32_t edges = r.u32();
+  if (!r.ok) return MemoryStatus::SizeMismatch;
+  if (images == 0 || images > kMaxMemoryImages) return MemoryStatus::ImageCapacityExceeded;
+  if (edges > static_cast<std::uint32_t>(kMaxMemoryEdges)) return MemoryStatus::EdgeCapacityExceeded;
+  if (reserved != 0) return MemoryStatus::ValueOutOfRange;
+  for (Count i = 0; i < images; ++i) {
+    KeypointList& img = out.images[i];
+    const std::uint16_t count = r.u16();
+    const std::uint16_t img_reserved = r.u16();
+    if (!r.ok) return MemoryStatus::SizeMismatch;
+    if (count > kMaxKeypointsPerImage) return MemoryStatus::KeypointCapacityExceeded;
+    if (img_reserved != 0) return MemoryStatus::ValueOutOfRange;
+    if (!r.have(static_cast<std::size_t>(count) * kMemoryKeypointBytes)) return MemoryStatus::SizeMismatch;
+    img.count = count;
+    for (Count k = 0; k < count; ++k) {
+      Keypoint& kp = img.points[k];
+      kp.u = r.f32();
+      kp.v = r.f32();
+      for (Count q = 0; q < kDescriptorWords; ++q) kp.descriptor.words[q] = r.u32();
+      kp.debug_id = static_cast<std::int32_t>(r.u32());
+    }
+  }
+  out.image_count = images;
+  if (!r.have(static_cast<std::size_t>(edges) * kMemoryEdgeBytes)) return MemoryStatus::SizeMismatch;
+  for (std::uint32_t e = 0; e < edges; ++e) {
+    MemoryEdge& edge = out.edges[e];
+    edge.a = r.u16();
+    edge.b = r.u16();
+    edge.verified_matches = r.u16();
+    edge.reserved = r.u16();
+    edge.weight = r.f32();
+  }
+  out.edge_count = static_cast<Count>(edges);
+  if (!r.ok) return MemoryStatus::SizeMismatch;
+  if (r.pos != payload) return MemoryStatus::SizeMismatch;
+  return validate_memory(out);
+}
+
+}  // namespace
+
+MemoryStatus load_memory_file(const std::uint8_t* data, std::size_t size, VisualMemory& out) {
+  out.reset();
+  const MemoryStatus s = parse(data, size, out);
+  if (s != MemoryStatus::Ok) {
+    out.reset();
+    return s;
+  }
+  out.valid = true;
+  return MemoryStatus::Ok;
+}
+
+}  // namespace vmnav::memory

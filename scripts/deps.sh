@@ -3,7 +3,8 @@
 # Sourced by scripts/main.sh and scripts/test.sh. Needs root (or sudo) on a fresh machine.
 set -euo pipefail
 VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox
-  graphviz)  # graphviz: the memory graph picture (vmnav-sim memory ..., memory.png)
+  user-mode-linux kmod can-utils iproute2 python3-canmatrix  # vcan tests (hal), DBC check
+  graphviz)  # the memory graph picture (vmnav-sim memory ..., memory.png)
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

@@ -43,7 +43,12 @@ if(TARGET vmnav::sim)
     target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   endforeach()
   # The full-run no-heap replay counts allocations: link the counting allocator into it.
+  add_test(NAME cli_memory_commands
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_memory.sh $<TARGET_FILE:vmnav-sim>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_memory)
+  set_tests_properties(cli_memory_commands PROPERTIES LABELS sim)
   if(TARGET test_sim_noheap_run)
     target_sources(test_sim_noheap_run PRIVATE $<TARGET_OBJECTS:vmnav_alloc_counter>)
   endif()
 endif()
+add_subdirectory(hal)

@@ -130,3 +130,31 @@ TEST(FromMemoryRobustness, OccludedSectionLosesTheSetThenReplansAndConverges) {
 }
 
 }  // namespace
+
+namespace {
+
+// The robot boots from a memory file: a corrupted file is refused by the loader (a clear
+// status), the memory stays "not loaded", and a run from it never moves.
+TEST(FromMemoryRobustness, CorruptedMemoryFileIsRefusedAndTheRobotDoesNotMove) {
+  const Scenario sc = load("exp1_object_5dof.json");
+  const BuiltMemory bm = build_memory(sc);
+  std::vector<std::uint8_t> bytes = memory_to_bytes(*bm.memory);
+  bytes[bytes.size() / 2] ^= 0x10;  // one bit in the payload
+  auto loaded = make_memory();
+  const memory::MemoryStatus st = memory::load_memory_file(bytes.data(), bytes.size(), *loaded);
+  std::printf("corrupted memory file: %s\n", memory::to_string(st));
+  EXPECT_EQ(st, memory::MemoryStatus::BadCrc);
+  EXPECT_FALSE(loaded->valid);
+  const RenderedPath rp = render_path(sc);
+  RunOptions o;
+  o.quiet = true;
+  o.memory = loaded.get();
+  o.goal_node = bm.goal_node;
+  const RunResult r = run_scenario(sc, rp, o);
+  EXPECT_EQ(r.summary.plan_status, memory::to_string(memory::MemoryStatus::NotLoaded));
+  EXPECT_FALSE(r.summary.converged);
+  EXPECT_EQ(r.summary.path_length_m, 0);
+  for (const TickRecord& t : r.ticks) EXPECT_EQ(t.v, Vec6::Zero());
+}
+
+}  // namespace

@@ -1,0 +1,446 @@
+// vmnav-fw -- the controller program: image path + feature source -> Navigator at a fixed
+// rate -> velocity and status on a CAN interface (docs/wire-format.md). Run --help.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "vmnav/core/nav/navigator.hpp"
+#include "vmnav/hal/can_velocity_sink.hpp"
+#include "vmnav/hal/executive.hpp"
+#include "vmnav/hal/linux/image_path_file.hpp"
+#include "vmnav/hal/linux/monotonic_clock.hpp"
+#include "vmnav/hal/linux/realtime.hpp"
+#include "vmnav/hal/linux/signal_watchdog.hpp"
+#include "vmnav/hal/linux/socketcan_port.hpp"
+#include "vmnav/hal/linux/statistics_report.hpp"
+#include "vmnav/hal/linux/unix_feature_source.hpp"
+#include "vmnav/hal/navigation_task.hpp"
+
+namespace {
+
+using namespace vmnav;
+using namespace vmnav::hal;
+using namespace vmnav::hal::linux_impl;
+
+const char* kUsage = R"(usage: vmnav-fw --can IFACE [options]
+
+Runs the vmnav navigator at a fixed rate on Linux: each tick it takes the newest frame of
+tracked points from the feature source, steps the navigator, and sends the camera velocity
+and a status frame on the CAN interface (three classic frames per tick, every tick, zero
+velocity included). Wire format: docs/wire-format.md and hal/can/vmnav.dbc.
+
+Required:
+  --can IFACE               SocketCAN interface (e.g. vcan0, can0); 'null' discards the frames
+                            (timing measurements on a machine without CAN)
+
+Input:
+  --path FILE               image-path file (format: docs/wire-format.md, "Image-path file");
+                            its 'param' lines set the navigator parameters. Without --path
+                            the navigator stays Unloaded: zero velocity + status every tick
+  --features SOURCE         none (default): no input, zero velocity (guard no-input)
+                            unix:SOCKET: bind a UNIX datagram socket at SOCKET and read feature
+                            datagrams (docs/wire-format.md, "Feature datagram"); a datagram
+                            with count 0xFFFF ends the run
+                            repeat:FILE: the one feature datagram stored in FILE, handed out as
+                            a new frame every tick (capture time = tick time): a benchmark of
+                            the full navigator step at the configured rate
+  --input-timeout-ticks N   ticks without a new frame before zero is forced (default 10);
+                            in between the last command is held
+
+Timing:
+  --rate HZ                 tick rate (default 25, i.e. 40 ms, the paper's dt)
+  --ticks N                 stop after N ticks (default 0: until SIGINT/SIGTERM or end of input)
+  --send-budget-us US       a frame not queued within US of the tick's release time is dropped
+                            and counted (default: one period)
+  --rt-priority P           SCHED_FIFO priority 1..99 (default: none); refused -> a message,
+                            the run continues with normal scheduling
+  --mlock                   mlockall(MCL_CURRENT|MCL_FUTURE) (refused -> a message)
+  --watchdog-ms MS          SIGALRM watchdog: the process dies if a tick stalls for MS
+                            (default 0: off)
+
+CAN:
+  --linear-id ID            id of the linear-velocity frame (default 0x120)
+  --angular-id ID           id of the angular-velocity frame (default 0x121)
+  --status-id ID            id of the status frame (default 0x122)
+                            (11-bit ids, decimal or 0x hex, all different)
+  --max-linear V            hard limit per linear component [m/s] (default 2.0, max 3.2767);
+                            a larger command is not encoded: zero is sent, guard out-of-range
+  --max-angular W           same for angular components [rad/s] (default 2.0)
+  --inject-enobufs T:N      fault injection: from tick T, N sends fail with ENOBUFS
+
+Output:
+  --quiet                   no progress lines (statistics are still printed at exit)
+  --help                    this text
+
+Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' is sent);
+SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
+execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
+Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source, 5 clock.
+)";
+
+PeriodicExecutive* g_executive = nullptr;
+volatile std::sig_atomic_t g_print_stats = 0;
+
+void on_stop_signal(int) {
+  if (g_executive != nullptr) g_executive->request_stop();
+}
+void on_stats_signal(int) { g_print_stats = 1; }
+
+bool parse_u32(const char* s, std::uint32_t& out) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long v = std::strtoul(s, &end, 0);
+  if (errno != 0 || end == s || *end != '\0' || v > 0xFFFFFFFFul) return false;
+  out = static_cast<std::uint32_t>(v);
+  return true;
+}
+bool parse_double(const char* s, double& out) {
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtod(s, &end);
+  return errno == 0 && end != s && *end == '\0';
+}
+
+struct Options {
+  std::string can, path, features{"none"};
+  double rate_hz{25};
+  std::uint64_t ticks{0};
+  std::uint32_t input_timeout_ticks{10};
+  double send_budget_us{0};
+  int rt_priority{0};
+  bool mlock{false};
+  std::uint32_t watchdog_ms{0};
+  wire::WireConfig wire{};
+  std::uint32_t inject_tick{0}, inject_count{0};
+  bool quiet{false};
+};
+
+int usage_error(const std::string& what) {
+  std::fprintf(stderr, "vmnav-fw: %s (see --help)\n", what.c_str());
+  return 1;
+}
+
+// The firmware's tick: CAN housekeeping around the portable NavigationTask.
+class FirmwareTask final : public PeriodicTask {
+ public:
+  /// socketcan: the same port when it is a SocketCAN one (link state, fault injection).
+  FirmwareTask(NavigationTask& nav, CanPort& port, SocketCanPort* socketcan, Watchdog* watchdog,
+               const Options& o)
+      : nav_(nav), port_(port), socketcan_(socketcan), watchdog_(watchdog), opt_(o) {}
+
+  void read(const TickContext& t) override {
+    // Drain received frames: error frames update the bus state (data frames are not ours).
+    CanFrame f;
+    Nanoseconds ts;
+    for (int k = 0; k < 64 && port_.receive(f, ts) == CanReceiveResult::Ok; ++k) {
+    }
+    if (socketcan_ != nullptr) {
+      socketcan_->refresh_link_state();
+      if (opt_.inject_count > 0 && t.tick == opt_.inject_tick) socketcan_->inject_send_errno(ENOBUFS, opt_.inject_count);
+    }
+    nav_.read(t);
+  }
+  void update(const TickContext& t) override { nav_.update(t); }
+  void write(const TickContext& t) override {
+    nav_.write(t);
+    if (watchdog_ != nullptr) watchdog_->kick();
+    report_changes(t);
+  }
+  bool keep_running() const override { return nav_.keep_running(); }
+
+ private:
+  // Progress lines only when something changes: printing is not part of a normal tick.
+  void report_changes(const TickContext& t) {
+    if (opt_.quiet) return;
+    const NavStatus& s = nav_.last_output().status;
+    const CanBusState bus = port_.bus_state();
+    const SinkResult sink = nav_.last_sink_result();
+    const wire::OutputGuard guard = nav_.last_forced_guard();
+    if (first_ || s.state != state_ || s.fault != fault_ || s.interest_set != set_) {
+      std::fprintf(stderr, "[vmnav-fw] tick %llu: navigator %s (fault: %s), interest set %d, visible %d\n",
+                   static_cast<unsigned long long>(t.tick), to_string(s.state), to_string(s.fault),
+                   static_cast<int>(s.interest_set), static_cast<int>(s.visible_count));
+    }
+    if (first_ || bus != bus_) std::fprintf(stderr, "[vmnav-fw] tick %llu: bus %s\n",
+                                            static_cast<unsigned long long>(t.tick), to_string(bus));
+    if (first_ || sink != sink_) std::fprintf(stderr, "[vmnav-fw] tick %llu: send %s\n",
+                                              static_cast<unsigned long long>(t.tick), to_string(sink));
+    if (first_ || guard != guard_) std::fprintf(stderr, "[vmnav-fw] tick %llu: output guard %s\n",
+                                                static_cast<unsigned long long>(t.tick), wire::to_string(guard));
+    first_ = false;
+    state_ = s.state;
+    fault_ = s.fault;
+    set_ = s.interest_set;
+    bus_ = bus;
+    sink_ = sink;
+    guard_ = guard;
+  }
+
+  NavigationTask& nav_;
+  CanPort& port_;
+  SocketCanPort* socketcan_;
+  Watchdog* watchdog_;
+  const Options& opt_;
+  bool first_{true};
+  NavState state_{};
+  FaultReason fault_{};
+  Count set_{-2};
+  CanBusState bus_{};
+  SinkResult sink_{};
+  wire::OutputGuard guard_{};
+};
+
+class StatsObserver final : public TickObserver {
+ public:
+  explicit StatsObserver(Nanoseconds period) : period_(period) {}
+  void after_tick(const TickContext&, const TickStatistics& stats) override {
+    if (g_print_stats) {
+      g_print_stats = 0;
+      print_tick_statistics(stderr, stats, period_);
+    }
+  }
+
+ private:
+  Nanoseconds period_;
+};
+
+// Large objects (the image path is ~200 KB): static storage, not the stack.
+ImagePath g_path;
+Navigator g_navigator;
+
+class NoFeatures final : public FeatureSource {
+ public:
+  FeatureResult poll(TrackedFrame&, Nanoseconds&) override { return FeatureResult::NoNewFrame; }
+};
+
+// --features repeat:FILE
+class RepeatFeatures final : public FeatureSource {
+ public:
+  explicit RepeatFeatures(Clock& clock) : clock_(clock) {}
+  bool load(const std::string& file, std::string& message) {
+    std::FILE* f = std::fopen(file.c_str(), "rb");
+    if (f == nullptr) {
+      message = file + ": cannot open (" + std::strerror(errno) + ")";
+      return false;
+    }
+    static std::uint8_t buffer[kFeatureMaxBytes + 1];
+    const std::size_t n = std::fread(buffer, 1, sizeof(buffer), f);
+    std::fclose(f);
+    std::uint32_t seq = 0;
+    Nanoseconds t = 0;
+    if (decode_feature_datagram(buffer, n, frame_, seq, t) != FeatureResult::NewFrame) {
+      message = file + ": not a feature datagram with points (docs/wire-format.md)";
+      return false;
+    }
+    message = file + ": " + std::to_string(frame_.count) + " points, repeated every tick";
+    return true;
+  }
+  FeatureResult poll(TrackedFrame& frame, Nanoseconds& t) override {
+    frame = frame_;
+    t = clock_.now();
+    return FeatureResult::NewFrame;
+  }
+
+ private:
+  Clock& clock_;
+  TrackedFrame frame_{};
+};
+
+// --can null
+class NullCanPort final : public CanPort {
+ public:
+  CanSendResult send(const CanFrame&, Nanoseconds) override {
+    ++counters_.sent;
+    return CanSendResult::Ok;
+  }
+  CanReceiveResult receive(CanFrame&, Nanoseconds&) override { return CanReceiveResult::Empty; }
+  CanBusState bus_state() const override { return CanBusState::ErrorActive; }
+  const CanPortCounters& counters() const override { return counters_; }
+
+ private:
+  CanPortCounters counters_{};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char*& out) {
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    const char* v = nullptr;
+    std::uint32_t u = 0;
+    double d = 0;
+    if (a == "--help" || a == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--mlock") {
+      o.mlock = true;
+    } else if (!value(v)) {
+      return usage_error("unknown option or missing value: " + a);
+    } else if (a == "--can") {
+      o.can = v;
+    } else if (a == "--path") {
+      o.path = v;
+    } else if (a == "--features") {
+      o.features = v;
+    } else if (a == "--rate") {
+      if (!parse_double(v, o.rate_hz) || !(o.rate_hz > 0) || o.rate_hz > 100000) return usage_error("--rate: 0 < HZ <= 100000");
+    } else if (a == "--ticks") {
+      if (!parse_u32(v, u)) return usage_error("--ticks: a count");
+      o.ticks = u;
+    } else if (a == "--input-timeout-ticks") {
+      if (!parse_u32(v, o.input_timeout_ticks)) return usage_error("--input-timeout-ticks: a count");
+    } else if (a == "--send-budget-us") {
+      if (!parse_double(v, o.send_budget_us) || o.send_budget_us < 0) return usage_error("--send-budget-us: >= 0");
+    } else if (a == "--rt-priority") {
+      if (!parse_u32(v, u) || u < 1 || u > 99) return usage_error("--rt-priority: 1..99");
+      o.rt_priority = static_cast<int>(u);
+    } else if (a == "--watchdog-ms") {
+      if (!parse_u32(v, o.watchdog_ms)) return usage_error("--watchdog-ms: milliseconds");
+    } else if (a == "--linear-id") {
+      if (!parse_u32(v, o.wire.linear_id)) return usage_error("--linear-id: an id");
+    } else if (a == "--angular-id") {
+      if (!parse_u32(v, o.wire.angular_id)) return usage_error("--angular-id: an id");
+    } else if (a == "--status-id") {
+      if (!parse_u32(v, o.wire.status_id)) return usage_error("--status-id: an id");
+    } else if (a == "--max-linear") {
+      if (!parse_double(v, d)) return usage_error("--max-linear: a number");
+      o.wire.max_linear = d;
+    } else if (a == "--max-angular") {
+      if (!parse_double(v, d)) return usage_error("--max-angular: a number");
+      o.wire.max_angular = d;
+    } else if (a == "--inject-enobufs") {
+      const std::string s = v;
+      const auto colon = s.find(':');
+      if (colon == std::string::npos || !parse_u32(s.substr(0, colon).c_str(), o.inject_tick) ||
+          !parse_u32(s.substr(colon + 1).c_str(), o.inject_count))
+        return usage_error("--inject-enobufs: TICK:COUNT");
+    } else {
+      return usage_error("unknown option: " + a);
+    }
+  }
+  if (o.can.empty()) return usage_error("--can IFACE is required");
+  if (wire::validate(o.wire) != wire::WireStatus::Ok)
+    return usage_error("CAN ids must be distinct 11-bit ids and limits in (0, 3.2767]");
+
+  NavigatorParams params;
+  if (!o.path.empty()) {
+    std::string msg;
+    if (!load_image_path_file(o.path, g_path, params, msg)) {
+      std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      return 2;
+    }
+    const Status st = g_navigator.load(&g_path, params);
+    if (st != Status::Ok) {
+      std::fprintf(stderr, "vmnav-fw: %s: the navigator refused the path: %s\n", o.path.c_str(), to_string(st));
+      return 2;
+    }
+    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
+  }
+
+  MonotonicClock clock;
+  SocketCanPort socketcan(clock);
+  NullCanPort null_port;
+  CanPort* port = &null_port;
+  SocketCanPort* socketcan_port = nullptr;
+  if (o.can != "null") {
+    std::string msg;
+    if (socketcan.open(o.can.c_str(), msg) != CanOpenResult::Ok) {
+      std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      return 3;
+    }
+    port = &socketcan;
+    socketcan_port = &socketcan;
+  }
+
+  NoFeatures no_features;
+  UnixFeatureSource unix_source;
+  RepeatFeatures repeat_source(clock);
+  FeatureSource* source = &no_features;
+  if (o.features.rfind("unix:", 0) == 0) {
+    std::string msg;
+    if (!unix_source.open(o.features.substr(5), msg)) {
+      std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
+      return 4;
+    }
+    source = &unix_source;
+    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
+  } else if (o.features.rfind("repeat:", 0) == 0) {
+    std::string msg;
+    if (!repeat_source.load(o.features.substr(7), msg)) {
+      std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
+      return 4;
+    }
+    source = &repeat_source;
+    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
+  } else if (o.features != "none") {
+    return usage_error("--features: none, unix:SOCKET or repeat:FILE");
+  }
+
+  const RealtimeOutcome rt = apply_realtime({o.rt_priority, o.mlock});
+  if (!rt.message.empty()) std::fputs(rt.message.c_str(), stderr);
+
+  const auto period = static_cast<Nanoseconds>(1e9 / o.rate_hz + 0.5);
+  CanVelocitySink sink(*port, o.wire);
+  NavigationTaskConfig nav_cfg;
+  nav_cfg.input_timeout_ticks = o.input_timeout_ticks;
+  nav_cfg.send_budget = static_cast<Nanoseconds>(o.send_budget_us * 1e3);
+  NavigationTask nav_task(g_navigator, *source, sink, nav_cfg);
+
+  SignalWatchdog watchdog;
+  Watchdog* wd = nullptr;
+  if (o.watchdog_ms > 0) {
+    if (watchdog.start(static_cast<Nanoseconds>(o.watchdog_ms) * 1000000) != WatchdogResult::Ok) {
+      std::fprintf(stderr, "vmnav-fw: watchdog: %s\n", watchdog.message().c_str());
+      return 5;
+    }
+    wd = &watchdog;
+  }
+  FirmwareTask task(nav_task, *port, socketcan_port, wd, o);
+  PeriodicExecutive executive(clock);
+  g_executive = &executive;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGUSR1, on_stats_signal);
+
+  if (!o.quiet)
+    std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X)\n", o.rate_hz,
+                 o.can.c_str(), static_cast<unsigned>(o.wire.linear_id), static_cast<unsigned>(o.wire.angular_id),
+                 static_cast<unsigned>(o.wire.status_id));
+  StatsObserver observer(period);
+  const ExecutiveStatus es = executive.run(task, {period, o.ticks}, &observer);
+  if (wd != nullptr) wd->stop();
+
+  // A last zero tick, so the receiver sees an explicit stop before the bus goes silent.
+  nav_task.begin_stop();
+  TickContext last;
+  last.tick = executive.statistics().ticks;
+  last.release = clock.now();
+  last.wake = last.release;
+  last.period = period;
+  last.overrun_ticks = executive.statistics().overrun_ticks;
+  nav_task.update(last);
+  nav_task.write(last);
+
+  std::fprintf(stderr, "[vmnav-fw] stopped: %s\n", to_string(es));
+  print_tick_statistics(stderr, executive.statistics(), period);
+  print_can_counters(stderr, port->counters(), port->bus_state());
+  const NavigationTaskCounters& nc = nav_task.counters();
+  std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
+               "%llu sink failures; final state %s (fault: %s)\n",
+               static_cast<unsigned long long>(nc.frames), static_cast<unsigned long long>(nc.no_frame_ticks),
+               static_cast<unsigned long long>(nc.input_timeouts), static_cast<unsigned long long>(nc.sink_failures),
+               to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
+  g_executive = nullptr;
+  return es == ExecutiveStatus::ClockError ? 5 : 0;
+}

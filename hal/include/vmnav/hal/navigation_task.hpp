@@ -1,0 +1,83 @@
+// vmnav/hal/navigation_task.hpp -- the controller's tick: features in, Navigator::step,
+// velocity + status out. The same task runs on Linux (vmnav-fw) and on a board port.
+//
+//   read:   poll the feature source (newest frame, non-blocking)
+//   update: on a new frame, step the navigator at the frame's capture time; without one,
+//           hold the last command for up to input_timeout_ticks ticks, then send zero
+//           (guard NoInput) until frames come back
+//   write:  send velocity + status (every tick, zero included) with deadline
+//           release + send_budget; the status flag "stepped" marks the first tick that
+//           delivers a new navigator output (the step's own tick, or the next complete one
+//           if that tick's frames were dropped)
+// Portable, no heap (the frame buffer is a member).
+#pragma once
+
+#include <cstdint>
+
+#include "vmnav/core/nav/navigator.hpp"
+#include "vmnav/hal/executive.hpp"
+#include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/velocity_sink.hpp"
+
+namespace vmnav::hal {
+
+struct NavigationTaskConfig {
+  std::uint32_t input_timeout_ticks{10};  ///< ticks without a frame before zero is forced
+  Nanoseconds send_budget{0};             ///< deadline = release + budget; <= 0: one period
+  bool stop_at_end_of_stream{true};       ///< EndOfStream ends the run (after one more tick)
+};
+
+struct NavigationTaskCounters {
+  std::uint64_t frames{0};             ///< new feature frames stepped
+  std::uint64_t no_frame_ticks{0};     ///< ticks without a new frame
+  std::uint64_t malformed_frames{0};
+  std::uint64_t source_errors{0};
+  std::uint64_t input_timeouts{0};     ///< ticks sent as zero for lack of input
+  std::uint64_t sink_failures{0};      ///< ticks whose sink write did not return Ok
+};
+
+class NavigationTask final : public PeriodicTask {
+ public:
+  /// All three must outlive the task; the navigator must be loaded by the caller (an
+  /// unloaded navigator steps to state Unloaded and zero velocity, which is still sent).
+  NavigationTask(Navigator& navigator, FeatureSource& source, VelocitySink& sink,
+                 const NavigationTaskConfig& config)
+      : nav_(navigator), source_(source), sink_(sink), config_(config) {}
+
+  void read(const TickContext& tick) override;
+  void update(const TickContext& tick) override;
+  void write(const TickContext& tick) override;
+  bool keep_running() const override { return running_; }
+
+  /// Makes every following tick send zero with guard Stopped (the last ticks of a run).
+  void begin_stop() { stopping_ = true; }
+
+  const NavOutput& last_output() const { return output_; }
+  SinkResult last_sink_result() const { return last_sink_; }
+  wire::OutputGuard last_forced_guard() const { return forced_; }
+  const NavigationTaskCounters& counters() const { return counters_; }
+
+ private:
+  Navigator& nav_;
+  FeatureSource& source_;
+  VelocitySink& sink_;
+  NavigationTaskConfig config_;
+  TrackedFrame frame_{};
+  Nanoseconds capture_time_{0};
+  FeatureResult read_result_{FeatureResult::NoNewFrame};
+  NavOutput output_{};
+  wire::OutputGuard forced_{wire::OutputGuard::None};
+  bool stepped_{false};
+  /// A new navigator output not yet delivered by a complete sink write: the status flag
+  /// "stepped" stays set until it is (a dropped tick does not hide the answer to a frame).
+  bool undelivered_{false};
+  std::uint32_t ticks_without_input_{0};
+  bool has_input_{false};      ///< at least one frame since start (before: NoInput)
+  bool end_of_stream_{false};
+  bool running_{true};
+  bool stopping_{false};
+  SinkResult last_sink_{SinkResult::Ok};
+  NavigationTaskCounters counters_{};
+};
+
+}  // namespace vmnav::hal

@@ -1,0 +1,36 @@
+// vmnav/hal/linux/feature_datagram.hpp -- the feature datagram: one camera frame of tracked
+// points, as a simulator (or an external tracker) sends it to vmnav-fw over a UNIX datagram
+// socket. Layout (docs/wire-format.md, "Feature datagram"), little-endian:
+//   0  u32 magic 0x31464D56 ("VMF1")     4  u32 sequence number
+//   8  i64 capture time [ns]             16 u16 point count (0xFFFF: end of stream)
+//   18 u16 reserved (0)                  20 count x { i32 id, f64 u [px], f64 v [px] }
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "vmnav/core/nav/tracked_frame.hpp"
+#include "vmnav/hal/feature_source.hpp"
+
+namespace vmnav::hal::linux_impl {
+
+constexpr std::uint32_t kFeatureMagic = 0x31464D56;
+constexpr std::uint16_t kFeatureEndOfStream = 0xFFFF;
+constexpr std::size_t kFeatureHeaderBytes = 20;
+constexpr std::size_t kFeaturePointBytes = 20;
+constexpr std::size_t kFeatureMaxBytes =
+    kFeatureHeaderBytes + kFeaturePointBytes * static_cast<std::size_t>(kMaxTrackedPoints);
+
+/// Writes a datagram; returns its size, or 0 if `capacity` is too small or count is out of
+/// range. end_of_stream: a header-only datagram that ends the stream.
+std::size_t encode_feature_datagram(const TrackedFrame& frame, std::uint32_t sequence,
+                                    Nanoseconds capture_time, bool end_of_stream,
+                                    std::uint8_t* buffer, std::size_t capacity);
+
+/// Parses a datagram: NewFrame (frame, sequence, capture_time filled), EndOfStream, or
+/// Malformed (bad magic, size not matching the count, count > kMaxTrackedPoints).
+FeatureResult decode_feature_datagram(const std::uint8_t* buffer, std::size_t size,
+                                      TrackedFrame& frame, std::uint32_t& sequence,
+                                      Nanoseconds& capture_time);
+
+}  // namespace vmnav::hal::linux_impl

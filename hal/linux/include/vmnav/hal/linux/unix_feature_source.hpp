@@ -1,0 +1,54 @@
+// vmnav/hal/linux/unix_feature_source.hpp -- FeatureSource on a UNIX datagram socket bound
+// at a path: each datagram is one frame (feature_datagram.hpp). Non-blocking; poll() drains
+// up to 64 pending datagrams and returns the newest valid frame (older ones are counted as
+// dropped). Also a sender, for simulators and tests.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/linux/feature_datagram.hpp"
+
+namespace vmnav::hal::linux_impl {
+
+struct FeatureSourceCounters {
+  std::uint64_t datagrams{0};
+  std::uint64_t frames{0};          ///< frames returned by poll()
+  std::uint64_t dropped_older{0};   ///< valid frames superseded by a newer one in one poll
+  std::uint64_t malformed{0};
+  std::uint64_t errors{0};
+};
+
+class UnixFeatureSource final : public FeatureSource {
+ public:
+  ~UnixFeatureSource();
+  /// Binds a SOCK_DGRAM socket at `path` (a stale socket file there is removed first).
+  bool open(const std::string& path, std::string& message);
+  void close();
+  FeatureResult poll(TrackedFrame& frame, Nanoseconds& capture_time) override;
+  const FeatureSourceCounters& counters() const { return counters_; }
+  std::uint32_t last_sequence() const { return last_sequence_; }
+
+ private:
+  int fd_{-1};
+  std::string path_;
+  FeatureSourceCounters counters_{};
+  std::uint32_t last_sequence_{0};
+  bool ended_{false};
+};
+
+/// The other end: sends datagrams to a bound UnixFeatureSource.
+class UnixFeatureSender {
+ public:
+  ~UnixFeatureSender();
+  bool open(const std::string& path, std::string& message);
+  /// Returns false when the datagram could not be sent (peer gone, queue full).
+  bool send(const TrackedFrame& frame, std::uint32_t sequence, Nanoseconds capture_time);
+  bool send_end_of_stream(std::uint32_t sequence);
+
+ private:
+  int fd_{-1};
+};
+
+}  // namespace vmnav::hal::linux_impl

@@ -1,0 +1,232 @@
+#include "vmnav/hal/linux/image_path_file.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace vmnav::hal::linux_impl {
+namespace {
+
+enum class Kind { Real, Count, Bool, Dof };
+struct ParamField {
+  const char* name;
+  Kind kind;
+  Real NavigatorParams::*real_field;
+  Count NavigatorParams::*count_field;
+  bool NavigatorParams::*bool_field;
+};
+
+// Every NavigatorParams field the file may set, by its C++ name.
+const ParamField kParamFields[] = {
+    {"lambda", Kind::Real, &NavigatorParams::lambda, nullptr, nullptr},
+    {"p", Kind::Real, &NavigatorParams::p, nullptr, nullptr},
+    {"alpha_px", Kind::Real, &NavigatorParams::alpha_px, nullptr, nullptr},
+    {"k", Kind::Real, &NavigatorParams::k, nullptr, nullptr},
+    {"p_theta", Kind::Real, &NavigatorParams::p_theta, nullptr, nullptr},
+    {"z_star", Kind::Real, &NavigatorParams::z_star, nullptr, nullptr},
+    {"d_plane", Kind::Real, &NavigatorParams::d_plane, nullptr, nullptr},
+    {"use_eps", Kind::Bool, nullptr, nullptr, &NavigatorParams::use_eps},
+    {"weight_rows", Kind::Bool, nullptr, nullptr, &NavigatorParams::weight_rows},
+    {"dof", Kind::Dof, nullptr, nullptr, nullptr},
+    {"select_fraction", Kind::Real, &NavigatorParams::select_fraction, nullptr, nullptr},
+    {"satisfied_tolerance", Kind::Real, &NavigatorParams::satisfied_tolerance, nullptr, nullptr},
+    {"min_visible_points", Kind::Count, nullptr, &NavigatorParams::min_visible_points, nullptr},
+    {"lost_ticks_to_fault", Kind::Count, nullptr, &NavigatorParams::lost_ticks_to_fault, nullptr},
+    {"selection_lookahead", Kind::Count, nullptr, &NavigatorParams::selection_lookahead, nullptr},
+    {"final_lambda", Kind::Real, &NavigatorParams::final_lambda, nullptr, nullptr},
+    {"final_threshold", Kind::Real, &NavigatorParams::final_threshold, nullptr, nullptr},
+    {"final_converged_ticks", Kind::Count, nullptr, &NavigatorParams::final_converged_ticks, nullptr},
+    {"v_max", Kind::Real, &NavigatorParams::v_max, nullptr, nullptr},
+    {"w_max", Kind::Real, &NavigatorParams::w_max, nullptr, nullptr},
+    {"dv_max", Kind::Real, &NavigatorParams::dv_max, nullptr, nullptr},
+    {"dw_max", Kind::Real, &NavigatorParams::dw_max, nullptr, nullptr},
+};
+
+const char* dof_name(DofSelection d) {
+  switch (d) {
+    case DofSelection::All6: return "all6";
+    case DofSelection::NoOpticalAxisRotation: return "no_optical_axis_rotation";
+    case DofSelection::ZAndYaw: return "z_and_yaw";
+  }
+  return "all6";
+}
+
+bool parse_real(const std::string& s, Real& out) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (errno != 0 || end == s.c_str() || *end != '\0') return false;
+  out = static_cast<Real>(v);
+  return is_finite(out);
+}
+
+bool parse_count(const std::string& s, long max_value, Count& out) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (errno != 0 || *end != '\0' || v < 0 || v > max_value) return false;
+  out = static_cast<Count>(v);
+  return true;
+}
+
+}  // namespace
+
+bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorParams& params,
+                          std::string& message) {
+  std::ifstream in(file);
+  if (!in) {
+    message = file + ": cannot open (" + std::strerror(errno) + ")";
+    return false;
+  }
+  path = ImagePath{};
+  NavigatorParams p = params;
+  Real margin = p.alpha_px;
+  bool header = false, have_images = false;
+  Count current = -1, remaining = 0, declared_images = 0, next_image = 0;
+  std::string line;
+  int line_no = 0;
+  auto fail = [&](const std::string& what) {
+    message = file + ":" + std::to_string(line_no) + ": " + what;
+    return false;
+  };
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key)) continue;
+    std::string a[4], extra;
+    int n = 0;
+    while (n < 4 && (words >> a[n])) ++n;
+    if (words >> extra) return fail("too many values after '" + key + "'");
+    if (!header) {
+      if (key != "vmnav-image-path" || n != 1 || a[0] != "1")
+        return fail("the first line must be 'vmnav-image-path 1'");
+      header = true;
+      continue;
+    }
+    if (remaining > 0 && key != "point") return fail("expected 'point ID U V' (" + std::to_string(remaining) + " left in image " + std::to_string(current) + ")");
+    if (key == "intrinsics") {
+      Intrinsics K;
+      if (n != 4 || !parse_real(a[0], K.fx) || !parse_real(a[1], K.fy) || !parse_real(a[2], K.cx) ||
+          !parse_real(a[3], K.cy) || K.fx <= 0 || K.fy <= 0)
+        return fail("'intrinsics FX FY CX CY' with FX, FY > 0");
+      path.K = K;
+    } else if (key == "image_size") {
+      if (n != 2 || !parse_real(a[0], path.width) || !parse_real(a[1], path.height) ||
+          path.width <= 0 || path.height <= 0)
+        return fail("'image_size WIDTH HEIGHT' with positive sizes");
+    } else if (key == "set_margin_px") {
+      if (n != 1 || !parse_real(a[0], margin) || margin < 0) return fail("'set_margin_px M' with M >= 0");
+    } else if (key == "param") {
+      if (n != 2) return fail("'param NAME VALUE'");
+      bool known = false;
+      for (const ParamField& f : kParamFields) {
+        if (a[0] != f.name) continue;
+        known = true;
+        bool ok = false;
+        switch (f.kind) {
+          case Kind::Real: ok = parse_real(a[1], p.*(f.real_field)); break;
+          case Kind::Count: ok = parse_count(a[1], 1000000, p.*(f.count_field)); break;
+          case Kind::Bool:
+            ok = a[1] == "0" || a[1] == "1";
+            if (ok) p.*(f.bool_field) = a[1] == "1";
+            break;
+          case Kind::Dof:
+            ok = true;
+            if (a[1] == "all6") p.dof = DofSelection::All6;
+            else if (a[1] == "no_optical_axis_rotation") p.dof = DofSelection::NoOpticalAxisRotation;
+            else if (a[1] == "z_and_yaw") p.dof = DofSelection::ZAndYaw;
+            else ok = false;
+            break;
+        }
+        if (!ok) return fail("bad value '" + a[1] + "' for param " + a[0]);
+      }
+      if (!known) return fail("unknown param '" + a[0] + "'");
+    } else if (key == "images") {
+      if (have_images || n != 1 || !parse_count(a[0], kMaxPathImages, declared_images) || declared_images < 2)
+        return fail("'images N' once, 2 <= N <= " + std::to_string(kMaxPathImages));
+      have_images = true;
+      path.image_count = declared_images;
+    } else if (key == "image") {
+      Count index = 0, count = 0;
+      if (!have_images) return fail("'images N' must come before 'image'");
+      if (n != 2 || !parse_count(a[0], kMaxPathImages, index) || index != next_image || index >= declared_images)
+        return fail("'image INDEX COUNT' with INDEX = " + std::to_string(next_image));
+      if (!parse_count(a[1], kMaxPointsPerImage, count))
+        return fail("point count must be 0.." + std::to_string(kMaxPointsPerImage));
+      current = index;
+      remaining = count;
+      path.images[index].count = 0;
+      ++next_image;
+    } else if (key == "point") {
+      if (remaining <= 0) return fail("'point' outside an image or beyond its count");
+      PathImage& img = path.images[current];
+      PathImagePoint& pt = img.points[img.count];
+      Real u = 0, v = 0;
+      long id = 0;
+      char* end = nullptr;
+      errno = 0;
+      id = n == 3 ? std::strtol(a[0].c_str(), &end, 10) : -1;
+      if (n != 3 || errno != 0 || end == a[0].c_str() || *end != '\0' || id < 0 || id > 2147483647L ||
+          !parse_real(a[1], u) || !parse_real(a[2], v))
+        return fail("'point ID U V' with ID >= 0 and finite pixels");
+      pt.id = static_cast<PointId>(id);
+      pt.xp = Vec2(u, v);
+      ++img.count;
+      --remaining;
+    } else {
+      return fail("unknown keyword '" + key + "'");
+    }
+  }
+  if (!header) { line_no = 0; return fail("empty file"); }
+  if (remaining > 0) return fail("image " + std::to_string(current) + " is missing points");
+  if (!have_images || next_image != declared_images)
+    return fail("expected " + std::to_string(declared_images) + " images, found " + std::to_string(next_image));
+  const Status st = build_point_sets(path, margin);
+  if (st != Status::Ok) return fail(std::string("the sets M_i cannot be built: ") + to_string(st));
+  params = p;
+  message = file + ": " + std::to_string(path.image_count) + " images";
+  return true;
+}
+
+bool save_image_path_file(const std::string& file, const ImagePath& path, Real margin_px,
+                          const NavigatorParams& p, std::string& message) {
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (f == nullptr) {
+    message = file + ": cannot write (" + std::strerror(errno) + ")";
+    return false;
+  }
+  std::fprintf(f, "vmnav-image-path 1\n");
+  std::fprintf(f, "intrinsics %.17g %.17g %.17g %.17g\n", double(path.K.fx), double(path.K.fy),
+               double(path.K.cx), double(path.K.cy));
+  std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
+  std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
+  for (const ParamField& pf : kParamFields) {
+    switch (pf.kind) {
+      case Kind::Real: std::fprintf(f, "param %s %.17g\n", pf.name, double(p.*(pf.real_field))); break;
+      case Kind::Count: std::fprintf(f, "param %s %d\n", pf.name, int(p.*(pf.count_field))); break;
+      case Kind::Bool: std::fprintf(f, "param %s %d\n", pf.name, p.*(pf.bool_field) ? 1 : 0); break;
+      case Kind::Dof: std::fprintf(f, "param %s %s\n", pf.name, dof_name(p.dof)); break;
+    }
+  }
+  std::fprintf(f, "images %d\n", int(path.image_count));
+  for (Count i = 0; i < path.image_count && i < kMaxPathImages; ++i) {
+    const PathImage& img = path.images[i];
+    std::fprintf(f, "image %d %d\n", int(i), int(img.count));
+    for (Count k = 0; k < img.count && k < kMaxPointsPerImage; ++k)
+      std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].xp.x()),
+                   double(img.points[k].xp.y()));
+  }
+  const bool ok = std::fclose(f) == 0;
+  if (!ok) message = file + ": write failed";
+  return ok;
+}
+
+}  // namespace vmnav::hal::linux_impl

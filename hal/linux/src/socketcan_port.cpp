@@ -1,0 +1,208 @@
+#include "vmnav/hal/linux/socketcan_port.hpp"
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+
+namespace vmnav::hal::linux_impl {
+namespace {
+
+constexpr int kMaxFramesPerReceive = 64;  // error frames skipped per receive() call, at most
+
+bool is_down_errno(int err) { return err == ENETDOWN || err == ENXIO || err == ENODEV; }
+
+}  // namespace
+
+CanSendResult map_send_errno(int err) {
+  if (err == ENOBUFS || err == EAGAIN || err == EWOULDBLOCK) return CanSendResult::WouldBlock;
+  if (is_down_errno(err)) return CanSendResult::Down;
+  return CanSendResult::Error;
+}
+
+CanBusState bus_state_after_error_frame(CanBusState current, std::uint32_t can_id,
+                                        const std::uint8_t data[8]) {
+  if ((can_id & CAN_ERR_FLAG) == 0) return current;
+  if (can_id & CAN_ERR_BUSOFF) return CanBusState::BusOff;
+  if (can_id & CAN_ERR_RESTARTED) return CanBusState::ErrorActive;
+  if (can_id & CAN_ERR_CRTL) {
+    const std::uint8_t crtl = data[1];
+    if (crtl & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) return CanBusState::ErrorPassive;
+    if (crtl & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) return CanBusState::ErrorWarning;
+    if (crtl & CAN_ERR_CRTL_ACTIVE) return CanBusState::ErrorActive;
+  }
+  return current;
+}
+
+SocketCanPort::~SocketCanPort() { close(); }
+
+void SocketCanPort::close() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+}
+
+CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message) {
+  close();
+  state_ = CanBusState::ErrorActive;
+  counters_ = CanPortCounters{};
+  name_ = interface_name != nullptr ? interface_name : "";
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    const int err = errno;
+    message = std::string("socket(AF_CAN, SOCK_RAW, CAN_RAW) failed: ") + std::strerror(err);
+    if (err == EAFNOSUPPORT) {
+      message += " (this kernel has no CAN support; see docs/wire-format.md, vcan tests)";
+      return CanOpenResult::NoCanSupport;
+    }
+    return CanOpenResult::SocketError;
+  }
+  ifindex_ = static_cast<int>(if_nametoindex(name_.c_str()));
+  if (ifindex_ == 0) {
+    message = "no CAN interface named '" + name_ + "' (" + std::strerror(errno) + ")";
+    ::close(fd);
+    return CanOpenResult::NoSuchInterface;
+  }
+  // Every error class: bus-off, controller state changes, restarts, tx timeouts, ...
+  const can_err_mask_t err_mask = CAN_ERR_MASK;
+  const int on = 1;
+  sockaddr_can addr{};
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifindex_;
+  if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) != 0 ||
+      setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on)) != 0 ||
+      bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    message = std::string("SocketCAN setup on '") + name_ + "' failed: " + std::strerror(errno);
+    ::close(fd);
+    return CanOpenResult::SocketError;
+  }
+  fd_ = fd;
+  refresh_link_state();
+  message = "opened " + name_;
+  return CanOpenResult::Ok;
+}
+
+CanBusState SocketCanPort::refresh_link_state() {
+  if (fd_ < 0) return state_;
+  ifreq req{};
+  std::strncpy(req.ifr_name, name_.c_str(), IFNAMSIZ - 1);
+  if (ioctl(fd_, SIOCGIFFLAGS, &req) != 0) {
+    state_ = CanBusState::Down;  // the interface vanished
+    return state_;
+  }
+  const bool up = (req.ifr_flags & IFF_UP) != 0;
+  if (!up) {
+    state_ = CanBusState::Down;
+  } else if (state_ == CanBusState::Down) {
+    state_ = CanBusState::ErrorActive;
+  }
+  return state_;
+}
+
+CanSendResult SocketCanPort::send(const CanFrame& frame, Nanoseconds deadline) {
+  if (clock_.now() > deadline) {
+    ++counters_.deadline_missed;
+    return CanSendResult::DeadlineMissed;
+  }
+  if (state_ == CanBusState::BusOff) {
+    ++counters_.rejected_bus_off;
+    return CanSendResult::BusOff;
+  }
+  if (fd_ < 0 || frame.length > wire::kCanMaxDataLength || frame.id > wire::kCanMaxStandardId) {
+    ++counters_.send_errors;
+    return CanSendResult::Error;
+  }
+  int err = 0;
+  if (injected_count_ > 0) {
+    --injected_count_;
+    err = injected_errno_;
+  } else {
+    can_frame out{};
+    out.can_id = frame.id;
+    out.can_dlc = frame.length;
+    std::memcpy(out.data, frame.data, frame.length);
+    const ssize_t n = ::write(fd_, &out, sizeof(out));
+    if (n == static_cast<ssize_t>(sizeof(out))) {
+      ++counters_.sent;
+      if (state_ == CanBusState::Down) state_ = CanBusState::ErrorActive;
+      return CanSendResult::Ok;
+    }
+    err = n < 0 ? errno : EIO;  // a short write of a CAN frame is not expected: error
+  }
+  const CanSendResult r = map_send_errno(err);
+  switch (r) {
+    case CanSendResult::WouldBlock: ++counters_.would_block; break;
+    case CanSendResult::Down:
+      ++counters_.rejected_down;
+      state_ = CanBusState::Down;
+      break;
+    default: ++counters_.send_errors; break;
+  }
+  return r;
+}
+
+CanReceiveResult SocketCanPort::receive(CanFrame& frame, Nanoseconds& rx_time) {
+  if (fd_ < 0) return CanReceiveResult::Error;
+  for (int k = 0; k < kMaxFramesPerReceive; ++k) {
+    can_frame in{};
+    iovec iov{&in, sizeof(in)};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      const int err = errno;
+      if (err == EAGAIN || err == EWOULDBLOCK) return CanReceiveResult::Empty;
+      if (is_down_errno(err)) {
+        state_ = CanBusState::Down;
+        return CanReceiveResult::Down;
+      }
+      ++counters_.receive_errors;
+      return CanReceiveResult::Error;
+    }
+    if (n != static_cast<ssize_t>(sizeof(in))) {
+      ++counters_.receive_errors;
+      continue;
+    }
+    if (in.can_id & CAN_ERR_FLAG) {
+      ++counters_.error_frames;
+      const CanBusState before = state_;
+      state_ = bus_state_after_error_frame(state_, in.can_id, in.data);
+      if (state_ == CanBusState::BusOff && before != CanBusState::BusOff) ++counters_.bus_off_events;
+      if (state_ == CanBusState::ErrorPassive && before != CanBusState::ErrorPassive)
+        ++counters_.error_passive_events;
+      continue;
+    }
+    if (in.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue;  // not part of this format
+    kernel_timestamp_ = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+        kernel_timestamp_ = static_cast<Nanoseconds>(ts.tv_sec) * kNanosecondsPerSecond + ts.tv_nsec;
+      }
+    }
+    const Nanoseconds stamp = clock_.now();
+    frame = CanFrame{};
+    frame.id = in.can_id & CAN_SFF_MASK;
+    frame.length = in.can_dlc > wire::kCanMaxDataLength ? wire::kCanMaxDataLength : in.can_dlc;
+    std::memcpy(frame.data, in.data, frame.length);
+    rx_time = stamp;
+    ++counters_.received;
+    if (state_ == CanBusState::Down) state_ = CanBusState::ErrorActive;
+    return CanReceiveResult::Ok;
+  }
+  return CanReceiveResult::Empty;  // only error frames so far; the rest next call
+}
+
+}  // namespace vmnav::hal::linux_impl

@@ -1,0 +1,210 @@
+#include "vmnav/hal/linux/unix_feature_source.hpp"
+
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace vmnav::hal::linux_impl {
+namespace {
+
+constexpr int kMaxDatagramsPerPoll = 64;
+
+void put_u32(std::uint8_t* p, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) p[k] = static_cast<std::uint8_t>(v >> (8 * k));
+}
+void put_u64(std::uint8_t* p, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) p[k] = static_cast<std::uint8_t>(v >> (8 * k));
+}
+std::uint32_t get_u32(const std::uint8_t* p) {
+  std::uint32_t v = 0;
+  for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p[k]) << (8 * k);
+  return v;
+}
+std::uint64_t get_u64(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(p[k]) << (8 * k);
+  return v;
+}
+std::uint64_t double_bits(double d) {
+  std::uint64_t u;
+  std::memcpy(&u, &d, sizeof(u));
+  return u;
+}
+double bits_double(std::uint64_t u) {
+  double d;
+  std::memcpy(&d, &u, sizeof(d));
+  return d;
+}
+
+bool make_address(const std::string& path, sockaddr_un& addr, std::string& message) {
+  addr = sockaddr_un{};
+  addr.sun_family = AF_UNIX;
+  if (path.empty() || path.size() >= sizeof(addr.sun_path)) {
+    message = "socket path '" + path + "' is empty or longer than " +
+              std::to_string(sizeof(addr.sun_path) - 1) + " bytes";
+    return false;
+  }
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  return true;
+}
+
+}  // namespace
+
+std::size_t encode_feature_datagram(const TrackedFrame& frame, std::uint32_t sequence,
+                                    Nanoseconds capture_time, bool end_of_stream,
+                                    std::uint8_t* buffer, std::size_t capacity) {
+  const Count count = end_of_stream ? 0 : frame.count;
+  if (count < 0 || count > kMaxTrackedPoints || buffer == nullptr) return 0;
+  const std::size_t size = kFeatureHeaderBytes + kFeaturePointBytes * static_cast<std::size_t>(count);
+  if (capacity < size) return 0;
+  put_u32(buffer, kFeatureMagic);
+  put_u32(buffer + 4, sequence);
+  put_u64(buffer + 8, static_cast<std::uint64_t>(capture_time));
+  const std::uint16_t count_field = end_of_stream ? kFeatureEndOfStream : static_cast<std::uint16_t>(count);
+  buffer[16] = static_cast<std::uint8_t>(count_field & 0xFF);
+  buffer[17] = static_cast<std::uint8_t>(count_field >> 8);
+  buffer[18] = 0;
+  buffer[19] = 0;
+  for (Count k = 0; k < count; ++k) {
+    std::uint8_t* p = buffer + kFeatureHeaderBytes + kFeaturePointBytes * static_cast<std::size_t>(k);
+    put_u32(p, static_cast<std::uint32_t>(frame.points[k].id));
+    put_u64(p + 4, double_bits(static_cast<double>(frame.points[k].xp.x())));
+    put_u64(p + 12, double_bits(static_cast<double>(frame.points[k].xp.y())));
+  }
+  return size;
+}
+
+FeatureResult decode_feature_datagram(const std::uint8_t* buffer, std::size_t size,
+                                      TrackedFrame& frame, std::uint32_t& sequence,
+                                      Nanoseconds& capture_time) {
+  if (buffer == nullptr || size < kFeatureHeaderBytes || get_u32(buffer) != kFeatureMagic)
+    return FeatureResult::Malformed;
+  const std::uint16_t count = static_cast<std::uint16_t>(buffer[16] | (buffer[17] << 8));
+  if (count == kFeatureEndOfStream) {
+    if (size != kFeatureHeaderBytes) return FeatureResult::Malformed;
+    sequence = get_u32(buffer + 4);
+    return FeatureResult::EndOfStream;
+  }
+  if (count > kMaxTrackedPoints || size != kFeatureHeaderBytes + kFeaturePointBytes * count)
+    return FeatureResult::Malformed;
+  sequence = get_u32(buffer + 4);
+  capture_time = static_cast<Nanoseconds>(get_u64(buffer + 8));
+  frame.count = count;
+  for (Count k = 0; k < count; ++k) {
+    const std::uint8_t* p = buffer + kFeatureHeaderBytes + kFeaturePointBytes * static_cast<std::size_t>(k);
+    frame.points[k].id = static_cast<PointId>(get_u32(p));
+    frame.points[k].xp = Vec2(static_cast<Real>(bits_double(get_u64(p + 4))),
+                              static_cast<Real>(bits_double(get_u64(p + 12))));
+  }
+  return FeatureResult::NewFrame;
+}
+
+UnixFeatureSource::~UnixFeatureSource() { close(); }
+
+void UnixFeatureSource::close() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(path_.c_str());
+  }
+  fd_ = -1;
+}
+
+bool UnixFeatureSource::open(const std::string& path, std::string& message) {
+  close();
+  sockaddr_un addr;
+  if (!make_address(path, addr, message)) return false;
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    message = std::string("socket(AF_UNIX, SOCK_DGRAM) failed: ") + std::strerror(errno);
+    return false;
+  }
+  ::unlink(path.c_str());  // a socket file left by a previous run
+  if (bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    message = "bind(" + path + ") failed: " + std::strerror(errno);
+    ::close(fd);
+    return false;
+  }
+  // Room for a few full frames: the sender never blocks on a slow controller.
+  const int buffer_bytes = static_cast<int>(8 * kFeatureMaxBytes);
+  setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer_bytes, sizeof(buffer_bytes));
+  fd_ = fd;
+  path_ = path;
+  ended_ = false;
+  message = "listening on " + path;
+  return true;
+}
+
+FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_time) {
+  if (fd_ < 0) return FeatureResult::Error;
+  if (ended_) return FeatureResult::EndOfStream;
+  static thread_local std::uint8_t buffer[kFeatureMaxBytes + 1];
+  FeatureResult result = FeatureResult::NoNewFrame;
+  for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
+    const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+      ++counters_.errors;
+      return result == FeatureResult::NewFrame ? result : FeatureResult::Error;
+    }
+    ++counters_.datagrams;
+    std::uint32_t seq = 0;
+    Nanoseconds t = 0;
+    // decode_feature_datagram validates before writing, so a malformed datagram leaves an
+    // earlier good frame of this poll intact in `frame`.
+    const FeatureResult r = decode_feature_datagram(buffer, static_cast<std::size_t>(n), frame, seq, t);
+    if (r == FeatureResult::NewFrame) {
+      if (result == FeatureResult::NewFrame) ++counters_.dropped_older;
+      result = FeatureResult::NewFrame;
+      capture_time = t;
+      last_sequence_ = seq;
+    } else if (r == FeatureResult::EndOfStream) {
+      ended_ = true;
+      if (result == FeatureResult::NewFrame) break;  // hand out the last frame first
+      return FeatureResult::EndOfStream;
+    } else {
+      ++counters_.malformed;
+      if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
+    }
+  }
+  if (result == FeatureResult::NewFrame) ++counters_.frames;
+  return result;
+}
+
+UnixFeatureSender::~UnixFeatureSender() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool UnixFeatureSender::open(const std::string& path, std::string& message) {
+  sockaddr_un addr;
+  if (!make_address(path, addr, message)) return false;
+  fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) {
+    message = std::string("socket(AF_UNIX, SOCK_DGRAM) failed: ") + std::strerror(errno);
+    return false;
+  }
+  if (connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    message = "connect(" + path + ") failed: " + std::strerror(errno);
+    ::close(fd_);
+    fd_ = -1;
+    return false;
+  }
+  return true;
+}
+
+bool UnixFeatureSender::send(const TrackedFrame& frame, std::uint32_t sequence, Nanoseconds capture_time) {
+  static thread_local std::uint8_t buffer[kFeatureMaxBytes];
+  const std::size_t n = encode_feature_datagram(frame, sequence, capture_time, false, buffer, sizeof(buffer));
+  return n > 0 && fd_ >= 0 && ::send(fd_, buffer, n, MSG_DONTWAIT) == static_cast<ssize_t>(n);
+}
+
+bool UnixFeatureSender::send_end_of_stream(std::uint32_t sequence) {
+  std::uint8_t buffer[kFeatureHeaderBytes];
+  static const TrackedFrame empty{};
+  const std::size_t n = encode_feature_datagram(empty, sequence, 0, true, buffer, sizeof(buffer));
+  return n > 0 && fd_ >= 0 && ::send(fd_, buffer, n, MSG_DONTWAIT) == static_cast<ssize_t>(n);
+}
+
+}  // namespace vmnav::hal::linux_impl

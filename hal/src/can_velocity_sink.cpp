@@ -1,0 +1,31 @@
+#include "vmnav/hal/can_velocity_sink.hpp"
+
+namespace vmnav::hal {
+
+SinkResult CanVelocitySink::write(const Vec6& v, const wire::StatusReport& report,
+                                  wire::OutputGuard forced, Nanoseconds deadline) {
+  ++counters_.ticks;
+  // The counter advances even if a send below fails: the receiver sees the gap.
+  if (encoder_.encode(v, report, forced, last_) != wire::WireStatus::Ok) return SinkResult::InvalidConfig;
+  if (last_.guard != wire::OutputGuard::None) ++counters_.guarded_ticks;
+
+  const CanFrame* frames[3] = {&last_.linear, &last_.angular, &last_.status};
+  for (int k = 0; k < 3; ++k) {
+    const CanSendResult r = port_.send(*frames[k], deadline);
+    if (r == CanSendResult::Ok) continue;
+    ++counters_.incomplete_ticks;
+    switch (r) {
+      case CanSendResult::WouldBlock: return SinkResult::WouldBlock;
+      case CanSendResult::DeadlineMissed: return SinkResult::DeadlineMissed;
+      case CanSendResult::BusOff: return SinkResult::BusOff;
+      case CanSendResult::Down: return SinkResult::Down;
+      case CanSendResult::Ok:
+      case CanSendResult::Error: return SinkResult::Error;
+    }
+    return SinkResult::Error;
+  }
+  ++counters_.complete_ticks;
+  return SinkResult::Ok;
+}
+
+}  // namespace vmnav::hal

@@ -1,0 +1,213 @@
+// Linux implementations that run on any Linux host (no CAN needed): errno and error-frame
+// mapping, feature datagrams over a UNIX socket, the SIGALRM watchdog, real-time setup
+// messages, the monotonic clock, and SocketCAN's behaviour on a kernel without CAN.
+#include <gtest/gtest.h>
+
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <cstring>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <memory>
+
+#include "vmnav/hal/linux/monotonic_clock.hpp"
+#include "vmnav/hal/linux/realtime.hpp"
+#include "vmnav/hal/linux/signal_watchdog.hpp"
+#include "vmnav/hal/linux/socketcan_port.hpp"
+#include "vmnav/hal/linux/unix_feature_source.hpp"
+
+using namespace vmnav;
+using namespace vmnav::hal;
+using namespace vmnav::hal::linux_impl;
+
+namespace {
+
+std::string temp_socket_path(const char* tag) {
+  return "/tmp/vmnav-test-" + std::string(tag) + "-" + std::to_string(getpid()) + ".sock";
+}
+
+TrackedFrame sample_frame(int n, double base) {
+  TrackedFrame f;
+  f.count = n;
+  for (int k = 0; k < n; ++k) {
+    f.points[k].id = 1000 + 7 * k;
+    f.points[k].xp = Vec2(base + k * 0.1234567890123, 480 - base - k * 1e-9);
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST(SocketCanMapping, SendErrnoToResult) {
+  EXPECT_EQ(map_send_errno(ENOBUFS), CanSendResult::WouldBlock);
+  EXPECT_EQ(map_send_errno(EAGAIN), CanSendResult::WouldBlock);
+  EXPECT_EQ(map_send_errno(ENETDOWN), CanSendResult::Down);
+  EXPECT_EQ(map_send_errno(ENODEV), CanSendResult::Down);
+  EXPECT_EQ(map_send_errno(ENXIO), CanSendResult::Down);
+  EXPECT_EQ(map_send_errno(EINVAL), CanSendResult::Error);
+  EXPECT_EQ(map_send_errno(EBADF), CanSendResult::Error);
+}
+
+TEST(SocketCanMapping, ErrorFramesToBusState) {
+  std::uint8_t d[8] = {};
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorActive, CAN_ERR_FLAG | CAN_ERR_BUSOFF, d),
+            CanBusState::BusOff);
+  d[1] = CAN_ERR_CRTL_TX_PASSIVE;
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorActive, CAN_ERR_FLAG | CAN_ERR_CRTL, d),
+            CanBusState::ErrorPassive);
+  d[1] = CAN_ERR_CRTL_RX_WARNING;
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorActive, CAN_ERR_FLAG | CAN_ERR_CRTL, d),
+            CanBusState::ErrorWarning);
+  d[1] = CAN_ERR_CRTL_ACTIVE;
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorPassive, CAN_ERR_FLAG | CAN_ERR_CRTL, d),
+            CanBusState::ErrorActive);
+  d[1] = 0;
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::BusOff, CAN_ERR_FLAG | CAN_ERR_RESTARTED, d),
+            CanBusState::ErrorActive);
+  // A protocol error alone does not change the state; a data frame never does.
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorPassive, CAN_ERR_FLAG | CAN_ERR_PROT, d),
+            CanBusState::ErrorPassive);
+  EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorActive, CAN_ERR_BUSOFF, d), CanBusState::ErrorActive);
+}
+
+TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {
+  const int probe = socket(PF_CAN, SOCK_RAW, CAN_RAW);
+  if (probe >= 0) {
+    close(probe);
+    GTEST_SKIP() << "this kernel has CAN: the no-CAN message is not reachable (the vcan tests cover the port)";
+  }
+  MonotonicClock clock;
+  SocketCanPort port(clock);
+  std::string msg;
+  EXPECT_EQ(port.open("vcan0", msg), CanOpenResult::NoCanSupport);
+  EXPECT_NE(msg.find("no CAN support"), std::string::npos) << msg;
+  EXPECT_FALSE(port.is_open());
+  CanFrame f;
+  EXPECT_EQ(port.send(f, clock.now() + 1000000000), CanSendResult::Error);
+  EXPECT_EQ(port.send(f, clock.now() - 1), CanSendResult::DeadlineMissed);
+  EXPECT_EQ(port.counters().deadline_missed, 1u);
+}
+
+TEST(FeatureDatagram, RoundTripIsExact) {
+  auto f = std::make_unique<TrackedFrame>(sample_frame(kMaxTrackedPoints, 12.5));
+  std::vector<std::uint8_t> buf(kFeatureMaxBytes);
+  const std::size_t n = encode_feature_datagram(*f, 77, 123456789012345LL, false, buf.data(), buf.size());
+  ASSERT_EQ(n, kFeatureMaxBytes);
+  auto g = std::make_unique<TrackedFrame>();
+  std::uint32_t seq = 0;
+  Nanoseconds t = 0;
+  ASSERT_EQ(decode_feature_datagram(buf.data(), n, *g, seq, t), FeatureResult::NewFrame);
+  EXPECT_EQ(seq, 77u);
+  EXPECT_EQ(t, 123456789012345LL);
+  ASSERT_EQ(g->count, f->count);
+  for (int k = 0; k < f->count; ++k) {
+    EXPECT_EQ(g->points[k].id, f->points[k].id);
+    EXPECT_EQ(g->points[k].xp, f->points[k].xp);
+  }
+  EXPECT_EQ(decode_feature_datagram(buf.data(), n - 1, *g, seq, t), FeatureResult::Malformed);
+  buf[0] ^= 1;
+  EXPECT_EQ(decode_feature_datagram(buf.data(), n, *g, seq, t), FeatureResult::Malformed);
+  EXPECT_EQ(encode_feature_datagram(*f, 1, 0, false, buf.data(), 100), 0u);  // too small
+  const std::size_t e = encode_feature_datagram(*f, 9, 0, true, buf.data(), buf.size());
+  EXPECT_EQ(e, kFeatureHeaderBytes);
+  EXPECT_EQ(decode_feature_datagram(buf.data(), e, *g, seq, t), FeatureResult::EndOfStream);
+}
+
+TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
+  const std::string path = temp_socket_path("features");
+  UnixFeatureSource source;
+  std::string msg;
+  ASSERT_TRUE(source.open(path, msg)) << msg;
+  UnixFeatureSender sender;
+  ASSERT_TRUE(sender.open(path, msg)) << msg;
+  auto frame = std::make_unique<TrackedFrame>();
+  Nanoseconds t = 0;
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::NoNewFrame);
+  ASSERT_TRUE(sender.send(sample_frame(10, 1), 1, 100));
+  ASSERT_TRUE(sender.send(sample_frame(20, 2), 2, 200));
+  ASSERT_EQ(source.poll(*frame, t), FeatureResult::NewFrame);
+  EXPECT_EQ(frame->count, 20);
+  EXPECT_EQ(t, 200);
+  EXPECT_EQ(source.last_sequence(), 2u);
+  EXPECT_EQ(source.counters().dropped_older, 1u);
+  // A garbage datagram: Malformed, counted, the frame untouched.
+  {
+    const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+    const char junk[5] = {1, 2, 3, 4, 5};
+    ASSERT_EQ(sendto(fd, junk, sizeof(junk), 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 5);
+    close(fd);
+  }
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::Malformed);
+  EXPECT_EQ(frame->count, 20);
+  EXPECT_EQ(source.counters().malformed, 1u);
+  ASSERT_TRUE(sender.send(sample_frame(3, 3), 3, 300));
+  ASSERT_TRUE(sender.send_end_of_stream(4));
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::NewFrame);  // the last frame first
+  EXPECT_EQ(frame->count, 3);
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
+}
+
+TEST(SignalWatchdog, KillsAStalledProcessAndSparesAKickedOne) {
+  SignalWatchdog unused;
+  EXPECT_EQ(unused.kick(), WatchdogResult::NotStarted);
+  EXPECT_EQ(unused.start(0), WatchdogResult::InvalidArgument);
+  auto child = [](bool kick) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      SignalWatchdog wd;
+      if (wd.start(50000000) != WatchdogResult::Ok) _exit(3);  // 50 ms
+      for (int k = 0; k < 20; ++k) {  // 20 x 10 ms = 200 ms of "ticks"
+        usleep(10000);
+        if (kick) wd.kick();
+      }
+      wd.stop();
+      _exit(0);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return status;
+  };
+  const int stalled = child(false);
+  EXPECT_TRUE(WIFSIGNALED(stalled));
+  if (WIFSIGNALED(stalled)) {
+    EXPECT_EQ(WTERMSIG(stalled), SIGALRM);
+  }
+  const int kicked = child(true);
+  // Kicks every ~10 ms against a 50 ms timeout: a 40 ms scheduling stall would be needed to
+  // fire it (possible but rare on a loaded machine; the stalled case above is the real check).
+  EXPECT_TRUE(WIFEXITED(kicked) && WEXITSTATUS(kicked) == 0);
+}
+
+TEST(Realtime, RefusalIsReportedNotFatal) {
+  // Priority 0 and no mlock: nothing requested, nothing said.
+  EXPECT_TRUE(apply_realtime({0, false}).message.empty());
+  // In a child (SCHED_FIFO must not leak into the test process): the outcome is either
+  // applied or refused with a reason.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const RealtimeOutcome o = apply_realtime({10, false});
+    const bool explained = o.fifo_applied ? o.message.find("applied") != std::string::npos
+                                          : o.message.find("not applied") != std::string::npos;
+    _exit(explained ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+}
+
+TEST(MonotonicClock, SleepsToAnAbsoluteTime) {
+  MonotonicClock clock;
+  const Nanoseconds t0 = clock.now();
+  EXPECT_EQ(clock.sleep_until(t0 + 2000000), SleepResult::Ok);
+  EXPECT_GE(clock.now(), t0 + 2000000);  // never early (no upper bound: noisy machine)
+  EXPECT_EQ(clock.sleep_until(t0), SleepResult::Ok);  // the past: returns at once
+}

@@ -1,0 +1,326 @@
+// The navigation task and the CAN sink driving the real navigator (experiment 1 of the host
+// simulation): hold / input timeout / end of stream, frames equal to the navigator's output
+// quantized, send failures, the image-path file, and the closed loop through the wire format
+// and the reference receiver.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <unistd.h>
+
+#include "fakes.hpp"
+#include "sim_fixture.hpp"
+#include "vmnav/hal/can_velocity_sink.hpp"
+#include "vmnav/hal/linux/feature_datagram.hpp"
+#include "vmnav/hal/linux/image_path_file.hpp"
+#include "vmnav/hal/navigation_task.hpp"
+#include "vmnav/sim/robot.hpp"
+#include "vmnav/sim/scene.hpp"
+#include "vmnav/sim/se3.hpp"
+#include "vmnav/wire/command_receiver.hpp"
+
+using namespace vmnav;
+using namespace vmnav::hal;
+using vmnav::test::exp1;
+using vmnav::test::FakeClock;
+using vmnav::test::QueueFeatureSource;
+using vmnav::test::RecordingCanPort;
+
+namespace {
+
+constexpr Nanoseconds kPeriod = 40000000;  // 40 ms, the scenario's dt
+
+TickContext tick_at(std::uint64_t k) {
+  TickContext t;
+  t.tick = k;
+  t.release = 1000 + static_cast<Nanoseconds>(k + 1) * kPeriod;
+  t.wake = t.release;
+  t.period = kPeriod;
+  return t;
+}
+
+void run_tick(NavigationTask& task, FakeClock& clock, std::uint64_t k) {
+  const TickContext t = tick_at(k);
+  clock.t = t.release;
+  task.read(t);
+  task.update(t);
+  task.write(t);
+}
+
+TrackedFrame initial_frame() {
+  const auto& e = exp1();
+  auto robot = sim::make_robot(e.scenario);
+  sim::Tracker tracker(e.scenario.scene, e.scenario.camera, 0, 0, 1);
+  TrackedFrame f;
+  tracker.track(robot->camera_pose(), f);
+  return f;
+}
+
+struct Decoded {
+  wire::VectorFrame lin, ang;
+  wire::StatusFrame st;
+};
+
+Decoded decode_tick(const std::vector<CanFrame>& sent, std::size_t tick) {
+  Decoded d;
+  EXPECT_GE(sent.size(), 3 * tick + 3);
+  EXPECT_EQ(wire::decode_vector_frame(sent[3 * tick], wire::kDefaultLinearId, d.lin), wire::DecodeResult::Ok);
+  EXPECT_EQ(wire::decode_vector_frame(sent[3 * tick + 1], wire::kDefaultAngularId, d.ang), wire::DecodeResult::Ok);
+  EXPECT_EQ(wire::decode_status_frame(sent[3 * tick + 2], wire::kDefaultStatusId, d.st), wire::DecodeResult::Ok);
+  return d;
+}
+
+}  // namespace
+
+TEST(NavigationTask, SendsNavigatorOutputHoldsThenTimesOut) {
+  const auto& e = exp1();
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  QueueFeatureSource source;
+  source.items.push_back({FeatureResult::NewFrame, initial_frame(), 5 * kPeriod});
+  NavigationTaskConfig cfg;
+  cfg.input_timeout_ticks = 3;
+  NavigationTask task(*nav, source, sink, cfg);
+
+  run_tick(task, clock, 0);
+  const NavOutput out = task.last_output();
+  ASSERT_EQ(out.status.state, NavState::Navigating);
+  ASSERT_GT(out.v.norm(), 0);
+  const Decoded d0 = decode_tick(port.sent, 0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(d0.lin.value[k], out.v[k], 0.5e-4 + 1e-12);
+    EXPECT_NEAR(d0.ang.value[k], out.v[3 + k], 0.5e-4 + 1e-12);
+  }
+  EXPECT_EQ(d0.st.flags & wire::kFlagStepped, wire::kFlagStepped);
+  EXPECT_EQ(d0.st.state, static_cast<int>(NavState::Navigating));
+  EXPECT_EQ(d0.st.interest_set, out.status.interest_set);
+  EXPECT_EQ(d0.st.visible_count, out.status.visible_count);
+
+  // Ticks 1..3: no new frame -> the same command held (same raw values), flag "stepped" clear.
+  for (std::uint64_t k = 1; k <= 3; ++k) {
+    run_tick(task, clock, k);
+    const Decoded d = decode_tick(port.sent, k);
+    EXPECT_EQ(d.lin.counter, static_cast<std::uint8_t>(k));
+    EXPECT_EQ(d.st.flags & wire::kFlagStepped, 0);
+    EXPECT_EQ(d.st.guard, 0);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(d.lin.raw[c], d0.lin.raw[c]);
+      EXPECT_EQ(d.ang.raw[c], d0.ang.raw[c]);
+    }
+  }
+  // Tick 4: a fourth tick without input exceeds the timeout -> zero, guard NoInput.
+  run_tick(task, clock, 4);
+  const Decoded d4 = decode_tick(port.sent, 4);
+  EXPECT_EQ(d4.st.guard, static_cast<int>(wire::OutputGuard::NoInput));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(d4.lin.raw[c], 0);
+    EXPECT_EQ(d4.ang.raw[c], 0);
+  }
+  EXPECT_EQ(task.counters().frames, 1u);
+  EXPECT_EQ(task.counters().input_timeouts, 1u);
+  EXPECT_TRUE(task.keep_running());
+}
+
+TEST(NavigationTask, NoInputBeforeTheFirstFrameAndStopAtEndOfStream) {
+  Navigator nav;  // unloaded: steps report Unloaded, zero velocity
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  QueueFeatureSource source;
+  source.items.push_back({FeatureResult::NoNewFrame, {}, 0});
+  source.items.push_back({FeatureResult::Malformed, {}, 0});
+  source.items.push_back({FeatureResult::NewFrame, TrackedFrame{}, 1});
+  source.end_when_empty = true;
+  NavigationTask task(nav, source, sink, NavigationTaskConfig{});
+  run_tick(task, clock, 0);
+  EXPECT_EQ(decode_tick(port.sent, 0).st.guard, static_cast<int>(wire::OutputGuard::NoInput));
+  run_tick(task, clock, 1);
+  EXPECT_EQ(task.counters().malformed_frames, 1u);
+  run_tick(task, clock, 2);
+  const Decoded d2 = decode_tick(port.sent, 2);
+  EXPECT_EQ(d2.st.guard, 0);
+  EXPECT_EQ(d2.st.state, static_cast<int>(NavState::Unloaded));
+  EXPECT_EQ(d2.st.fault, static_cast<int>(FaultReason::PathNotLoaded));
+  EXPECT_TRUE(task.keep_running());
+  run_tick(task, clock, 3);  // end of stream: a last Stopped tick, then the run ends
+  EXPECT_EQ(decode_tick(port.sent, 3).st.guard, static_cast<int>(wire::OutputGuard::Stopped));
+  EXPECT_FALSE(task.keep_running());
+}
+
+TEST(CanVelocitySink, StopsATickAtTheFirstFailureAndKeepsCounting) {
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  wire::StatusReport r;
+  port.script = {CanSendResult::Ok, CanSendResult::WouldBlock};
+  EXPECT_EQ(sink.write(Vec6::Constant(0.1), r, wire::OutputGuard::None, clock.t + 10), SinkResult::WouldBlock);
+  EXPECT_EQ(port.sent.size(), 1u);  // the angular and status frames were not attempted
+  EXPECT_EQ(sink.write(Vec6::Constant(0.1), r, wire::OutputGuard::None, clock.t + 10), SinkResult::Ok);
+  ASSERT_EQ(port.sent.size(), 4u);
+  EXPECT_EQ(port.sent[1].data[1], 1);  // the counter advanced past the incomplete tick
+  port.script = {CanSendResult::BusOff};
+  EXPECT_EQ(sink.write(Vec6::Zero(), r, wire::OutputGuard::None, clock.t + 10), SinkResult::BusOff);
+  port.script = {CanSendResult::Down};
+  EXPECT_EQ(sink.write(Vec6::Zero(), r, wire::OutputGuard::None, clock.t + 10), SinkResult::Down);
+  EXPECT_EQ(sink.write(Vec6::Zero(), r, wire::OutputGuard::None, clock.t - 1), SinkResult::DeadlineMissed);
+  EXPECT_EQ(sink.counters().incomplete_ticks, 4u);
+  EXPECT_EQ(sink.counters().complete_ticks, 1u);
+  wire::WireConfig bad;
+  bad.max_angular = -1;
+  CanVelocitySink bad_sink(port, bad);
+  EXPECT_EQ(bad_sink.write(Vec6::Zero(), r, wire::OutputGuard::None, clock.t + 10), SinkResult::InvalidConfig);
+}
+
+TEST(ImagePathFile, RoundTripGivesTheSamePathAndParams) {
+  const auto& e = exp1();
+  char name[] = "/tmp/vmnav-path-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  std::string msg;
+  NavigatorParams p = e.scenario.nav;
+  p.lambda = 0.75;
+  p.dof = DofSelection::ZAndYaw;
+  ASSERT_TRUE(linux_impl::save_image_path_file(name, *e.path.path, e.scenario.nav.alpha_px, p, msg)) << msg;
+  auto loaded = std::make_unique<ImagePath>();
+  NavigatorParams q;
+  ASSERT_TRUE(linux_impl::load_image_path_file(name, *loaded, q, msg)) << msg;
+  std::remove(name);
+  const ImagePath& a = *e.path.path;
+  const ImagePath& b = *loaded;
+  ASSERT_EQ(a.image_count, b.image_count);
+  EXPECT_EQ(a.K.fx, b.K.fx);
+  EXPECT_EQ(a.width, b.width);
+  for (Count i = 0; i < a.image_count; ++i) {
+    ASSERT_EQ(a.images[i].count, b.images[i].count);
+    for (Count k = 0; k < a.images[i].count; ++k) {
+      EXPECT_EQ(a.images[i].points[k].id, b.images[i].points[k].id);
+      EXPECT_EQ(a.images[i].points[k].xp, b.images[i].points[k].xp);  // %.17g: exact
+    }
+  }
+  for (Count s = 0; s < a.set_count(); ++s) {
+    ASSERT_EQ(a.sets[s].count, b.sets[s].count);
+    for (Count k = 0; k < a.sets[s].count; ++k) EXPECT_EQ(a.sets[s].ids[k], b.sets[s].ids[k]);
+  }
+  EXPECT_EQ(q.lambda, 0.75);
+  EXPECT_EQ(q.dof, DofSelection::ZAndYaw);
+  EXPECT_EQ(q.v_max, p.v_max);
+}
+
+TEST(ImagePathFile, ErrorsNameTheLine) {
+  char name[] = "/tmp/vmnav-path-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  const char* text = "vmnav-image-path 1\nintrinsics 800 800 320 240\nparam lambdaa 1\n";
+  ASSERT_EQ(write(fd, text, std::strlen(text)), static_cast<ssize_t>(std::strlen(text)));
+  close(fd);
+  auto path = std::make_unique<ImagePath>();
+  NavigatorParams p;
+  std::string msg;
+  EXPECT_FALSE(linux_impl::load_image_path_file(name, *path, p, msg));
+  EXPECT_NE(msg.find(":3: unknown param 'lambdaa'"), std::string::npos) << msg;
+  std::remove(name);
+  EXPECT_FALSE(linux_impl::load_image_path_file("/nonexistent/file", *path, p, msg));
+}
+
+// Experiment 1 closed through the wire: navigator -> CanVelocitySink (quantized frames) ->
+// CommandReceiver -> simulated robot. Converges with the in-process bounds (< 1 mm, < 0.1 deg).
+TEST(WireClosedLoop, Exp1ConvergesThroughEncoderAndReceiver) {
+  const auto& e = exp1();
+  const sim::Scenario& sc = e.scenario;
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), sc.nav), Status::Ok);
+  auto robot = sim::make_robot(sc);
+  sim::Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  wire::CommandReceiver rx;
+  wire::ReceiverConfig rc;
+  rc.resync_commands = 1;
+  ASSERT_EQ(rx.configure(rc), wire::WireStatus::Ok);
+  auto frame = std::make_unique<TrackedFrame>();
+  const auto dt_ns = static_cast<Nanoseconds>(sc.sim.dt * 1e9 + 0.5);
+  NavState state = NavState::Unloaded;
+  int tick = 0;
+  for (; tick < sc.sim.max_iterations; ++tick) {
+    const Nanoseconds t = static_cast<Nanoseconds>(tick) * dt_ns;
+    clock.t = t;
+    tracker.track(robot->camera_pose(), *frame);
+    const NavOutput out = nav->step(*frame, static_cast<Real>(tick) * sc.sim.dt);
+    state = out.status.state;
+    wire::StatusReport r;
+    r.state = out.status.state;
+    r.fault = out.status.fault;
+    ASSERT_EQ(sink.write(out.v, r, wire::OutputGuard::None, t + dt_ns), SinkResult::Ok);
+    for (const CanFrame& f : port.sent) rx.on_frame(f, t);
+    port.sent.clear();
+    const Vec6 applied = rx.update(t);
+    if (state == NavState::Converged || state == NavState::Fault) break;
+    robot->step(applied, sc.sim.dt);
+  }
+  const sim::Pose rel = sim::relative(sc.key_poses.back(), robot->camera_pose());
+  const double err_m = rel.t.norm();
+  const double err_deg = sim::log_so3(rel.R).norm() * 180 / M_PI;
+  std::printf("exp1 through the wire: state %s after %d ticks, %.3g m, %.3g deg; receiver lost %u, rejected %u\n",
+              to_string(state), tick + 1, err_m, err_deg, rx.counters().lost,
+              rx.counters().bad_crc + rx.counters().duplicates + rx.counters().out_of_order);
+  EXPECT_EQ(state, NavState::Converged);
+  EXPECT_LT(err_m, 1e-3);
+  EXPECT_LT(err_deg, 0.1);
+  EXPECT_EQ(rx.counters().lost, 0u);
+}
+
+// Inputs for timing runs of vmnav-fw (docs/wire-format.md, "Measured"): the exp1 image path
+// and the initial camera frame as a feature datagram, written next to the test binary's
+// build directory and read back through the same loaders vmnav-fw uses.
+TEST(BenchmarkInputs, Exp1PathAndInitialFrameWrittenAndReadBack) {
+  const auto& e = exp1();
+  const std::string dir = VMNAV_HAL_TEST_BINARY_DIR;
+  const std::string path_file = dir + "/exp1.path";
+  const std::string feature_file = dir + "/exp1_initial.features";
+  std::string msg;
+  ASSERT_TRUE(linux_impl::save_image_path_file(path_file, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg))
+      << msg;
+  const TrackedFrame frame = initial_frame();
+  std::vector<std::uint8_t> buf(linux_impl::kFeatureMaxBytes);
+  const std::size_t n = linux_impl::encode_feature_datagram(frame, 1, 0, false, buf.data(), buf.size());
+  ASSERT_GT(n, 0u);
+  std::FILE* f = std::fopen(feature_file.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(std::fwrite(buf.data(), 1, n, f), n);
+  std::fclose(f);
+  auto loaded = std::make_unique<ImagePath>();
+  NavigatorParams p;
+  ASSERT_TRUE(linux_impl::load_image_path_file(path_file, *loaded, p, msg)) << msg;
+  auto back = std::make_unique<TrackedFrame>();
+  std::uint32_t seq = 0;
+  Nanoseconds t = 0;
+  EXPECT_EQ(linux_impl::decode_feature_datagram(buf.data(), n, *back, seq, t), FeatureResult::NewFrame);
+  EXPECT_EQ(back->count, frame.count);
+}
+
+TEST(NavigationTask, StoppingTicksSendZeroWithoutStepping) {
+  const auto& e = exp1();
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  QueueFeatureSource source;
+  source.items.push_back({FeatureResult::NewFrame, initial_frame(), 0});
+  source.items.push_back({FeatureResult::NewFrame, initial_frame(), 0});  // same time again
+  NavigationTask task(*nav, source, sink, NavigationTaskConfig{});
+  run_tick(task, clock, 0);
+  ASSERT_EQ(task.counters().frames, 1u);
+  task.begin_stop();
+  run_tick(task, clock, 1);
+  EXPECT_EQ(task.counters().frames, 1u);  // not stepped: no "time going backwards" fault
+  EXPECT_EQ(nav->status().state, NavState::Navigating);
+  const Decoded d = decode_tick(port.sent, 1);
+  EXPECT_EQ(d.st.guard, static_cast<int>(wire::OutputGuard::Stopped));
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
+}

@@ -1,0 +1,342 @@
+// Wire format: CRC-8/AUTOSAR, frame layout, quantization, guard, decoding and its rejections.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "vmnav/wire/crc8.hpp"
+#include "vmnav/wire/wire_format.hpp"
+
+using namespace vmnav;
+using namespace vmnav::wire;
+
+namespace {
+
+StatusReport sample_report() {
+  StatusReport r;
+  r.state = NavState::Navigating;
+  r.fault = FaultReason::None;
+  r.interest_set = 5;
+  r.visible_count = 37;
+  r.overrun_count = 513;
+  r.flags = kFlagStepped;
+  return r;
+}
+
+TickFrames encode(const Vec6& v, std::uint8_t counter = 7, OutputGuard forced = OutputGuard::None,
+                  const WireConfig& c = WireConfig{}) {
+  TickFrames f;
+  EXPECT_EQ(encode_tick(c, v, sample_report(), counter, forced, f), WireStatus::Ok);
+  return f;
+}
+
+}  // namespace
+
+TEST(Crc8Autosar, CheckValueOf123456789) {
+  const char* msg = "123456789";
+  EXPECT_EQ(crc8_autosar(reinterpret_cast<const std::uint8_t*>(msg), 9), kCrc8AutosarCheck);
+  EXPECT_EQ(kCrc8AutosarCheck, 0xDF);
+}
+
+TEST(Crc8Autosar, IncrementalEqualsOneShotAndEmptyIsZero) {
+  const std::uint8_t data[] = {0x00, 0xFF, 0x55, 0x11, 0x92, 0x3A};
+  std::uint8_t reg = crc8_autosar_update(kCrc8AutosarInit, data, 2);
+  reg = crc8_autosar_update(reg, data + 2, 4);
+  EXPECT_EQ(static_cast<std::uint8_t>(reg ^ kCrc8AutosarXorOut), crc8_autosar(data, 6));
+  EXPECT_EQ(crc8_autosar(nullptr, 0), 0x00);  // 0xFF ^ 0xFF
+  // AUTOSAR SWS CRC-8/0x2F examples: 00 00 00 00 -> 0x12, F2 01 83 -> 0xC2.
+  const std::uint8_t zeros[4] = {0, 0, 0, 0};
+  EXPECT_EQ(crc8_autosar(zeros, 4), 0x12);
+  const std::uint8_t ex[3] = {0xF2, 0x01, 0x83};
+  EXPECT_EQ(crc8_autosar(ex, 3), 0xC2);
+}
+
+TEST(WireFormat, LinearAndAngularFramesLayoutLittleEndian) {
+  Vec6 v;
+  v << 0.25, -0.5, 0.0001, 1.0, -1.2345, 0;
+  const TickFrames f = encode(v, 42);
+  EXPECT_EQ(f.guard, OutputGuard::None);
+  EXPECT_EQ(f.linear.id, kDefaultLinearId);
+  EXPECT_EQ(f.angular.id, kDefaultAngularId);
+  EXPECT_EQ(f.status.id, kDefaultStatusId);
+  EXPECT_EQ(f.linear.length, 8);
+  EXPECT_EQ(f.linear.data[1], 42);
+  EXPECT_EQ(f.angular.data[1], 42);
+  EXPECT_EQ(f.status.data[1], 42);
+  // 0.25 m/s = 2500 = 0x09C4 -> C4 09; -0.5 = -5000 = 0xEC78 -> 78 EC; 1 LSB -> 01 00
+  const std::uint8_t lin[6] = {0xC4, 0x09, 0x78, 0xEC, 0x01, 0x00};
+  EXPECT_EQ(std::memcmp(&f.linear.data[2], lin, 6), 0);
+  // 1.0 = 10000 = 0x2710; -1.2345 = -12345 = 0xCFC7
+  const std::uint8_t ang[6] = {0x10, 0x27, 0xC7, 0xCF, 0x00, 0x00};
+  EXPECT_EQ(std::memcmp(&f.angular.data[2], ang, 6), 0);
+}
+
+TEST(WireFormat, CrcCoversTheCanIdAsDataId) {
+  const TickFrames f = encode(Vec6::Constant(0.1));
+  std::uint8_t bytes[9] = {static_cast<std::uint8_t>(kDefaultLinearId & 0xFF),
+                           static_cast<std::uint8_t>(kDefaultLinearId >> 8)};
+  std::memcpy(&bytes[2], &f.linear.data[1], 7);
+  EXPECT_EQ(f.linear.data[0], crc8_autosar(bytes, 9));
+  // The same payload presented under the angular id fails the check.
+  CanFrame moved = f.linear;
+  moved.id = kDefaultAngularId;
+  VectorFrame out;
+  EXPECT_EQ(decode_vector_frame(moved, kDefaultAngularId, out), DecodeResult::BadCrc);
+}
+
+TEST(WireFormat, QuantizationRoundsHalfAwayFromZeroAndDecodesBack) {
+  Vec6 v;
+  v << 0.00005, -0.00005, 0.00004999, 1.99995, -1.99995, 0.123456;
+  const TickFrames f = encode(v);
+  VectorFrame lin, ang;
+  ASSERT_EQ(decode_vector_frame(f.linear, kDefaultLinearId, lin), DecodeResult::Ok);
+  ASSERT_EQ(decode_vector_frame(f.angular, kDefaultAngularId, ang), DecodeResult::Ok);
+  EXPECT_EQ(lin.raw[0], 1);
+  EXPECT_EQ(lin.raw[1], -1);
+  EXPECT_EQ(lin.raw[2], 0);
+  EXPECT_EQ(ang.raw[0], 20000);
+  EXPECT_EQ(ang.raw[1], -20000);
+  EXPECT_EQ(ang.raw[2], 1235);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_DOUBLE_EQ(lin.value[k], f.sent[k]);
+    EXPECT_DOUBLE_EQ(ang.value[k], f.sent[3 + k]);
+    EXPECT_LE(std::abs(f.sent[k] - v[k]), 0.5 * kVelocityLsb + 1e-12);
+  }
+}
+
+TEST(WireFormat, NonFiniteIsNeverEncodedAndStatusSaysWhy) {
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                     -std::numeric_limits<double>::infinity()}) {
+    for (int k = 0; k < 6; ++k) {
+      Vec6 v = Vec6::Constant(0.1);
+      v[k] = bad;
+      const TickFrames f = encode(v);
+      EXPECT_EQ(f.guard, OutputGuard::NonFinite);
+      EXPECT_TRUE(f.sent.isZero(0));
+      for (int b = 2; b < 8; ++b) {
+        EXPECT_EQ(f.linear.data[b], 0);
+        EXPECT_EQ(f.angular.data[b], 0);
+      }
+      StatusFrame s;
+      ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok);
+      EXPECT_EQ(s.guard, static_cast<std::uint8_t>(OutputGuard::NonFinite));
+    }
+  }
+}
+
+TEST(WireFormat, OutOfRangeIsZeroedAndLimitsAreConfigurable) {
+  WireConfig c;
+  c.max_linear = 0.5;
+  c.max_angular = 1.0;
+  Vec6 ok_v;
+  ok_v << 0.5, -0.5, 0, 1.0, -1.0, 0;
+  EXPECT_EQ(encode(ok_v, 0, OutputGuard::None, c).guard, OutputGuard::None);
+  Vec6 over = ok_v;
+  over[1] = -0.50001;
+  TickFrames f = encode(over, 0, OutputGuard::None, c);
+  EXPECT_EQ(f.guard, OutputGuard::OutOfRange);
+  EXPECT_TRUE(f.sent.isZero(0));
+  over = ok_v;
+  over[5] = 1.1;
+  EXPECT_EQ(encode(over, 0, OutputGuard::None, c).guard, OutputGuard::OutOfRange);
+}
+
+TEST(WireFormat, ForcedGuardSendsZero) {
+  const TickFrames f = encode(Vec6::Constant(0.3), 9, OutputGuard::NoInput);
+  EXPECT_EQ(f.guard, OutputGuard::NoInput);
+  EXPECT_TRUE(f.sent.isZero(0));
+}
+
+TEST(WireFormat, InvalidConfigsAreRefused) {
+  TickFrames f;
+  WireConfig c;
+  c.status_id = c.linear_id;
+  EXPECT_EQ(encode_tick(c, Vec6::Zero(), StatusReport{}, 0, OutputGuard::None, f), WireStatus::InvalidConfig);
+  c = WireConfig{};
+  c.angular_id = 0x800;
+  EXPECT_EQ(validate(c), WireStatus::InvalidConfig);
+  c = WireConfig{};
+  c.max_linear = 3.3;
+  EXPECT_EQ(validate(c), WireStatus::InvalidConfig);
+  c.max_linear = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(validate(c), WireStatus::InvalidConfig);
+  c.max_linear = 0;
+  EXPECT_EQ(validate(c), WireStatus::InvalidConfig);
+  c = WireConfig{};
+  c.linear_id = 0x7FF;
+  c.angular_id = 0x000;
+  c.status_id = 0x10;
+  EXPECT_EQ(validate(c), WireStatus::Ok);
+}
+
+TEST(WireFormat, StatusFramePacksEveryField) {
+  const TickFrames f = encode(Vec6::Zero(), 200);
+  StatusFrame s;
+  ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok);
+  EXPECT_EQ(s.counter, 200);
+  EXPECT_EQ(s.state, static_cast<std::uint8_t>(NavState::Navigating));
+  EXPECT_EQ(s.fault, static_cast<std::uint8_t>(FaultReason::None));
+  EXPECT_EQ(s.guard, 0);
+  EXPECT_EQ(s.flags, kFlagStepped);
+  EXPECT_EQ(s.interest_set, 5);
+  EXPECT_EQ(s.visible_count, 37);
+  EXPECT_EQ(s.overrun_count, 513);
+}
+
+TEST(WireFormat, StatusFieldsSaturate) {
+  StatusReport r;
+  r.state = NavState::Fault;
+  r.fault = FaultReason::LawFailure;
+  r.interest_set = 1000;
+  r.visible_count = 999;
+  r.overrun_count = 70000;
+  TickFrames f;
+  ASSERT_EQ(encode_tick(WireConfig{}, Vec6::Zero(), r, 1, OutputGuard::None, f), WireStatus::Ok);
+  StatusFrame s;
+  ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok);
+  EXPECT_EQ(s.interest_set, 127);
+  EXPECT_EQ(s.visible_count, 255);
+  EXPECT_EQ(s.overrun_count, 65535);
+  r.interest_set = -5;
+  r.visible_count = -3;
+  ASSERT_EQ(encode_tick(WireConfig{}, Vec6::Zero(), r, 1, OutputGuard::None, f), WireStatus::Ok);
+  ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok);
+  EXPECT_EQ(s.interest_set, -1);
+  EXPECT_EQ(s.visible_count, 0);
+}
+
+TEST(WireFormat, DecoderRejectsWrongIdLengthCrcAndReservedValues) {
+  const TickFrames f = encode(Vec6::Constant(0.2));
+  VectorFrame out;
+  EXPECT_EQ(decode_vector_frame(f.linear, kDefaultAngularId, out), DecodeResult::WrongId);
+  CanFrame shorter = f.linear;
+  shorter.length = 7;
+  EXPECT_EQ(decode_vector_frame(shorter, kDefaultLinearId, out), DecodeResult::WrongLength);
+  CanFrame reserved = f.linear;
+  reserved.data[2] = 0x00;
+  reserved.data[3] = 0x80;  // -32768
+  reserved.data[0] = frame_crc(reserved.id, reserved.data);
+  EXPECT_EQ(decode_vector_frame(reserved, kDefaultLinearId, out), DecodeResult::InvalidValue);
+  CanFrame bad_state = f.status;
+  bad_state.data[2] = 0x05;  // NavState 5 does not exist
+  bad_state.data[0] = frame_crc(bad_state.id, bad_state.data);
+  StatusFrame s;
+  EXPECT_EQ(decode_status_frame(bad_state, kDefaultStatusId, s), DecodeResult::InvalidValue);
+}
+
+// Every 1-, 2- and 3-bit error in the 64 bits of a frame is detected (PLATFORM.md: the
+// polynomial 0x2F has Hamming distance 4 at this length).
+TEST(WireFormat, CrcDetectsEveryOneTwoAndThreeBitError) {
+  Vec6 v;
+  v << 0.1234, -0.4321, 0.05, 0.3, -0.2, 0.01;
+  const CanFrame good = encode(v, 77).linear;
+  auto corrupted_detected = [&](int a, int b, int c) {
+    CanFrame x = good;
+    for (int bit : {a, b, c})
+      if (bit >= 0) x.data[bit / 8] = static_cast<std::uint8_t>(x.data[bit / 8] ^ (1u << (bit % 8)));
+    VectorFrame out;
+    return decode_vector_frame(x, kDefaultLinearId, out) != DecodeResult::Ok;
+  };
+  int undetected = 0;
+  for (int a = 0; a < 64; ++a) {
+    if (!corrupted_detected(a, -1, -1)) ++undetected;
+    for (int b = a + 1; b < 64; ++b) {
+      if (!corrupted_detected(a, b, -1)) ++undetected;
+      for (int c = b + 1; c < 64; ++c)
+        if (!corrupted_detected(a, b, c)) ++undetected;
+    }
+  }
+  EXPECT_EQ(undetected, 0);
+}
+
+TEST(TickEncoder, CounterAdvancesAndWraps) {
+  TickEncoder enc;
+  ASSERT_EQ(enc.configure(WireConfig{}), WireStatus::Ok);
+  TickFrames f;
+  for (int k = 0; k < 300; ++k) {
+    ASSERT_EQ(enc.encode(Vec6::Zero(), StatusReport{}, OutputGuard::None, f), WireStatus::Ok);
+    EXPECT_EQ(f.linear.data[1], static_cast<std::uint8_t>(k));
+  }
+  WireConfig bad;
+  bad.linear_id = bad.angular_id;
+  EXPECT_EQ(enc.configure(bad), WireStatus::InvalidConfig);
+  EXPECT_EQ(enc.encode(Vec6::Zero(), StatusReport{}, OutputGuard::None, f), WireStatus::InvalidConfig);
+}
+
+TEST(TickEncoder, ErrorFeedbackAveragesSubLsbCommands) {
+  TickEncoder enc;
+  ASSERT_EQ(enc.configure(WireConfig{}), WireStatus::Ok);
+  Vec6 v;
+  v << 0.00003, -0.000071, 0.12345678, 0, 0.0000049, -1.23456789;
+  Vec6 sum = Vec6::Zero();
+  TickFrames f;
+  const int n = 1000;
+  for (int k = 0; k < n; ++k) {
+    ASSERT_EQ(enc.encode(v, StatusReport{}, OutputGuard::None, f), WireStatus::Ok);
+    ASSERT_EQ(f.guard, OutputGuard::None);
+    sum += f.sent;
+    for (int c = 0; c < 6; ++c) EXPECT_LE(std::abs(enc.residual()[c]), 0.5 * kVelocityLsb + 1e-12);
+  }
+  // Mean within LSB/2 / n of the command (plain rounding would send 0 for the first one).
+  for (int c = 0; c < 6; ++c) EXPECT_NEAR(sum[c] / n, v[c], 0.5 * kVelocityLsb / n + 1e-12) << c;
+}
+
+TEST(TickEncoder, ZeroAndGuardedTicksAreExactZeroAndResetTheResidual) {
+  TickEncoder enc;
+  WireConfig c;
+  c.max_linear = 0.5;
+  ASSERT_EQ(enc.configure(c), WireStatus::Ok);
+  TickFrames f;
+  Vec6 v = Vec6::Constant(0.00004);
+  ASSERT_EQ(enc.encode(v, StatusReport{}, OutputGuard::None, f), WireStatus::Ok);
+  EXPECT_FALSE(enc.residual().isZero(0));
+  ASSERT_EQ(enc.encode(Vec6::Zero(), StatusReport{}, OutputGuard::None, f), WireStatus::Ok);
+  EXPECT_TRUE(f.sent.isZero(0));
+  EXPECT_TRUE(enc.residual().isZero(0));
+  enc.encode(v, StatusReport{}, OutputGuard::None, f);
+  ASSERT_EQ(enc.encode(v, StatusReport{}, OutputGuard::NoInput, f), WireStatus::Ok);
+  EXPECT_TRUE(f.sent.isZero(0));
+  EXPECT_TRUE(enc.residual().isZero(0));
+  // At the limit, the residual never pushes the command out of range.
+  Vec6 edge = Vec6::Zero();
+  edge[0] = 0.5;
+  edge[1] = 0.49996;
+  for (int k = 0; k < 10; ++k) {
+    ASSERT_EQ(enc.encode(edge, StatusReport{}, OutputGuard::None, f), WireStatus::Ok);
+    EXPECT_EQ(f.guard, OutputGuard::None);
+    EXPECT_LE(f.sent[0], 0.5);
+    EXPECT_LE(f.sent[1], 0.5);
+  }
+  // Plain rounding when error feedback is off.
+  c.error_feedback = false;
+  ASSERT_EQ(enc.configure(c), WireStatus::Ok);
+  enc.encode(v, StatusReport{}, OutputGuard::None, f);
+  EXPECT_TRUE(f.sent.isZero(0));  // 0.00004 rounds to 0
+}
+
+TEST(TickEncoder, AHeldCommandRepeatsTheSameRawValues) {
+  TickEncoder enc;
+  ASSERT_EQ(enc.configure(WireConfig{}), WireStatus::Ok);
+  Vec6 v = Vec6::Constant(0.000033);
+  TickFrames first, again;
+  ASSERT_EQ(enc.encode(v, StatusReport{}, OutputGuard::None, first), WireStatus::Ok);
+  const Vec6 r = enc.residual();
+  StatusReport held;
+  held.held = true;
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_EQ(enc.encode(v, held, OutputGuard::None, again), WireStatus::Ok);
+    EXPECT_EQ(again.sent, first.sent);
+    EXPECT_EQ(std::memcmp(&again.linear.data[2], &first.linear.data[2], 6), 0);
+    EXPECT_EQ(enc.residual(), r);
+  }
+  // Not held: the same value is a new command, the feedback steps (no dead band).
+  ASSERT_EQ(enc.encode(v, StatusReport{}, OutputGuard::None, again), WireStatus::Ok);
+  EXPECT_NE(enc.residual(), r);
+  // The next new command continues the feedback from the residual.
+  const Vec6 r2 = enc.residual();
+  Vec6 w = v;
+  w[0] = 0.000034;
+  ASSERT_EQ(enc.encode(w, StatusReport{}, OutputGuard::None, again), WireStatus::Ok);
+  EXPECT_NEAR(again.sent[0] + enc.residual()[0], w[0] + r2[0], 1e-15);
+}

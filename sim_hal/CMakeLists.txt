@@ -7,7 +7,7 @@ file(GLOB VMNAV_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 add_library(vmnav_sim STATIC ${VMNAV_SIM_SOURCES})
 add_library(vmnav::sim ALIAS vmnav_sim)
 target_include_directories(vmnav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(vmnav_sim PUBLIC vmnav::core nlohmann_json::nlohmann_json)
+target_link_libraries(vmnav_sim PUBLIC vmnav::core vmnav::hal nlohmann_json::nlohmann_json)
 target_compile_options(vmnav_sim PRIVATE -Wall -Wextra)
 
 add_executable(vmnav-sim app/vmnav_sim_main.cpp)

@@ -18,12 +18,15 @@ void usage(std::ostream& o) {
   o << "usage:\n"
        "  vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline]\n"
        "            [--quiet] [--max-iterations N] [--no-plots] [--memory FILE.vmm] [--from-path]\n"
+       "            [--hal]\n"
        "      Runs a scenario in lockstep; writes DIR/trajectory.csv, summary.json and PNG plots.\n"
        "      A scenario with a \"memory\" section (start_from_memory true) starts from its visual\n"
        "      memory: learnt from the scenario's views (or loaded with --memory), the initial\n"
        "      view localized, the image path planned, re-planned when the interest set is lost;\n"
        "      DIR/memory.png shows the graph with the first plan. --from-path: the key poses'\n"
-       "      path instead (the baseline always uses it).\n"
+       "      path instead (the baseline always uses it). --hal: the navigator runs behind the\n"
+       "      hardware path (hal::NavigationTask, CAN wire format on a simulated bus, the\n"
+       "      reference receiver feeding the robot), as vmnav-fw runs it on the robot.\n"
        "  vmnav-sim memory build --scenario FILE --out FILE.vmm [--png FILE.png]\n"
        "      Learns the scenario's memory and writes the memory file (docs/memory-format.md).\n"
        "  vmnav-sim memory inspect FILE.vmm [--png FILE.png]\n"
@@ -187,6 +190,7 @@ int cmd_run(Args& a) {
     else if (f == "--no-plots") plots = false;
     else if (f == "--memory") memory_file = a.value(f);
     else if (f == "--from-path") from_path = true;
+    else if (f == "--hal") opt.through_hal = true;
     else if (f == "--max-iterations") {
       const std::string v = a.value(f);
       char* end = nullptr;

@@ -1,6 +1,7 @@
 #include "vmnav/sim/runner.hpp"
 
 #include "vmnav/sim/memory_run.hpp"
+#include "vmnav/sim/sim_hal.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -75,9 +76,14 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     planned.push_back(std::move(plan.path));
     path_ptr = planned.back().get();
   }
+  // The navigator called directly, or behind the whole hardware path (sim_hal.hpp).
+  auto make_qualitative = [&](const ImagePath& p, bool must_load) -> std::unique_ptr<Controller> {
+    if (opt.through_hal) return std::make_unique<HalController>(p, sc.nav, sc.sim.dt, must_load);
+    return std::make_unique<QualitativeController>(p, sc.nav, must_load);
+  };
   std::unique_ptr<Controller> ctrl;
   if (opt.controller == "qualitative")
-    ctrl = std::make_unique<QualitativeController>(*path_ptr, sc.nav, opt.memory == nullptr);
+    ctrl = make_qualitative(*path_ptr, opt.memory == nullptr);
   else if (opt.controller == "baseline") ctrl = std::make_unique<BaselineController>(rp, sc.nav, sc.baseline);
   else throw ScenarioError("unknown controller '" + opt.controller + "' (qualitative | baseline)");
   Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
@@ -175,7 +181,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       if (plan.status == memory::MemoryStatus::Ok) {
         planned.push_back(std::move(plan.path));
         path_ptr = planned.back().get();
-        ctrl = std::make_unique<QualitativeController>(*path_ptr, sc.nav, true);
+        ctrl = make_qualitative(*path_ptr, true);
         ++S.replans;
         S.replan_ticks.push_back(tick);
         last_set = -1;

@@ -65,6 +65,9 @@ struct RunOptions {
   /// goal_node, re-plan (up to scenario memory.max_replans) when the interest set is lost.
   /// Qualitative controller only. Null: the rendered key-pose path.
   const memory::VisualMemory* memory{nullptr};
+  /// Run the navigator behind the hardware path (sim_hal.hpp: NavigationTask, wire format,
+  /// simulated CAN bus, reference receiver) instead of calling it directly.
+  bool through_hal{false};
   int goal_node{-1};
   /// Called every tick with the controller's exact input and output (recording, replay).
   std::function<void(const TrackedFrame&, Real t, const NavOutput&)> on_tick;

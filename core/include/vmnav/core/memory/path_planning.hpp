@@ -7,14 +7,14 @@
 // memory images of the node sequence). Every keypoint of psi_0 gets a label. For i = 0..N-1,
 // the keypoints of psi_i and psi_{i+1} are matched and verified (matching.hpp); a keypoint of
 // psi_{i+1} matched to a keypoint of psi_i inherits its label, every other keypoint of
-// psi_{i+1} gets a new label. So a label is a chain of verified matches, and M_i (built by
+// psi_{i+1} gets a fresh label. So a label is a chain of verified matches, and M_i (built by
 // vmnav::build_point_sets from the labels shared by psi_i and psi_{i+1}) holds exactly the
 // verified matches of the pair that are far enough from the border. Labels are unique within
 // an image (matches are one-to-one). A wrong match that passes verification continues a chain
 // with another physical point, just as on a real robot.
 // New labels: PathLabeling::ChainFresh numbers them 0, 1, 2, ... along the path (a real robot;
 // its tracker is initialized by matching the current view against psi_0). ChainNamedByDebugId
-// (simulation): a new label is the keypoint's debug id when it is >= 0 and not yet used in
+// (simulation): a fresh label is the keypoint's debug id when it is >= 0 and not yet used in
 // that image, else kFreshLabelBase + a counter; so with correct matches every label equals the
 // 3D point id the simulated tracker reports, and a wrong match shows up as a mislabeled point.
 // The debug id only NAMES a chain; which keypoints are chained is decided by descriptors and
@@ -50,7 +50,7 @@ MemoryStatus shortest_path(const VisualMemory& memory, Count start, Count goal, 
 
 enum class PathLabeling : std::uint8_t { ChainFresh, ChainNamedByDebugId };
 
-/// Labels of new chains in ChainNamedByDebugId mode start here when the debug id is missing
+/// Labels of fresh chains in ChainNamedByDebugId mode start here when the debug id is missing
 /// or taken (debug ids of the simulation are far below it).
 constexpr PointId kFreshLabelBase = PointId(1) << 30;
 

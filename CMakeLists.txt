@@ -19,6 +19,7 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
+add_subdirectory(toolchain/replay)  # vmnav-replay: golden replays on every target
 
 if(CMAKE_CROSSCOMPILING)
   # Cross builds (toolchain/) build the core and the firmware images only.

@@ -5,7 +5,8 @@ set -euo pipefail
 VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-dev gnuplot-nox
   user-mode-linux kmod can-utils iproute2 python3-canmatrix  # vcan tests (hal), DBC check
   graphviz  # the memory graph picture (vmnav-sim memory ..., memory.png)
-  rt-tests)  # cyclictest: the reference of scripts/vcan_bench.sh
+  rt-tests  # cyclictest: the reference of scripts/vcan_bench.sh
+  clang)  # the golden-replay test builds the core with clang too
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

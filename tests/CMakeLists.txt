@@ -42,6 +42,11 @@ if(TARGET vmnav::sim)
     target_link_libraries(${n} PRIVATE vmnav::sim)
     target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   endforeach()
+  # Golden replay: gcc and clang at -O0 and -O2 reproduce the recorded outputs bit for bit.
+  add_test(NAME replay_gcc_clang_O0_O2
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/cross_compiler_replay.sh $<TARGET_FILE:vmnav-sim>
+                   $<TARGET_FILE:vmnav-replay> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)
+  set_tests_properties(replay_gcc_clang_O0_O2 PROPERTIES LABELS replay TIMEOUT 1800)
   # The full-run no-heap replay counts allocations: link the counting allocator into it.
   add_test(NAME cli_memory_commands
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_memory.sh $<TARGET_FILE:vmnav-sim>

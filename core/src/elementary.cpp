@@ -45,7 +45,6 @@ constexpr double kPiLo = 0x1.1a62633145c07p-53;    // pi - kPiD
 // Argument reduction by pi/2 (Cody-Waite, 3 x 33-bit parts + tails).
 constexpr double kInvPio2 = 0x1.45f306dc9c883p-1;
 constexpr double kPio2_1 = 0x1.921fb544p+0;
-constexpr double kPio2_1t = 0x1.0b4611a626331p-34;
 constexpr double kPio2_2 = 0x1.0b4611a6p-34;
 constexpr double kPio2_2t = 0x1.3198a2e037073p-69;
 constexpr double kPio2_3 = 0x1.3198a2ep-69;
@@ -117,7 +116,7 @@ inline int reduce_pio2(double ax, double& y0, double& y1) {
   const int n = static_cast<int>(ax * kInvPio2 + 0.5);
   const double fn = static_cast<double>(n);
   double r = ax - fn * kPio2_1;  // exact: fn * kPio2_1 has <= 53 bits
-  double w = fn * kPio2_2;       // second step (replaces fn * kPio2_1t)
+  double w = fn * kPio2_2;       // second step (fdlibm: the tail pio2_1t of pi/2 - pio2_1)
   double t = r;
   r = t - w;
   w = fn * kPio2_2t - ((t - r) - w);

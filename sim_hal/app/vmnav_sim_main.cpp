@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vmnav/sim/memory_run.hpp"
+#include "vmnav/sim/replay_writer.hpp"
 #include "vmnav/sim/runner.hpp"
 
 namespace {
@@ -18,7 +19,7 @@ void usage(std::ostream& o) {
   o << "usage:\n"
        "  vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline]\n"
        "            [--quiet] [--max-iterations N] [--no-plots] [--memory FILE.vmm] [--from-path]\n"
-       "            [--hal]\n"
+       "            [--hal] [--record FILE.vmrp]\n"
        "      Runs a scenario in lockstep; writes DIR/trajectory.csv, summary.json and PNG plots.\n"
        "      A scenario with a \"memory\" section (start_from_memory true) starts from its visual\n"
        "      memory: learnt from the scenario's views (or loaded with --memory), the initial\n"
@@ -27,6 +28,8 @@ void usage(std::ostream& o) {
        "      path instead (the baseline always uses it). --hal: the navigator runs behind the\n"
        "      hardware path (hal::NavigationTask, CAN wire format on a simulated bus, the\n"
        "      reference receiver feeding the robot), as vmnav-fw runs it on the robot.\n"
+       "      --record: also write the navigator's inputs and output hashes of the run (a golden\n"
+       "      replay for vmnav-replay on other targets; needs --from-path).\n"
        "  vmnav-sim memory build --scenario FILE --out FILE.vmm [--png FILE.png]\n"
        "      Learns the scenario's memory and writes the memory file (docs/memory-format.md).\n"
        "  vmnav-sim memory inspect FILE.vmm [--png FILE.png]\n"
@@ -177,7 +180,7 @@ int cmd_memory(Args& a) {
 }
 
 int cmd_run(Args& a) {
-  std::string scenario_file, out_dir, memory_file;
+  std::string scenario_file, out_dir, memory_file, record_file;
   vmnav::sim::RunOptions opt;
   bool plots = true;
   bool from_path = false;
@@ -191,6 +194,7 @@ int cmd_run(Args& a) {
     else if (f == "--memory") memory_file = a.value(f);
     else if (f == "--from-path") from_path = true;
     else if (f == "--hal") opt.through_hal = true;
+    else if (f == "--record") record_file = a.value(f);
     else if (f == "--max-iterations") {
       const std::string v = a.value(f);
       char* end = nullptr;
@@ -207,6 +211,9 @@ int cmd_run(Args& a) {
   if (scenario_file.empty() || out_dir.empty()) bad_usage("--scenario and --out are required");
   if (opt.controller != "qualitative" && opt.controller != "baseline")
     bad_usage("--controller must be qualitative or baseline");
+  if (!record_file.empty() && (opt.controller != "qualitative" || opt.through_hal || !from_path))
+    bad_usage("--record needs the qualitative navigator called directly on the key poses' path "
+              "(--from-path, no --hal)");
   using namespace vmnav;
   const Scenario sc = sim::load_scenario(scenario_file);
   const sim::RenderedPath rp = sim::render_path(sc);
@@ -241,8 +248,18 @@ int cmd_run(Args& a) {
     opt.memory = mem.get();
     opt.goal_node = goal;
   }
+  std::unique_ptr<sim::ReplayWriter> recorder;
+  if (!record_file.empty()) {
+    recorder = std::make_unique<sim::ReplayWriter>(sc.nav, *rp.path);
+    opt.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) { recorder->add_tick(f, t, out); };
+  }
   const sim::RunResult r = sim::run_scenario(sc, rp, opt);
   sim::write_outputs(sc, r, out_dir, plots, opt.quiet);
+  if (recorder) {
+    recorder->save(record_file);
+    std::printf("golden replay: %u ticks, run hash %016llx, written to %s\n", recorder->ticks(),
+                static_cast<unsigned long long>(recorder->run_hash()), record_file.c_str());
+  }
   if (use_memory && plots) {
     memory::NodePath first;
     first.count = static_cast<Count>(r.summary.plan_nodes.size());

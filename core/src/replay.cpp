@@ -1,0 +1,237 @@
+// Golden replay reader and output hash. See replay.hpp for the file layout.
+#include "vmnav/core/replay/replay.hpp"
+
+#include <cstring>
+
+namespace vmnav::replay {
+namespace {
+
+// Bounds-checked little-endian reader over a caller buffer.
+class Reader {
+ public:
+  Reader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  bool ok() const { return ok_; }
+  std::size_t left() const { return n_ - at_; }
+  std::uint8_t u8() {
+    if (!need(1)) return 0;
+    return p_[at_++];
+  }
+  std::uint32_t u32() {
+    if (!need(4)) return 0;
+    const std::uint32_t v = load_u32(p_ + at_);
+    at_ += 4;
+    return v;
+  }
+  std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
+  std::uint64_t u64() {
+    if (!need(8)) return 0;
+    const std::uint64_t v = load_u64(p_ + at_);
+    at_ += 8;
+    return v;
+  }
+  double f64() {
+    const std::uint64_t b = u64();
+    double d;
+    std::memcpy(&d, &b, sizeof d);
+    return d;
+  }
+  Real real() { return static_cast<Real>(f64()); }
+  bool boolean() {
+    const std::uint8_t b = u8();
+    if (b > 1) bad_ = true;
+    return b == 1;
+  }
+  bool bad() const { return bad_; }
+  void mark_bad() { bad_ = true; }
+
+ private:
+  bool need(std::size_t k) {
+    if (!ok_ || n_ - at_ < k) {
+      ok_ = false;
+      return false;
+    }
+    return true;
+  }
+  const std::uint8_t* p_;
+  std::size_t n_;
+  std::size_t at_{0};
+  bool ok_{true};
+  bool bad_{false};
+};
+
+ReplayStatus finish(const Reader& r) {
+  if (!r.ok()) return ReplayStatus::Truncated;
+  if (r.bad()) return ReplayStatus::BadValue;
+  return ReplayStatus::Ok;
+}
+
+}  // namespace
+
+const char* to_string(ReplayStatus s) {
+  switch (s) {
+    case ReplayStatus::Ok: return "ok";
+    case ReplayStatus::Truncated: return "truncated";
+    case ReplayStatus::BadMagic: return "bad magic";
+    case ReplayStatus::BadVersion: return "bad version";
+    case ReplayStatus::CapacityExceeded: return "count beyond capacity";
+    case ReplayStatus::BadValue: return "bad value";
+  }
+  return "unknown";
+}
+
+std::uint32_t load_u32(const std::uint8_t* p) {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
+}
+
+std::uint64_t load_u64(const std::uint8_t* p) {
+  return static_cast<std::uint64_t>(load_u32(p)) | (static_cast<std::uint64_t>(load_u32(p + 4)) << 32);
+}
+
+void Fnv1a64::bytes(const std::uint8_t* p, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    h ^= p[k];
+    h *= 1099511628211ull;
+  }
+}
+
+void Fnv1a64::u64(std::uint64_t v) {
+  std::uint8_t b[8];
+  for (int k = 0; k < 8; ++k) b[k] = static_cast<std::uint8_t>(v >> (8 * k));
+  bytes(b, 8);
+}
+
+void Fnv1a64::f64(double v) {
+  std::uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  u64(b);
+}
+
+void Fnv1a64::i32(std::int32_t v) { u64(static_cast<std::uint64_t>(static_cast<std::uint32_t>(v))); }
+
+std::uint64_t hash_output(const NavOutput& out) {
+  Fnv1a64 f;
+  for (int k = 0; k < 6; ++k) f.f64(static_cast<double>(out.v(k)));
+  const NavStatus& s = out.status;
+  f.i32(static_cast<std::int32_t>(s.state));
+  f.i32(static_cast<std::int32_t>(s.fault));
+  f.i32(static_cast<std::int32_t>(s.detail));
+  f.i32(s.interest_set);
+  f.i32(s.visible_count);
+  f.i32(s.tracked_count);
+  f.i32(s.transferred_count);
+  f.i32(s.set_changed ? 1 : 0);
+  f.f64(static_cast<double>(s.V_an));
+  f.f64(static_cast<double>(s.V_s));
+  f.f64(static_cast<double>(s.V_theta));
+  f.f64(static_cast<double>(s.final_error));
+  f.f64(static_cast<double>(s.final_distance));
+  f.f64(static_cast<double>(s.min_border_margin_px));
+  return f.h;
+}
+
+ReplayStatus read_header(const std::uint8_t* p, std::size_t n, Header& out) {
+  out = Header{};
+  if (n < kHeaderBytes) return ReplayStatus::Truncated;
+  if (p[0] != 'V' || p[1] != 'M' || p[2] != 'R' || p[3] != 'P') return ReplayStatus::BadMagic;
+  if (load_u32(p + 4) != kVersion) return ReplayStatus::BadVersion;
+  out.setup_bytes = load_u32(p + 8);
+  out.tick_count = load_u32(p + 12);
+  return ReplayStatus::Ok;
+}
+
+// The field order here is the file format (the writer, sim_hal/src/replay_writer.cpp, mirrors it).
+ReplayStatus read_setup(const std::uint8_t* p, std::size_t n, NavigatorParams& q, ImagePath& path) {
+  path.image_count = 0;
+  Reader r(p, n);
+  q.lambda = r.real();
+  q.p = r.real();
+  q.alpha_px = r.real();
+  q.k = r.real();
+  q.p_theta = r.real();
+  q.z_star = r.real();
+  q.d_plane = r.real();
+  q.use_eps = r.boolean();
+  q.weight_rows = r.boolean();
+  const std::uint8_t dof = r.u8();
+  q.select_fraction = r.real();
+  q.satisfied_tolerance = r.real();
+  q.min_visible_points = r.i32();
+  q.lost_ticks_to_fault = r.i32();
+  q.selection_lookahead = r.i32();
+  q.skip_needs_progress = r.boolean();
+  q.skip_scale_margin = r.real();
+  q.final_lambda = r.real();
+  q.final_threshold = r.real();
+  q.final_converged_ticks = r.i32();
+  const std::uint8_t final_servo = r.u8();
+  q.base_offset_m = r.real();
+  q.final_k_bearing = r.real();
+  q.final_h_approach = r.real();
+  q.final_ibvs_distance_m = r.real();
+  q.v_max = r.real();
+  q.w_max = r.real();
+  q.dv_max = r.real();
+  q.dw_max = r.real();
+  if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
+      final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
+    r.mark_bad();
+  q.dof = static_cast<DofSelection>(dof);
+  q.final_servo = static_cast<FinalServoKind>(final_servo);
+
+  path.K.fx = r.real();
+  path.K.fy = r.real();
+  path.K.cx = r.real();
+  path.K.cy = r.real();
+  path.width = r.real();
+  path.height = r.real();
+  const std::int32_t images = r.i32();
+  if (!r.ok()) return ReplayStatus::Truncated;
+  if (images < 0 || images > kMaxPathImages) return ReplayStatus::CapacityExceeded;
+  for (std::int32_t i = 0; i < images; ++i) {
+    const std::int32_t count = r.i32();
+    if (!r.ok()) return ReplayStatus::Truncated;
+    if (count < 0 || count > kMaxPointsPerImage) return ReplayStatus::CapacityExceeded;
+    PathImage& img = path.images[i];
+    img.count = count;
+    for (std::int32_t k = 0; k < count; ++k) {
+      img.points[k].id = r.i32();
+      img.points[k].xp.x() = r.real();
+      img.points[k].xp.y() = r.real();
+    }
+  }
+  const std::int32_t sets = images > 0 ? images - 1 : 0;
+  for (std::int32_t i = 0; i < sets; ++i) {
+    const std::int32_t count = r.i32();
+    if (!r.ok()) return ReplayStatus::Truncated;
+    if (count < 0 || count > kMaxPointsPerSet) return ReplayStatus::CapacityExceeded;
+    path.sets[i].count = count;
+    for (std::int32_t k = 0; k < count; ++k) path.sets[i].ids[k] = r.i32();
+  }
+  if (r.ok() && r.left() != 0) r.mark_bad();
+  const ReplayStatus st = finish(r);
+  path.image_count = st == ReplayStatus::Ok ? images : 0;
+  return st;
+}
+
+ReplayStatus read_tick(const std::uint8_t* p, std::size_t n, TrackedFrame& frame, double& t,
+                       std::uint64_t& expected_hash) {
+  frame.count = 0;
+  Reader r(p, n);
+  t = r.f64();
+  const std::int32_t count = r.i32();
+  if (!r.ok()) return ReplayStatus::Truncated;
+  if (count < 0 || count > kMaxTrackedPoints) return ReplayStatus::CapacityExceeded;
+  for (std::int32_t k = 0; k < count; ++k) {
+    frame.points[k].id = r.i32();
+    frame.points[k].xp.x() = r.real();
+    frame.points[k].xp.y() = r.real();
+  }
+  expected_hash = r.u64();
+  if (r.ok() && r.left() != 0) r.mark_bad();
+  const ReplayStatus st = finish(r);
+  frame.count = st == ReplayStatus::Ok ? count : 0;
+  return st;
+}
+
+}  // namespace vmnav::replay

@@ -1,0 +1,120 @@
+// Golden replay files: the writer side of core/src/replay.cpp (same field order).
+#include "vmnav/sim/replay_writer.hpp"
+
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+
+namespace vmnav::sim {
+namespace {
+
+void put_u8(std::vector<std::uint8_t>& b, std::uint8_t v) { b.push_back(v); }
+void put_u32(std::vector<std::uint8_t>& b, std::uint32_t v) {
+  for (int k = 0; k < 4; ++k) b.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+}
+void put_i32(std::vector<std::uint8_t>& b, std::int32_t v) { put_u32(b, static_cast<std::uint32_t>(v)); }
+void put_u64(std::vector<std::uint8_t>& b, std::uint64_t v) {
+  for (int k = 0; k < 8; ++k) b.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+}
+void put_f64(std::vector<std::uint8_t>& b, double v) {
+  std::uint64_t u;
+  std::memcpy(&u, &v, sizeof u);
+  put_u64(b, u);
+}
+
+}  // namespace
+
+ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
+  auto& b = setup_;
+  put_f64(b, q.lambda);
+  put_f64(b, q.p);
+  put_f64(b, q.alpha_px);
+  put_f64(b, q.k);
+  put_f64(b, q.p_theta);
+  put_f64(b, q.z_star);
+  put_f64(b, q.d_plane);
+  put_u8(b, q.use_eps ? 1 : 0);
+  put_u8(b, q.weight_rows ? 1 : 0);
+  put_u8(b, static_cast<std::uint8_t>(q.dof));
+  put_f64(b, q.select_fraction);
+  put_f64(b, q.satisfied_tolerance);
+  put_i32(b, q.min_visible_points);
+  put_i32(b, q.lost_ticks_to_fault);
+  put_i32(b, q.selection_lookahead);
+  put_u8(b, q.skip_needs_progress ? 1 : 0);
+  put_f64(b, q.skip_scale_margin);
+  put_f64(b, q.final_lambda);
+  put_f64(b, q.final_threshold);
+  put_i32(b, q.final_converged_ticks);
+  put_u8(b, static_cast<std::uint8_t>(q.final_servo));
+  put_f64(b, q.base_offset_m);
+  put_f64(b, q.final_k_bearing);
+  put_f64(b, q.final_h_approach);
+  put_f64(b, q.final_ibvs_distance_m);
+  put_f64(b, q.v_max);
+  put_f64(b, q.w_max);
+  put_f64(b, q.dv_max);
+  put_f64(b, q.dw_max);
+  put_f64(b, path.K.fx);
+  put_f64(b, path.K.fy);
+  put_f64(b, path.K.cx);
+  put_f64(b, path.K.cy);
+  put_f64(b, path.width);
+  put_f64(b, path.height);
+  put_i32(b, path.image_count);
+  for (Count i = 0; i < path.image_count; ++i) {
+    const PathImage& img = path.images[i];
+    put_i32(b, img.count);
+    for (Count k = 0; k < img.count; ++k) {
+      put_i32(b, img.points[k].id);
+      put_f64(b, img.points[k].xp.x());
+      put_f64(b, img.points[k].xp.y());
+    }
+  }
+  for (Count i = 0; i < path.set_count(); ++i) {
+    put_i32(b, path.sets[i].count);
+    for (Count k = 0; k < path.sets[i].count; ++k) put_i32(b, path.sets[i].ids[k]);
+  }
+}
+
+void ReplayWriter::add_tick(const TrackedFrame& frame, Real t, const NavOutput& out) {
+  std::vector<std::uint8_t> r;
+  put_f64(r, t);
+  put_i32(r, frame.count);
+  for (Count k = 0; k < frame.count; ++k) {
+    put_i32(r, frame.points[k].id);
+    put_f64(r, frame.points[k].xp.x());
+    put_f64(r, frame.points[k].xp.y());
+  }
+  const std::uint64_t h = replay::hash_output(out);
+  put_u64(r, h);
+  put_u32(ticks_bytes_, static_cast<std::uint32_t>(r.size()));
+  ticks_bytes_.insert(ticks_bytes_.end(), r.begin(), r.end());
+  run_.u64(h);
+  ++ticks_;
+}
+
+std::vector<std::uint8_t> ReplayWriter::bytes() const {
+  std::vector<std::uint8_t> b;
+  b.push_back('V');
+  b.push_back('M');
+  b.push_back('R');
+  b.push_back('P');
+  put_u32(b, replay::kVersion);
+  put_u32(b, static_cast<std::uint32_t>(setup_.size()));
+  put_u32(b, ticks_);
+  b.insert(b.end(), setup_.begin(), setup_.end());
+  b.insert(b.end(), ticks_bytes_.begin(), ticks_bytes_.end());
+  put_u64(b, run_.h);
+  return b;
+}
+
+void ReplayWriter::save(const std::string& file) const {
+  const std::vector<std::uint8_t> b = bytes();
+  std::ofstream f(file, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot write " + file);
+  f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  if (!f) throw std::runtime_error("error writing " + file);
+}
+
+}  // namespace vmnav::sim

@@ -1,0 +1,171 @@
+// Golden replay files (core/include/vmnav/core/replay/replay.hpp): written by the simulation,
+// read back by the core reader exactly (parameters, path, frames), replayed to the same
+// output hashes, and every corruption reported with its status, never a crash.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "vmnav/sim/replay_writer.hpp"
+#include "vmnav/sim/runner.hpp"
+
+using namespace vmnav;
+using namespace vmnav::sim;
+
+namespace {
+
+struct Recording {
+  Scenario sc;
+  RenderedPath rp;
+  std::vector<std::uint8_t> bytes;
+  std::uint32_t ticks{0};
+};
+
+const Recording& exp1_recording() {
+  static Recording* r = [] {
+    auto* x = new Recording;
+    x->sc = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json");
+    x->rp = render_path(x->sc);
+    ReplayWriter w(x->sc.nav, *x->rp.path);
+    RunOptions o;
+    o.quiet = true;
+    o.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) { w.add_tick(f, t, out); };
+    run_scenario(x->sc, x->rp, o);
+    x->bytes = w.bytes();
+    x->ticks = w.ticks();
+    return x;
+  }();
+  return *r;
+}
+
+// Replays a buffer the way vmnav-replay does; returns the first mismatching tick or -1.
+long replay_buffer(const std::vector<std::uint8_t>& b, replay::ReplayStatus& st) {
+  replay::Header h;
+  st = replay::read_header(b.data(), b.size(), h);
+  if (st != replay::ReplayStatus::Ok) return -2;
+  std::size_t at = replay::kHeaderBytes;
+  if (b.size() - at < h.setup_bytes) {
+    st = replay::ReplayStatus::Truncated;
+    return -2;
+  }
+  auto path = std::make_unique<ImagePath>();
+  NavigatorParams params;
+  st = replay::read_setup(b.data() + at, h.setup_bytes, params, *path);
+  if (st != replay::ReplayStatus::Ok) return -2;
+  at += h.setup_bytes;
+  auto nav = std::make_unique<Navigator>();
+  nav->load(path.get(), params);
+  auto frame = std::make_unique<TrackedFrame>();
+  for (std::uint32_t k = 0; k < h.tick_count; ++k) {
+    if (b.size() - at < 4) {
+      st = replay::ReplayStatus::Truncated;
+      return -2;
+    }
+    const std::uint32_t n = replay::load_u32(b.data() + at);
+    at += 4;
+    if (b.size() - at < n) {
+      st = replay::ReplayStatus::Truncated;
+      return -2;
+    }
+    double t = 0;
+    std::uint64_t expected = 0;
+    st = replay::read_tick(b.data() + at, n, *frame, t, expected);
+    if (st != replay::ReplayStatus::Ok) return -2;
+    at += n;
+    if (replay::hash_output(nav->step(*frame, static_cast<Real>(t))) != expected) return static_cast<long>(k);
+  }
+  return -1;
+}
+
+TEST(Replay, RoundTripReadsBackTheExactSetup) {
+  const Recording& r = exp1_recording();
+  replay::Header h;
+  ASSERT_EQ(replay::read_header(r.bytes.data(), r.bytes.size(), h), replay::ReplayStatus::Ok);
+  EXPECT_EQ(h.tick_count, r.ticks);
+  auto path = std::make_unique<ImagePath>();
+  NavigatorParams q;
+  ASSERT_EQ(replay::read_setup(r.bytes.data() + replay::kHeaderBytes, h.setup_bytes, q, *path),
+            replay::ReplayStatus::Ok);
+  const ImagePath& p = *r.rp.path;
+  ASSERT_EQ(path->image_count, p.image_count);
+  for (Count i = 0; i < p.image_count; ++i) {
+    ASSERT_EQ(path->images[i].count, p.images[i].count);
+    for (Count k = 0; k < p.images[i].count; ++k) {
+      EXPECT_EQ(path->images[i].points[k].id, p.images[i].points[k].id);
+      EXPECT_EQ(path->images[i].points[k].xp, p.images[i].points[k].xp);
+    }
+  }
+  for (Count i = 0; i < p.set_count(); ++i) {
+    ASSERT_EQ(path->sets[i].count, p.sets[i].count);
+    for (Count k = 0; k < p.sets[i].count; ++k) EXPECT_EQ(path->sets[i].ids[k], p.sets[i].ids[k]);
+  }
+  EXPECT_EQ(q.lambda, r.sc.nav.lambda);
+  EXPECT_EQ(q.skip_needs_progress, r.sc.nav.skip_needs_progress);
+  EXPECT_EQ(q.final_servo, r.sc.nav.final_servo);
+  EXPECT_EQ(q.dw_max, r.sc.nav.dw_max);
+}
+
+TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
+  const Recording& r = exp1_recording();
+  replay::ReplayStatus st;
+  EXPECT_EQ(replay_buffer(r.bytes, st), -1);
+  EXPECT_EQ(st, replay::ReplayStatus::Ok);
+  // One pixel of one tracked point of tick 100 moved by 1e-9 px: found at that tick (or
+  // later, when it does not change that tick's rounded outputs).
+  std::vector<std::uint8_t> b = r.bytes;
+  replay::Header h;
+  replay::read_header(b.data(), b.size(), h);
+  std::size_t at = replay::kHeaderBytes + h.setup_bytes;
+  for (int k = 0; k < 100; ++k) at += 4 + replay::load_u32(b.data() + at);
+  const std::size_t u_at = at + 4 + 8 + 4 + 4;  // record length, t, count, first point's id
+  double u;
+  std::memcpy(&u, b.data() + u_at, 8);
+  u += 1e-9;
+  std::memcpy(b.data() + u_at, &u, 8);
+  const long first = replay_buffer(b, st);
+  std::printf("a 1e-9 px change at tick 100: first differing tick %ld\n", first);
+  EXPECT_GE(first, 100);
+}
+
+TEST(Replay, CorruptionsGiveAStatusNeverACrash) {
+  const Recording& r = exp1_recording();
+  replay::ReplayStatus st;
+  std::vector<std::uint8_t> b = r.bytes;
+  b[0] = 'X';
+  replay_buffer(b, st);
+  EXPECT_EQ(st, replay::ReplayStatus::BadMagic);
+  b = r.bytes;
+  b[4] = 2;
+  replay_buffer(b, st);
+  EXPECT_EQ(st, replay::ReplayStatus::BadVersion);
+  // Truncations: every byte of the header, every 7th of the setup, 25 cuts among the ticks
+  // (each of those replays the ticks before the cut).
+  replay::Header h;
+  replay::read_header(r.bytes.data(), r.bytes.size(), h);
+  const std::size_t setup_end = replay::kHeaderBytes + h.setup_bytes;
+  std::vector<std::size_t> cuts;
+  for (std::size_t n = 0; n < setup_end; n += (n < replay::kHeaderBytes ? 1 : 7)) cuts.push_back(n);
+  for (int k = 0; k < 25; ++k) cuts.push_back(setup_end + (r.bytes.size() - 8 - setup_end) * k / 25 + 3);
+  for (std::size_t n : cuts) {
+    std::vector<std::uint8_t> t(r.bytes.begin(), r.bytes.begin() + static_cast<long>(n));
+    replay_buffer(t, st);
+    ASSERT_EQ(st, replay::ReplayStatus::Truncated) << "at " << n;
+  }
+  // An image count beyond capacity.
+  b = r.bytes;
+  const std::size_t params_bytes = 7 * 8 + 3 + 2 * 8 + 3 * 4 + 1 + 8 + 2 * 8 + 4 + 1 + 4 * 8 + 4 * 8;
+  const std::size_t count_at = replay::kHeaderBytes + params_bytes + 6 * 8;
+  b[count_at] = 0xFF;
+  b[count_at + 1] = 0x7F;
+  replay_buffer(b, st);
+  EXPECT_EQ(st, replay::ReplayStatus::CapacityExceeded);
+  // A bad enum.
+  b = r.bytes;
+  b[replay::kHeaderBytes + 7 * 8 + 2] = 9;  // dof
+  replay_buffer(b, st);
+  EXPECT_EQ(st, replay::ReplayStatus::BadValue);
+}
+
+}  // namespace

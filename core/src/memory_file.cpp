@@ -2,7 +2,7 @@
 // every size and value before using it (memory_file.hpp, docs/memory-format.md).
 #include "vmnav/core/memory/memory_file.hpp"
 
-#include <cstring>
+#include "vmnav/core/bytes.hpp"
 
 namespace vmnav::memory {
 
@@ -22,78 +22,8 @@ std::size_t clamp_count(Count c, Count cap) {
   return static_cast<std::size_t>(c < 0 ? 0 : (c > cap ? cap : c));
 }
 
-/// Bounded little-endian writer (the caller checked the size first).
-struct Writer {
-  std::uint8_t* p;
-  std::size_t pos;
-  void u8(std::uint8_t v) { p[pos++] = v; }
-  void u16(std::uint16_t v) {
-    u8(static_cast<std::uint8_t>(v & 0xFFu));
-    u8(static_cast<std::uint8_t>(v >> 8));
-  }
-  void u32(std::uint32_t v) {
-    for (int k = 0; k < 4; ++k) u8(static_cast<std::uint8_t>((v >> (8 * k)) & 0xFFu));
-  }
-  void u64(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) u8(static_cast<std::uint8_t>((v >> (8 * k)) & 0xFFu));
-  }
-  void f32(float v) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &v, sizeof bits);  // the bit pattern, not a value conversion
-    u32(bits);
-  }
-  void f64(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    u64(bits);
-  }
-};
-
-/// Little-endian reader that never reads past `size`: every read checks first and latches
-/// `ok = false` (the values read after that are 0).
-struct Reader {
-  const std::uint8_t* p;
-  std::size_t size;
-  std::size_t pos;
-  bool ok;
-  bool have(std::size_t n) {
-    if (!ok || size - pos < n) ok = false;  // pos <= size always holds
-    return ok;
-  }
-  std::uint8_t u8() { return have(1) ? p[pos++] : std::uint8_t(0); }
-  std::uint16_t u16() {
-    if (!have(2)) return 0;
-    const std::uint16_t v = static_cast<std::uint16_t>(p[pos] | (p[pos + 1] << 8));
-    pos += 2;
-    return v;
-  }
-  std::uint32_t u32() {
-    if (!have(4)) return 0;
-    std::uint32_t v = 0;
-    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(p[pos + static_cast<std::size_t>(k)]) << (8 * k);
-    pos += 4;
-    return v;
-  }
-  std::uint64_t u64() {
-    if (!have(8)) return 0;
-    std::uint64_t v = 0;
-    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(p[pos + static_cast<std::size_t>(k)]) << (8 * k);
-    pos += 8;
-    return v;
-  }
-  float f32() {
-    const std::uint32_t bits = u32();
-    float v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-  double f64() {
-    const std::uint64_t bits = u64();
-    double v;
-    std::memcpy(&v, &bits, sizeof v);
-    return v;
-  }
-};
+using Writer = bytes::Writer;
+using Reader = bytes::Reader;
 
 std::size_t payload_size(const VisualMemory& m) {
   const std::size_t images = clamp_count(m.image_count, kMaxMemoryImages);

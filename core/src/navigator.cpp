@@ -110,11 +110,12 @@ bool progress_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Cou
   return d_next <= d_key * (1 + margin) * (1 + margin);
 }
 
-// Of the candidates with every point in front of both cameras, the one closest to a ground
-// motion: rotation about the camera's y axis only, translation with no y component.
+// Of the candidates with every point in front of both cameras, the one that best fits a motion
+// model: `score(R, t)` (larger is better). A pure rotation has one candidate, taken as is.
 // Statuses: those of homography_candidates; NoValidSolution (no visible candidate).
-Status select_planar_motion(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n,
-                            geometry::HomographyDecomposition& out) {
+template <typename Score>
+Status select_candidate(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n, Score score,
+                        geometry::HomographyDecomposition& out) {
   out = geometry::HomographyDecomposition{};
   geometry::HomographyCandidates cands;
   const Status s = geometry::homography_candidates(cHn, xn, xc, n, cands);
@@ -123,14 +124,10 @@ Status select_planar_motion(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Cou
   Real best_score = 0;
   for (Count k = 0; k < cands.count; ++k) {
     if (!cands.visible[k] && cands.count > 1) continue;
-    const Mat3& R = cands.solution[k].bRa;
-    const Vec3& t = cands.solution[k].bta_over_d;
-    const Real tn = t.norm();
-    const Real score = std::fabs(R(0, 1)) + std::fabs(R(1, 0)) + std::fabs(R(1, 2)) +
-                       std::fabs(R(2, 1)) + (tn > 0 ? std::fabs(t.y()) / tn : 0);
-    if (best < 0 || score < best_score) {
+    const Real sk = score(cands.solution[k].bRa, cands.solution[k].bta_over_d);
+    if (best < 0 || sk > best_score) {
       best = k;
-      best_score = score;
+      best_score = sk;
     }
   }
   if (best < 0) return Status::NoValidSolution;
@@ -138,31 +135,11 @@ Status select_planar_motion(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Cou
   return Status::Ok;
 }
 
-// Of the candidates with every point in front of both cameras, the one whose translation is
-// most nearly parallel to the measured epipole (either sign: the epipole is projective).
-// Statuses: those of homography_candidates; NoValidSolution (no visible candidate).
-Status select_along_epipole(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n,
-                            const Vec3& epipole, geometry::HomographyDecomposition& out) {
-  out = geometry::HomographyDecomposition{};
-  geometry::HomographyCandidates cands;
-  const Status s = geometry::homography_candidates(cHn, xn, xc, n, cands);
-  if (s != Status::Ok) return s;
-  const Vec3 e = epipole.normalized();
-  Count best = -1;
-  Real best_score = 0;
-  for (Count k = 0; k < cands.count; ++k) {
-    if (!cands.visible[k] && cands.count > 1) continue;
-    const Vec3& t = cands.solution[k].bta_over_d;
-    const Real tn = t.norm();
-    const Real score = tn > 0 ? std::fabs(t.dot(e)) / tn : 1;
-    if (best < 0 || score > best_score) {
-      best = k;
-      best_score = score;
-    }
-  }
-  if (best < 0) return Status::NoValidSolution;
-  out = cands.solution[best];
-  return Status::Ok;
+// A ground motion: rotation about the camera's y axis only, translation with no y component.
+Real planar_motion_score(const Mat3& R, const Vec3& t) {
+  const Real tn = t.norm();
+  return -(std::fabs(R(0, 1)) + std::fabs(R(1, 0)) + std::fabs(R(1, 2)) + std::fabs(R(2, 1)) +
+           (tn > 0 ? std::fabs(t.y()) / tn : 0));
 }
 
 bool inside_image(const ImagePath& path, const Vec2& xn, Real& margin_px) {
@@ -418,13 +395,19 @@ Status Navigator::estimate_motion(SetView& view, Vec3& thetau) {
     // A camera on the ground: the true motion is a yaw with a horizontal translation, which
     // picks the physical candidate far better than a normal prior (the virtual plane of the
     // reference points changes with them, and the twin solution is then chosen at random).
-    const Status s = select_planar_motion(view.cHn, pa, pc, np, dec);
+    const Status s = select_candidate(view.cHn, pa, pc, np, planar_motion_score, dec);
     if (s != Status::Ok) return s;
   } else if (view.general && view.c_c.norm() > 0) {
     // With parallax the epipole c_c (the direction of c t n) is measured by all the points:
     // the physical candidate is the one whose translation lies along it; the normal prior
     // cannot tell the twins apart at a change of set (it is reset) or of reference points.
-    const Status s = select_along_epipole(view.cHn, pa, pc, np, view.c_c, dec);
+    // The translation most nearly parallel to the epipole (either sign: it is projective).
+    const Vec3 e = view.c_c.normalized();
+    auto along_epipole = [&e](const Mat3&, const Vec3& t) {
+      const Real tn = t.norm();
+      return tn > 0 ? std::fabs(t.dot(e)) / tn : Real(1);
+    };
+    const Status s = select_candidate(view.cHn, pa, pc, np, along_epipole, dec);
     if (s != Status::Ok) return s;
   } else {
     const Vec3* prior = (has_normal_prior_ && prior_set_ == view.set) ? &normal_prior_ : nullptr;

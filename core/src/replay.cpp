@@ -3,41 +3,25 @@
 
 #include <cstring>
 
+#include "vmnav/core/bytes.hpp"
+
 namespace vmnav::replay {
 namespace {
 
-// Bounds-checked little-endian reader over a caller buffer.
+// The shared bounded reader (bytes.hpp) plus what the replay needs on top: Real fields,
+// strict booleans and a "bad value" latch.
 class Reader {
  public:
-  Reader(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
-  bool ok() const { return ok_; }
-  std::size_t left() const { return n_ - at_; }
-  std::uint8_t u8() {
-    if (!need(1)) return 0;
-    return p_[at_++];
-  }
-  std::uint32_t u32() {
-    if (!need(4)) return 0;
-    const std::uint32_t v = load_u32(p_ + at_);
-    at_ += 4;
-    return v;
-  }
-  std::int32_t i32() { return static_cast<std::int32_t>(u32()); }
-  std::uint64_t u64() {
-    if (!need(8)) return 0;
-    const std::uint64_t v = load_u64(p_ + at_);
-    at_ += 8;
-    return v;
-  }
-  double f64() {
-    const std::uint64_t b = u64();
-    double d;
-    std::memcpy(&d, &b, sizeof d);
-    return d;
-  }
-  Real real() { return static_cast<Real>(f64()); }
+  Reader(const std::uint8_t* p, std::size_t n) : r_{p, n, 0, true} {}
+  bool ok() const { return r_.ok; }
+  std::size_t left() const { return r_.left(); }
+  std::uint8_t u8() { return r_.u8(); }
+  std::int32_t i32() { return static_cast<std::int32_t>(r_.u32()); }
+  std::uint64_t u64() { return r_.u64(); }
+  double f64() { return r_.f64(); }
+  Real real() { return static_cast<Real>(r_.f64()); }
   bool boolean() {
-    const std::uint8_t b = u8();
+    const std::uint8_t b = r_.u8();
     if (b > 1) bad_ = true;
     return b == 1;
   }
@@ -45,17 +29,7 @@ class Reader {
   void mark_bad() { bad_ = true; }
 
  private:
-  bool need(std::size_t k) {
-    if (!ok_ || n_ - at_ < k) {
-      ok_ = false;
-      return false;
-    }
-    return true;
-  }
-  const std::uint8_t* p_;
-  std::size_t n_;
-  std::size_t at_{0};
-  bool ok_{true};
+  bytes::Reader r_;
   bool bad_{false};
 };
 
@@ -79,14 +53,9 @@ const char* to_string(ReplayStatus s) {
   return "unknown";
 }
 
-std::uint32_t load_u32(const std::uint8_t* p) {
-  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
-         (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24);
-}
+std::uint32_t load_u32(const std::uint8_t* p) { return bytes::load_u32(p); }
 
-std::uint64_t load_u64(const std::uint8_t* p) {
-  return static_cast<std::uint64_t>(load_u32(p)) | (static_cast<std::uint64_t>(load_u32(p + 4)) << 32);
-}
+std::uint64_t load_u64(const std::uint8_t* p) { return bytes::load_u64(p); }
 
 void Fnv1a64::bytes(const std::uint8_t* p, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k) {

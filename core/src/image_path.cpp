@@ -19,7 +19,7 @@ Status validate_shape(const ImagePath& path) {
     const PathImage& img = path.images[i];
     if (img.count < 0 || img.count > kMaxPointsPerImage) return Status::InvalidArgument;
     for (Count k = 0; k < img.count; ++k) {
-      if (!all_finite(img.points[k].xp)) return Status::NonFiniteInput;
+      if (!all_finite(img.points[k].xp())) return Status::NonFiniteInput;
       if (img.points[k].id < 0) return Status::InvalidArgument;
       for (Count m = 0; m < k; ++m)  // ids unique within an image
         if (img.points[m].id == img.points[k].id) return Status::InvalidArgument;
@@ -59,8 +59,8 @@ Status build_point_sets(ImagePath& path, Real margin_px) {
     for (Count k = 0; k < a.count && set.count < kMaxPointsPerSet; ++k) {
       const Count kb = b.find(a.points[k].id);
       if (kb < 0) continue;
-      if (!inside_with_margin(path, a.points[k].xp, margin_px)) continue;
-      if (!inside_with_margin(path, b.points[kb].xp, margin_px)) continue;
+      if (!inside_with_margin(path, a.points[k].xp(), margin_px)) continue;
+      if (!inside_with_margin(path, b.points[kb].xp(), margin_px)) continue;
       set.ids[set.count++] = a.points[k].id;
     }
     if (set.count < 4) result = Status::TooFewPoints;

@@ -89,7 +89,8 @@ void copy_image(const KeypointList& src, const PointId* labels, PathImage& dst) 
   dst.count = src.count;
   for (Count k = 0; k < src.count; ++k) {
     dst.points[k].id = labels[k];
-    dst.points[k].xp = Vec2(static_cast<Real>(src.points[k].u), static_cast<Real>(src.points[k].v));
+    dst.points[k].u = src.points[k].u;  // both float: copied bit for bit
+    dst.points[k].v = src.points[k].v;
   }
 }
 

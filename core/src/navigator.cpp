@@ -249,7 +249,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   for (Count k = 0; k < next.count; ++k) {
     const Count t = find_tracked(next.points[k].id);
     if (t < 0) continue;
-    corr_a_[m] = path.K.to_normalized(next.points[k].xp);
+    corr_a_[m] = path.K.to_normalized(next.points[k].xp());
     corr_c_[m] = path.K.to_normalized(frame.points[t].xp);
     corr_id_[m] = next.points[k].id;
     ++m;
@@ -259,8 +259,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   Count ns = 0;
   for (Count k = 0; k < set.count; ++k) {
     const PointId id = set.ids[k];
-    view.x_next[k] = path.K.to_normalized(next.points[next.find(id)].xp);
-    set_prev_[k] = path.K.to_normalized(prev.points[prev.find(id)].xp);
+    view.x_next[k] = path.K.to_normalized(next.points[next.find(id)].xp());
+    set_prev_[k] = path.K.to_normalized(prev.points[prev.find(id)].xp());
     beta_[k] = 0;
     const Count t = find_tracked(id);
     if (t < 0) continue;

@@ -33,7 +33,72 @@ class Reader {
   bool bad_{false};
 };
 
-ReplayStatus finish(const Reader& r) {
+// The same fields pulled from a ByteSource through a small window, never reading past the
+// section's `limit` bytes: the setup streams in fixed memory whatever the path's size.
+class StreamReader {
+ public:
+  StreamReader(ByteSource& src, std::uint32_t limit) : src_(src), limit_(limit) {}
+  bool ok() const { return ok_; }
+  std::size_t left() const { return (limit_ - streamed_) + (fill_ - pos_); }
+  std::uint8_t u8() {
+    std::uint8_t b[1] = {0};
+    take(b, 1);
+    return b[0];
+  }
+  std::int32_t i32() {
+    std::uint8_t b[4] = {0, 0, 0, 0};
+    take(b, 4);
+    return static_cast<std::int32_t>(bytes::load_u32(b));
+  }
+  double f64() {
+    std::uint8_t b[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    take(b, 8);
+    const std::uint64_t bits = bytes::load_u64(b);
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  Real real() { return static_cast<Real>(f64()); }
+  bool boolean() {
+    const std::uint8_t b = u8();
+    if (b > 1) bad_ = true;
+    return b == 1;
+  }
+  bool bad() const { return bad_; }
+  void mark_bad() { bad_ = true; }
+
+ private:
+  bool take(std::uint8_t* dst, std::size_t n) {
+    if (!ok_ || left() < n) ok_ = false;
+    for (std::size_t k = 0; ok_ && k < n; ++k) {  // bounded by n <= 8
+      if (pos_ == fill_) {
+        const std::size_t rest = limit_ - streamed_;
+        const std::size_t chunk = rest < sizeof window_ ? rest : sizeof window_;
+        if (!src_.read(window_, chunk)) {
+          ok_ = false;
+          break;
+        }
+        streamed_ += static_cast<std::uint32_t>(chunk);
+        fill_ = chunk;
+        pos_ = 0;
+      }
+      dst[k] = window_[pos_++];
+    }
+    return ok_;
+  }
+
+  ByteSource& src_;
+  std::uint32_t limit_;
+  std::uint32_t streamed_{0};
+  std::uint8_t window_[256]{};
+  std::size_t fill_{0};
+  std::size_t pos_{0};
+  bool ok_{true};
+  bool bad_{false};
+};
+
+template <class R>
+ReplayStatus finish(const R& r) {
   if (!r.ok()) return ReplayStatus::Truncated;
   if (r.bad()) return ReplayStatus::BadValue;
   return ReplayStatus::Ok;
@@ -109,10 +174,24 @@ ReplayStatus read_header(const std::uint8_t* p, std::size_t n, Header& out) {
   return ReplayStatus::Ok;
 }
 
-// The field order here is the file format (the writer, sim_hal/src/replay_writer.cpp, mirrors it).
+bool MemorySource::read(std::uint8_t* dst, std::size_t n) {
+  if (n > n_ - pos_) return false;
+  if (n > 0) std::memcpy(dst, p_ + pos_, n);
+  pos_ += n;
+  return true;
+}
+
 ReplayStatus read_setup(const std::uint8_t* p, std::size_t n, NavigatorParams& q, ImagePath& path) {
   path.image_count = 0;
-  Reader r(p, n);
+  if (n > 0xFFFFFFFFu) return ReplayStatus::BadValue;
+  MemorySource src(p, n);
+  return read_setup(src, static_cast<std::uint32_t>(n), q, path);
+}
+
+// The field order here is the file format (the writer, sim_hal/src/replay_writer.cpp, mirrors it).
+ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorParams& q, ImagePath& path) {
+  path.image_count = 0;
+  StreamReader r(src, setup_bytes);
   q.lambda = r.real();
   q.p = r.real();
   q.alpha_px = r.real();
@@ -165,8 +244,9 @@ ReplayStatus read_setup(const std::uint8_t* p, std::size_t n, NavigatorParams& q
     img.count = count;
     for (std::int32_t k = 0; k < count; ++k) {
       img.points[k].id = r.i32();
-      img.points[k].xp.x() = r.real();
-      img.points[k].xp.y() = r.real();
+      const Real u = r.real();
+      const Real v = r.real();
+      img.points[k].set_xp(Vec2(u, v));
     }
   }
   const std::int32_t sets = images > 0 ? images - 1 : 0;
@@ -201,6 +281,60 @@ ReplayStatus read_tick(const std::uint8_t* p, std::size_t n, TrackedFrame& frame
   const ReplayStatus st = finish(r);
   frame.count = st == ReplayStatus::Ok ? count : 0;
   return st;
+}
+
+}  // namespace vmnav::replay
+
+namespace vmnav::replay {
+
+Result run(ByteSource& src, Workspace& ws, TickObserver* observer) {
+  Result res;
+  const auto fail = [&res](const char* section, ReplayStatus st) {
+    res.status = st;
+    res.section = section;
+    return res;
+  };
+  std::uint8_t head[kHeaderBytes];
+  if (!src.read(head, sizeof head)) return fail("header", ReplayStatus::Truncated);
+  Header h;
+  ReplayStatus st = read_header(head, sizeof head, h);
+  if (st != ReplayStatus::Ok) return fail("header", st);
+  res.ticks = h.tick_count;
+
+  NavigatorParams params;
+  st = read_setup(src, h.setup_bytes, params, ws.path);
+  if (st != ReplayStatus::Ok) return fail("setup", st);
+  res.path_images = ws.path.image_count;
+  res.load = ws.navigator.load(&ws.path, params);
+
+  Fnv1a64 run_hash;
+  for (std::uint32_t k = 0; k < h.tick_count; ++k) {  // bounded by the header's count
+    std::uint8_t len[4];
+    if (!src.read(len, sizeof len)) return fail("tick", ReplayStatus::Truncated);
+    const std::uint32_t n = load_u32(len);
+    if (n > kMaxTickBytes) return fail("tick", ReplayStatus::CapacityExceeded);
+    if (!src.read(ws.tick_bytes, n)) return fail("tick", ReplayStatus::Truncated);
+    double t = 0;
+    std::uint64_t expected = 0;
+    st = read_tick(ws.tick_bytes, n, ws.frame, t, expected);
+    if (st != ReplayStatus::Ok) return fail("tick", st);
+    if (observer != nullptr) observer->before_step(k);
+    const NavOutput out = ws.navigator.step(ws.frame, static_cast<Real>(t));
+    if (observer != nullptr) observer->after_step(k, out);
+    const std::uint64_t got = hash_output(out);
+    run_hash.u64(got);
+    res.run_hash = run_hash.h;
+    res.final_state = out.status.state;
+    ++res.ticks_run;
+    if (got != expected) {
+      if (res.first_mismatch < 0) res.first_mismatch = k;
+      ++res.mismatches;
+    }
+  }
+  std::uint8_t tail[8];
+  if (!src.read(tail, sizeof tail)) return fail("trailer", ReplayStatus::Truncated);
+  res.recorded_run_hash = load_u64(tail);
+  return res;
 }
 
 }  // namespace vmnav::replay

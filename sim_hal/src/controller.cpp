@@ -54,7 +54,7 @@ void BaselineController::compute(const TrackedFrame& frame, int& n, Real& rms, c
     const Count di = des.find(id);
     if (di < 0) continue;
     const Vec2 s = K.to_normalized(frame.points[fi].xp);
-    const Vec2 sd = K.to_normalized(des.points[di].xp);
+    const Vec2 sd = K.to_normalized(des.points[di].xp());
     const Real Z = depths_[static_cast<std::size_t>(target_)][static_cast<std::size_t>(di)];
     const Real x = sd.x(), y = sd.y();
     Eigen::Matrix<Real, 2, 6> Lp;

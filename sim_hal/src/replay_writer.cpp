@@ -67,8 +67,8 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
     put_i32(b, img.count);
     for (Count k = 0; k < img.count; ++k) {
       put_i32(b, img.points[k].id);
-      put_f64(b, img.points[k].xp.x());
-      put_f64(b, img.points[k].xp.y());
+      put_f64(b, img.points[k].xp().x());
+      put_f64(b, img.points[k].xp().y());
     }
   }
   for (Count i = 0; i < path.set_count(); ++i) {

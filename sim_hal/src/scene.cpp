@@ -101,7 +101,7 @@ bool render_path_image(const Scene& scene, const Camera& cam, const Pose& T_wc,
       continue;
     }
     out.points[out.count].id = scene.points[k].id;
-    out.points[out.count].xp = pr.xp;
+    out.points[out.count].set_xp(pr.xp);
     ++out.count;
     if (depths) depths->push_back(pr.Z);
   }

@@ -198,7 +198,7 @@ TEST(ImagePathFile, RoundTripGivesTheSamePathAndParams) {
     ASSERT_EQ(a.images[i].count, b.images[i].count);
     for (Count k = 0; k < a.images[i].count; ++k) {
       EXPECT_EQ(a.images[i].points[k].id, b.images[i].points[k].id);
-      EXPECT_EQ(a.images[i].points[k].xp, b.images[i].points[k].xp);  // %.17g: exact
+      EXPECT_EQ(a.images[i].points[k].xp(), b.images[i].points[k].xp());  // %.17g: exact
     }
   }
   for (Count s = 0; s < a.set_count(); ++s) {

@@ -43,7 +43,7 @@ TEST(NoHeapNavigator, LoadAndEveryStepOfAClosedLoop) {
     path->images[i].count = frame->count;
     for (Count k = 0; k < frame->count; ++k) {
       path->images[i].points[k].id = frame->points[k].id;
-      path->images[i].points[k].xp = frame->points[k].xp;
+      path->images[i].points[k].set_xp(frame->points[k].xp);
     }
   }
   ASSERT_EQ(build_point_sets(*path, 40), Status::Ok);

@@ -3,6 +3,7 @@
 // output hashes, and every corruption reported with its status, never a crash.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -40,43 +41,32 @@ const Recording& exp1_recording() {
   return *r;
 }
 
-// Replays a buffer the way vmnav-replay does; returns the first mismatching tick or -1.
+// A source over a buffer that records the largest single read (replay::run must stream).
+class CountingSource final : public replay::ByteSource {
+ public:
+  explicit CountingSource(const std::vector<std::uint8_t>& b) : src_(b.data(), b.size()) {}
+  bool read(std::uint8_t* dst, std::size_t n) override {
+    if (n > largest) largest = n;
+    ++reads;
+    return src_.read(dst, n);
+  }
+  std::size_t left() const { return src_.left(); }
+  std::size_t largest{0};
+  std::size_t reads{0};
+
+ private:
+  replay::MemorySource src_;
+};
+
+// Replays a buffer the way vmnav-replay does (replay::run); returns the first mismatching
+// tick, -1 on a full match, -2 on a file error (st says which).
 long replay_buffer(const std::vector<std::uint8_t>& b, replay::ReplayStatus& st) {
-  replay::Header h;
-  st = replay::read_header(b.data(), b.size(), h);
+  static replay::Workspace* ws = new replay::Workspace;  // ~90 kB, reused
+  CountingSource src(b);
+  const replay::Result r = replay::run(src, *ws, nullptr);
+  st = r.status;
   if (st != replay::ReplayStatus::Ok) return -2;
-  std::size_t at = replay::kHeaderBytes;
-  if (b.size() - at < h.setup_bytes) {
-    st = replay::ReplayStatus::Truncated;
-    return -2;
-  }
-  auto path = std::make_unique<ImagePath>();
-  NavigatorParams params;
-  st = replay::read_setup(b.data() + at, h.setup_bytes, params, *path);
-  if (st != replay::ReplayStatus::Ok) return -2;
-  at += h.setup_bytes;
-  auto nav = std::make_unique<Navigator>();
-  nav->load(path.get(), params);
-  auto frame = std::make_unique<TrackedFrame>();
-  for (std::uint32_t k = 0; k < h.tick_count; ++k) {
-    if (b.size() - at < 4) {
-      st = replay::ReplayStatus::Truncated;
-      return -2;
-    }
-    const std::uint32_t n = replay::load_u32(b.data() + at);
-    at += 4;
-    if (b.size() - at < n) {
-      st = replay::ReplayStatus::Truncated;
-      return -2;
-    }
-    double t = 0;
-    std::uint64_t expected = 0;
-    st = replay::read_tick(b.data() + at, n, *frame, t, expected);
-    if (st != replay::ReplayStatus::Ok) return -2;
-    at += n;
-    if (replay::hash_output(nav->step(*frame, static_cast<Real>(t))) != expected) return static_cast<long>(k);
-  }
-  return -1;
+  return r.match() ? -1 : static_cast<long>(r.first_mismatch);
 }
 
 TEST(Replay, RoundTripReadsBackTheExactSetup) {
@@ -94,7 +84,7 @@ TEST(Replay, RoundTripReadsBackTheExactSetup) {
     ASSERT_EQ(path->images[i].count, p.images[i].count);
     for (Count k = 0; k < p.images[i].count; ++k) {
       EXPECT_EQ(path->images[i].points[k].id, p.images[i].points[k].id);
-      EXPECT_EQ(path->images[i].points[k].xp, p.images[i].points[k].xp);
+      EXPECT_EQ(path->images[i].points[k].xp(), p.images[i].points[k].xp());
     }
   }
   for (Count i = 0; i < p.set_count(); ++i) {
@@ -127,6 +117,57 @@ TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
   const long first = replay_buffer(b, st);
   std::printf("a 1e-9 px change at tick 100: first differing tick %ld\n", first);
   EXPECT_GE(first, 100);
+}
+
+TEST(Replay, RunStreamsTheFileInFixedMemoryAndObservesEveryTick) {
+  const Recording& r = exp1_recording();
+  struct Observer final : replay::TickObserver {
+    std::uint32_t before{0}, after{0};
+    bool in_order{true};
+    void before_step(std::uint32_t tick) override { in_order = in_order && tick == before++; }
+    void after_step(std::uint32_t tick, const NavOutput&) override { in_order = in_order && tick == after++; }
+  } obs;
+  auto ws = std::make_unique<replay::Workspace>();
+  CountingSource src(r.bytes);
+  const replay::Result res = replay::run(src, *ws, &obs);
+  EXPECT_TRUE(res.match());
+  EXPECT_EQ(res.load, Status::Ok);
+  EXPECT_EQ(res.ticks, r.ticks);
+  EXPECT_EQ(res.ticks_run, r.ticks);
+  EXPECT_EQ(obs.before, r.ticks);
+  EXPECT_EQ(obs.after, r.ticks);
+  EXPECT_TRUE(obs.in_order);
+  EXPECT_EQ(res.final_state, NavState::Converged);
+  EXPECT_EQ(src.left(), 0u);  // read to the last byte, not beyond
+  // No read is larger than a tick record: the setup (tens of kB) streams in 256-byte pieces.
+  EXPECT_LE(src.largest, replay::kMaxTickBytes);
+  replay::Header h;
+  replay::read_header(r.bytes.data(), r.bytes.size(), h);
+  EXPECT_GT(h.setup_bytes, 10 * 256u);
+  EXPECT_GE(src.reads, 2u * r.ticks + h.setup_bytes / 256);
+  std::printf("exp1 replay: %u ticks, %zu reads, largest %zu bytes, run hash %016llx\n", res.ticks, src.reads,
+              src.largest, static_cast<unsigned long long>(res.run_hash));
+  // A cut inside the ticks is reported with its section after the ticks before it ran.
+  std::vector<std::uint8_t> cut(r.bytes.begin(), r.bytes.begin() + static_cast<long>(r.bytes.size() / 2));
+  CountingSource half(cut);
+  const replay::Result part = replay::run(half, *ws, nullptr);
+  EXPECT_EQ(part.status, replay::ReplayStatus::Truncated);
+  EXPECT_STREQ(part.section, "tick");
+  EXPECT_GT(part.ticks_run, 0u);
+  EXPECT_LT(part.ticks_run, r.ticks);
+  EXPECT_FALSE(part.match());
+}
+
+TEST(Replay, PathPointsAreStoredAsFloatAndOutOfRangeBecomesInfinite) {
+  PathImagePoint p;
+  p.set_xp(Vec2(320.123456789, -1e-3));
+  EXPECT_EQ(p.xp().x(), static_cast<Real>(320.123456789f));
+  EXPECT_LT(std::abs(p.xp().x() - 320.123456789), 3e-5);
+  p.set_xp(Vec2(1e300, -1e300));  // a plain cast would be undefined behaviour
+  EXPECT_TRUE(std::isinf(p.xp().x()) && p.xp().x() > 0);
+  EXPECT_TRUE(std::isinf(p.xp().y()) && p.xp().y() < 0);
+  p.set_xp(Vec2(std::nan(""), 0));
+  EXPECT_TRUE(std::isnan(p.xp().x()));
 }
 
 TEST(Replay, CorruptionsGiveAStatusNeverACrash) {

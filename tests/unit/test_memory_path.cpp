@@ -134,7 +134,7 @@ TEST_F(MemoryPathBuild, ChainedLabelsNameTheTrue3DPointsWithCleanMatches) {
     ASSERT_EQ(path->images[i].count, memory->images[i].count);
     for (Count k = 0; k < path->images[i].count; ++k) {
       EXPECT_EQ(path->images[i].points[k].id, memory->images[i].points[k].debug_id);
-      EXPECT_EQ(path->images[i].points[k].xp.x(), static_cast<Real>(memory->images[i].points[k].u));
+      EXPECT_EQ(path->images[i].points[k].xp().x(), static_cast<Real>(memory->images[i].points[k].u));
     }
   }
   for (Count i = 0; i + 1 < path->image_count; ++i) {

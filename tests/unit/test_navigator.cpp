@@ -68,7 +68,7 @@ struct World {
       img.count = 0;
       for (Count k = 0; k < f.count && img.count < kMaxPointsPerImage; ++k) {
         img.points[img.count].id = f.points[k].id;
-        img.points[img.count].xp = f.points[k].xp;
+        img.points[img.count].set_xp(f.points[k].xp);
         ++img.count;
       }
     }
@@ -150,7 +150,7 @@ TEST_F(NavigatorTest, LoadRejectsBadParametersAndPaths) {
   one.image_count = 1;
   EXPECT_NE(nav->load(&one, params), Status::Ok);
   ImagePath nan_path = *path;
-  nan_path.images[1].points[0].xp.x() = std::nan("");
+  nan_path.images[1].points[0].u = std::nanf("");
   EXPECT_EQ(nav->load(&nan_path, params), Status::NonFiniteInput);
   world.render(keys[0], *frame);
   EXPECT_EQ(nav->step(*frame, 0.0).status.state, NavState::Unloaded);

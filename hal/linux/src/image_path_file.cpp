@@ -178,7 +178,7 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
           !parse_real(a[1], u) || !parse_real(a[2], v))
         return fail("'point ID U V' with ID >= 0 and finite pixels");
       pt.id = static_cast<PointId>(id);
-      pt.xp = Vec2(u, v);
+      pt.set_xp(Vec2(u, v));
       ++img.count;
       --remaining;
     } else {
@@ -221,8 +221,8 @@ bool save_image_path_file(const std::string& file, const ImagePath& path, Real m
     const PathImage& img = path.images[i];
     std::fprintf(f, "image %d %d\n", int(i), int(img.count));
     for (Count k = 0; k < img.count && k < kMaxPointsPerImage; ++k)
-      std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].xp.x()),
-                   double(img.points[k].xp.y()));
+      std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].u),
+                   double(img.points[k].v));
   }
   const bool ok = std::fclose(f) == 0;
   if (!ok) message = file + ": write failed";

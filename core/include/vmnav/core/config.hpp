@@ -29,7 +29,7 @@ using Count = std::int32_t;
 #define VMNAV_MAX_PATH_IMAGES 32
 #endif
 #ifndef VMNAV_MAX_POINTS_PER_IMAGE
-#define VMNAV_MAX_POINTS_PER_IMAGE 256
+#define VMNAV_MAX_POINTS_PER_IMAGE 128
 #endif
 
 /// Max points in one set M_i (correspondences between psi_i and psi_{i+1}).

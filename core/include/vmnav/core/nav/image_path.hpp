@@ -5,15 +5,38 @@
 // kMaxPointsPerImage points; M_i holds at most kMaxPointsPerSet ids.
 #pragma once
 
+#include <limits>
+
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/core/status.hpp"
 
 namespace vmnav {
 
 /// An interest point of a path image: id and pixel coordinates in that image.
+/// The coordinates are stored as float, as a detector gives them and as the visual memory
+/// keeps its keypoints: 12 bytes a point instead of 24, so that a path of kMaxPathImages x
+/// kMaxPointsPerImage fits a 128 KiB microcontroller (README, "Budgets"). Rounding is below
+/// 3e-5 px on a 640 px image; all computation is in Real.
 struct PathImagePoint {
   PointId id{kInvalidPointId};
-  Vec2 xp{Vec2::Zero()};
+  float u{0.0f};
+  float v{0.0f};
+
+  Vec2 xp() const { return Vec2(static_cast<Real>(u), static_cast<Real>(v)); }
+  /// Stores p rounded to float. A finite value beyond float's range is stored as +-inf (the
+  /// conversion would be undefined behaviour), so validate_image_path reports it.
+  void set_xp(const Vec2& p) {
+    u = to_storage(p.x());
+    v = to_storage(p.y());
+  }
+
+ private:
+  static float to_storage(Real x) {
+    constexpr Real kMax = static_cast<Real>(std::numeric_limits<float>::max());
+    if (x > kMax) return std::numeric_limits<float>::infinity();
+    if (x < -kMax) return -std::numeric_limits<float>::infinity();
+    return static_cast<float>(x);  // NaN stays NaN
+  }
 };
 
 /// One image psi_i of the path.

@@ -13,8 +13,10 @@
 // interest set, visible / tracked / transferred counts, set_changed, V_an, V_s, V_theta,
 // final_error, final_distance, min_border_margin_px as f64 bits).
 //
-// Reading is from caller buffers, bounds-checked: no heap, no I/O (the caller reads the file:
-// fread on a host or over semihosting).
+// Reading is bounds-checked, with no heap and no I/O: from caller buffers, or streamed from a
+// ByteSource the caller implements (fread on a host, SYS_READ over semihosting on a board).
+// `run()` below is the whole replay (header, setup, every tick, trailer) in fixed memory: the
+// setup is parsed as it streams, so no buffer of the file's size is ever needed.
 #pragma once
 
 #include <cstddef>
@@ -58,14 +60,93 @@ struct Header {
 /// Reads the 16-byte header. Statuses: Ok, Truncated (n < 16), BadMagic, BadVersion.
 ReplayStatus read_header(const std::uint8_t* p, std::size_t n, Header& out);
 
+/// Where the bytes of a replay file come from, in order.
+class ByteSource {
+ public:
+  /// Reads exactly n bytes into dst. Returns false when the source ends or fails first (the
+  /// contents of dst are then unspecified).
+  virtual bool read(std::uint8_t* dst, std::size_t n) = 0;
+
+ protected:
+  ByteSource() = default;
+  ByteSource(const ByteSource&) = default;
+  ByteSource& operator=(const ByteSource&) = default;
+  ~ByteSource() = default;
+};
+
+/// A ByteSource over a buffer in memory.
+class MemorySource final : public ByteSource {
+ public:
+  MemorySource(const std::uint8_t* p, std::size_t n) : p_(p), n_(n) {}
+  bool read(std::uint8_t* dst, std::size_t n) override;
+  std::size_t left() const { return n_ - pos_; }
+
+ private:
+  const std::uint8_t* p_;
+  std::size_t n_;
+  std::size_t pos_{0};
+};
+
 /// Reads the setup section (exactly setup_bytes). Statuses: Ok, Truncated, CapacityExceeded,
 /// BadValue (also when bytes remain after the path). On failure path.image_count = 0.
 ReplayStatus read_setup(const std::uint8_t* p, std::size_t n, NavigatorParams& params, ImagePath& path);
+/// The same, streamed: consumes exactly setup_bytes from src when the status is Ok.
+ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorParams& params, ImagePath& path);
 
 /// Reads one tick record (after its u32 record_bytes prefix: exactly record_bytes bytes).
 /// Statuses: Ok, Truncated, CapacityExceeded (count > kMaxTrackedPoints), BadValue.
 ReplayStatus read_tick(const std::uint8_t* p, std::size_t n, TrackedFrame& frame, double& t,
                        std::uint64_t& expected_hash);
+
+/// Largest tick record (after its u32 length prefix) at the core's capacities.
+constexpr std::size_t kMaxTickBytes = 8 + 4 + 20 * static_cast<std::size_t>(kMaxTrackedPoints) + 8;
+
+/// Optional hooks around each navigator step (a board counts instructions per tick here).
+class TickObserver {
+ public:
+  virtual void before_step(std::uint32_t tick) = 0;
+  virtual void after_step(std::uint32_t tick, const NavOutput& out) = 0;
+
+ protected:
+  TickObserver() = default;
+  TickObserver(const TickObserver&) = default;
+  TickObserver& operator=(const TickObserver&) = default;
+  ~TickObserver() = default;
+};
+
+/// All the memory a replay needs (about 90 kB at the default capacities): static storage on a
+/// board, or a heap object on a host.
+struct Workspace {
+  ImagePath path;
+  Navigator navigator;
+  TrackedFrame frame;
+  std::uint8_t tick_bytes[kMaxTickBytes];
+};
+
+/// Where a replay stopped, and what it found.
+struct Result {
+  ReplayStatus status{ReplayStatus::Ok};  ///< Ok: the file was read to its end
+  const char* section{""};                ///< on a file error: "header", "setup", "tick", "trailer"
+  Status load{Status::Ok};                ///< Navigator::load on the recorded path and parameters
+  std::uint32_t ticks{0};                 ///< ticks in the file (header)
+  std::uint32_t ticks_run{0};             ///< ticks stepped
+  Count path_images{0};
+  std::uint64_t run_hash{kFnvOffset};     ///< computed here
+  std::uint64_t recorded_run_hash{0};     ///< the file's trailer
+  std::uint32_t mismatches{0};            ///< ticks whose output hash differs from the file's
+  std::int64_t first_mismatch{-1};        ///< first such tick, -1 if none
+  NavState final_state{NavState::Unloaded};
+
+  /// The file was read completely and every output matched, bit for bit.
+  bool match() const {
+    return status == ReplayStatus::Ok && mismatches == 0 && run_hash == recorded_run_hash;
+  }
+};
+
+/// Replays a whole file from src: loads the recorded path and parameters into a fresh
+/// navigator, steps it on every recorded frame and compares each output hash. Stops at the
+/// first file error (status + section). The observer may be null.
+Result run(ByteSource& src, Workspace& ws, TickObserver* observer);
 
 /// Little-endian decoding helpers (also used by the replay programs for the prefixes).
 std::uint32_t load_u32(const std::uint8_t* p);

@@ -19,10 +19,18 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 add_subdirectory(core)
-add_subdirectory(toolchain/replay)  # vmnav-replay: golden replays on every target
+set(VMNAV_BOARD "" CACHE STRING "Bare-metal board port to build (hal/boards/<name>): mps2_an500 or empty")
+if(NOT VMNAV_BOARD)
+  add_subdirectory(toolchain/replay)  # vmnav-replay (stdio): host and Linux targets
+endif()
 
 if(CMAKE_CROSSCOMPILING)
-  # Cross builds (toolchain/) build the core and the firmware images only.
+  # Cross builds (toolchain/, presets cortex-m7 and aarch64): the core, the portable hal,
+  # and per target the Linux hal + vmnav-fw (aarch64) or the board port + image (Cortex-M7).
+  add_subdirectory(hal)
+  if(VMNAV_BOARD STREQUAL "mps2_an500")
+    add_subdirectory(toolchain/cortex-m7)
+  endif()
   return()
 endif()
 

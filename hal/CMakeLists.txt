@@ -53,3 +53,8 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   target_link_libraries(vmnav-fw PRIVATE vmnav::hal_linux)
   target_compile_options(vmnav-fw PRIVATE -Wall -Wextra -Wpedantic -Werror -Wshadow)
 endif()
+
+# Bare-metal board ports (hal/boards/<name>/): startup, linker script, tick source, console.
+if(VMNAV_BOARD)
+  add_subdirectory(boards/${VMNAV_BOARD})
+endif()

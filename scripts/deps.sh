@@ -6,7 +6,9 @@ VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-
   user-mode-linux kmod can-utils iproute2 python3-canmatrix  # vcan tests (hal), DBC check
   graphviz  # the memory graph picture (vmnav-sim memory ..., memory.png)
   rt-tests  # cyclictest: the reference of scripts/vcan_bench.sh
-  clang)  # the golden-replay test builds the core with clang too
+  clang  # the golden-replay test builds the core with clang too
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm  # cortex-m7 image
+  g++-aarch64-linux-gnu qemu-user)  # aarch64 image (static), run under qemu-aarch64
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# The whole test suite: install what is missing, configure + build the host preset, run ctest.
+# The whole test suite: install what is missing, build the cross images (presets cortex-m7,
+# then host), run ctest (which runs the images under QEMU, tests/cross/).
 # Usage: bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/deps.sh
 vmnav_install_debs
 start=$(date +%s)
+cmake --preset cortex-m7
+cmake --build --preset cortex-m7
 cmake --preset host
 cmake --build --preset host
 ctest --preset host

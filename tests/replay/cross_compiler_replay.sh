@@ -11,7 +11,7 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
   "$sim" --scenario "$src/scenarios/$e.json" --out "$work/run-$e" --from-path --quiet --no-plots \
          --record "$work/$e.vmrp"
   "$host_replay" "$work/$e.vmrp" | tee "$work/host-$e.txt"
-  grep -q MATCH "$work/host-$e.txt"
+  grep -qx "vmnav-replay: MATCH" "$work/host-$e.txt"
 done
 hashes=()
 for cxx in g++ clang++; do
@@ -23,7 +23,7 @@ for cxx in g++ clang++; do
     cmake --build "$b" -j2 >> "$b.log" 2>&1 || { tail -40 "$b.log"; exit 1; }
     for e in exp1_object_5dof exp3_corridor_2dof; do
       "$b/vmnav-replay" "$work/$e.vmrp" | tee "$work/$cxx$opt-$e.txt"
-      grep -q MATCH "$work/$cxx$opt-$e.txt"
+      grep -qx "vmnav-replay: MATCH" "$work/$cxx$opt-$e.txt"
       hashes+=("$cxx $opt $e $(grep -o 'run hash [0-9a-f]*' "$work/$cxx$opt-$e.txt")")
     done
   done

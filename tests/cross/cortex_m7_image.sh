@@ -9,7 +9,9 @@
 #   - flash (text + rodata + data image) <= 256 KiB, RAM (data + bss + stack) <= 128 KiB,
 #     stack high-water <= 16 KiB, no libm member in the link map;
 #   - the worst tick <= 8 640 000 instructions: the experiments' 25 Hz camera period on a
-#     216 MHz Cortex-M7 at one instruction a cycle.
+#     216 MHz Cortex-M7 at one instruction a cycle;
+#   - the board's tick source never steps back across a 24-bit wrap, and the fixed-rate
+#     executive on it runs 50 ticks at 100 Hz without an overrun.
 # Writes the figures to WORK_DIR/figures.txt. Exit 77 (skip) when the image or QEMU is missing.
 # Usage: cortex_m7_image.sh VMNAV_SIM VMNAV_REPLAY M7_BIN_DIR SOURCE_DIR WORK_DIR
 set -euo pipefail
@@ -25,10 +27,11 @@ rm -rf "$work" && mkdir -p "$work"
 fig="$work/figures.txt"
 : > "$fig"
 
-run_m7() {  # FILE OUT -> the image's exit status
-  local rc=0
+run_m7() {  # FILE OUT [clock-check] -> the image's exit status
+  local rc=0 extra=""
+  [ $# -ge 3 ] && extra=",arg=$3"
   timeout 900 qemu-system-arm -M mps2-an500 -nographic -monitor none -serial none -icount shift=0 \
-    -kernel "$elf" -semihosting-config "enable=on,target=native,arg=vmnav-replay-m7,arg=$1" \
+    -kernel "$elf" -semihosting-config "enable=on,target=native,arg=vmnav-replay-m7,arg=$1$extra" \
     < /dev/null > "$2" 2>&1 || rc=$?
   cat "$2"
   return $rc
@@ -41,7 +44,8 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
   "$host_replay" "$work/$e.vmrp" | tee "$work/host-$e.txt"
   grep -qx "vmnav-replay: MATCH" "$work/host-$e.txt"
   start=$(date +%s)
-  run_m7 "$work/$e.vmrp" "$work/m7-$e.txt" || { echo "FAIL: the M7 image exited with $? on $e"; exit 1; }
+  check=(); [ "$e" = exp1_object_5dof ] && check=(clock-check)  # the wrap test: once (~700 M instructions)
+  run_m7 "$work/$e.vmrp" "$work/m7-$e.txt" "${check[@]}" || { echo "FAIL: the M7 image exited with $? on $e"; exit 1; }
   grep -qx "vmnav-replay-m7: MATCH" "$work/m7-$e.txt" || { echo "FAIL: no MATCH on $e"; exit 1; }
   h_host=$(grep -o 'run hash [0-9a-f]*' "$work/host-$e.txt")
   h_m7=$(grep -o 'run hash [0-9a-f]*' "$work/m7-$e.txt")
@@ -53,7 +57,13 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
   [ "$worst" -gt "$worst_all" ] && worst_all=$worst
   [ "$stack" -gt "$stack_all" ] && stack_all=$stack
   echo "$e: host and cortex-m7 $h_host; worst tick $worst instructions, mean $mean; stack $stack B; qemu $(( $(date +%s) - start )) s" | tee -a "$fig"
+  # The board's fixed-rate loop (hal::PeriodicExecutive on SysTick, 100 Hz, 50 ticks) ran clean.
+  grep -q "executive at 100 Hz on SysTick: tick limit reached, 50 ticks, 0 overruns" "$work/m7-$e.txt" ||
+    { echo "FAIL: the executive on the board did not run 50 ticks without overrun"; exit 1; }
+  grep "executive" "$work/m7-$e.txt" | sed "s/^vmnav-replay-m7: /$e: /" >> "$fig"
 done
+grep -q "tick source read across a 24-bit wrap: 0 backward steps" "$work/m7-exp1_object_5dof.txt" ||
+  { echo "FAIL: the SysTick clock went backwards across a wrap"; exit 1; }
 
 # A recording with one coordinate of tick 500 changed by one ulp: the M7 replay must say where.
 python3 - "$work/exp1_object_5dof.vmrp" "$work/bad.vmrp" <<'PY'

@@ -1,4 +1,4 @@
-// The board's tick source: SysTick over its 24 bits plus a wrap counter (mps2_an500.hpp).
+// The board's tick source: SysTick over its 24 bits, extended to 64 bits (mps2_an500.hpp).
 #include <cstdint>
 
 #include "vmnav/board/mps2_an500.hpp"
@@ -14,11 +14,32 @@ SysTickRegs& systick() { return *reinterpret_cast<SysTickRegs*>(0xE000E010u); }
 constexpr std::uint32_t kReload = 0x00FFFFFFu;
 constexpr std::uint32_t kEnable = 1u, kTickInt = 2u, kProcessorClock = 4u;
 
-volatile std::uint32_t g_wraps = 0;
+// The 64-bit count, extended from the 24-bit counter: its low 24 bits are the counter's, and
+// a value below the previous one means the counter wrapped in between. Sound as long as two
+// extensions are less than a wrap apart: the wrap interrupt guarantees it, whatever the order
+// in which the reload and its interrupt become visible (on silicon the interrupt is pending
+// after the reload; QEMU delivers it at the end of a translation block).
+std::uint64_t g_count = 0;
+
+std::uint64_t extend_masked() {  // call with interrupts masked
+  const std::uint64_t low = kReload - systick().cvr;
+  std::uint64_t c = (g_count & ~static_cast<std::uint64_t>(kReload)) | low;
+  if (c < g_count) c += static_cast<std::uint64_t>(kReload) + 1u;
+  g_count = c;
+  return c;
+}
+
+std::uint64_t extend() {
+  std::uint32_t primask;
+  __asm volatile("mrs %0, primask\n cpsid i" : "=r"(primask)::"memory");
+  const std::uint64_t c = extend_masked();
+  __asm volatile("msr primask, %0" ::"r"(primask) : "memory");
+  return c;
+}
 
 }  // namespace
 
-extern "C" void SysTick_Handler() { g_wraps = g_wraps + 1; }
+extern "C" void SysTick_Handler() { extend(); }
 
 namespace vmnav::board {
 
@@ -26,20 +47,12 @@ void SysTickClock::start() {
   systick().csr = 0;
   systick().rvr = kReload;
   systick().cvr = 0;  // any write clears it: counting starts from the reload value
-  g_wraps = 0;
+  g_count = 0;
   systick().csr = kEnable | kTickInt | kProcessorClock;
   started_ = true;
 }
 
-std::uint64_t SysTickClock::counts() const {
-  // A wrap between the two reads of g_wraps (its interrupt runs at once) means retry.
-  for (int tries = 0; tries < 4; ++tries) {
-    const std::uint32_t w1 = g_wraps;
-    const std::uint32_t v = systick().cvr;
-    if (g_wraps == w1) return static_cast<std::uint64_t>(w1) * (kReload + 1u) + (kReload - v);
-  }
-  return static_cast<std::uint64_t>(g_wraps) * (kReload + 1u);
-}
+std::uint64_t SysTickClock::counts() { return started_ ? extend() : 0; }
 
 hal::Nanoseconds SysTickClock::now() {
   // 40 ns a count at 25 MHz; exact in integers for any kCoreClockHz dividing 1e9.

@@ -154,6 +154,8 @@ class Navigator {
   NavOutput step(const TrackedFrame& frame, Real t);
 
   const NavStatus& status() const { return last_.status; }
+  /// The parameters of the last successful load (defaults before).
+  const NavigatorParams& params() const { return params_; }
 
  private:
   /// M_j seen from the current camera: every point of the set with its position in the

@@ -21,15 +21,16 @@ namespace vmnav::board {
 /// Core clock of the board (QEMU's mps2-an500 runs the SysTick from a 25 MHz clock).
 constexpr std::uint32_t kCoreClockHz = 25000000;
 
-/// The tick source: SysTick free-running over its 24 bits, with an interrupt counting the
-/// wraps, so counts() is a 64-bit count of core clock cycles since start(). Under QEMU with
+/// The tick source: SysTick free-running over its 24 bits, extended to 64 bits in software
+/// (its wrap interrupt keeps the extension fresh), so counts() is a 64-bit count of core
+/// clock cycles since start(). Under QEMU with
 /// -icount the clock follows the executed instructions (see instructions_per_count()).
 class SysTickClock final : public hal::Clock {
  public:
   /// Starts the counter (processor clock, interrupt on wrap). Call once, before counts().
   void start();
-  /// Core clock cycles since start(). Monotonic.
-  std::uint64_t counts() const;
+  /// Core clock cycles since start() (0 before). Monotonic.
+  std::uint64_t counts();
   /// counts() in nanoseconds.
   hal::Nanoseconds now() override;
   /// Busy-waits (bounded by the time asked) until now() >= wake_at. Returns Ok, Interrupted

@@ -1,7 +1,7 @@
 // vmnav/core/replay/replay.hpp -- golden replay: the navigator's inputs of a whole run (image
 // path, parameters, every tick's tracked frame and time) and a hash of its outputs, so that
 // any target (host gcc/clang at any -O, aarch64, the Cortex-M7 image) can re-run them and
-// prove it computes the same bits (issue 6, docs/replay-format.md).
+// prove it computes the same bits (issue 6; toolchain/README.md).
 //
 // File (all little-endian, doubles as their IEEE-754 bit patterns):
 //   header   "VMRP", u32 version = 1, u32 setup_bytes, u32 tick_count

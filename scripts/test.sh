@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: install what is missing, build the cross images (presets cortex-m7,
-# then host), run ctest (which runs the images under QEMU, tests/cross/).
+# The whole test suite: install what is missing, build the presets cortex-m7 and aarch64 (the
+# cross images) and host, then run ctest (which runs the images under QEMU, tests/cross/).
 # Usage: bash scripts/test.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,6 +9,8 @@ vmnav_install_debs
 start=$(date +%s)
 cmake --preset cortex-m7
 cmake --build --preset cortex-m7
+cmake --preset aarch64
+cmake --build --preset aarch64
 cmake --preset host
 cmake --build --preset host
 ctest --preset host

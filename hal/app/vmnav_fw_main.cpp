@@ -359,6 +359,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
       return 3;
     }
+    // Degraded, not refused (qemu-user): said even with --quiet, it is not progress.
+    if (socketcan.degraded()) std::fprintf(stderr, "vmnav-fw: warning: %s\n", msg.c_str());
     port = &socketcan;
     socketcan_port = &socketcan;
   }

@@ -101,5 +101,6 @@ fi
 # The deepest single frames (-fstack-usage), for the reader: the high-water mark is the proof.
 su_dir="$(dirname "$m7")"
 echo "largest stack frames (-fstack-usage):" | tee -a "$fig"
-find "$su_dir" -name '*.su' -exec cat {} + | sort -t$'\t' -k2 -n -r | head -5 | tee -a "$fig"
+find "$su_dir" -name '*.su' -exec cat {} + | sort -t$'\t' -k2 -n -r > "$work/stack-usage.txt"
+head -n 5 "$work/stack-usage.txt" | tee -a "$fig"  # (head on the pipe would SIGPIPE sort: pipefail)
 echo "cortex_m7_image: MATCH on exp1 and exp3, within every budget"

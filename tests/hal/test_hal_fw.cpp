@@ -1,6 +1,6 @@
 // vmnav-fw as a program, on any host (--can null: frames encoded, not sent): --help, usage
 // and input errors with their exit codes, a run with statistics at exit, SIGUSR1 statistics,
-// SIGTERM stop.
+// SIGTERM stop. VMNAV_FW_CMD runs another build of it (fw_command.hpp: under an emulator).
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -12,6 +12,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "fw_command.hpp"
 
 namespace {
 
@@ -28,12 +30,7 @@ FwRun run_fw(const std::vector<std::string>& args, const std::vector<int>& signa
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
-    std::vector<char*> argv;
-    static std::string bin = VMNAV_FW_BIN;
-    argv.push_back(bin.data());
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(bin.c_str(), argv.data());
+    vmnav::test::exec_fw(args);
     _exit(127);
   }
   for (int s : signals) {

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "dbc_reader.hpp"
+#include "fw_command.hpp"
 #include "sim_fixture.hpp"
 #include "vmnav/hal/linux/feature_datagram.hpp"
 #include "vmnav/hal/linux/image_path_file.hpp"
@@ -103,7 +104,7 @@ class RawCan {
   int fd_{-1};
 };
 
-/// vmnav-fw as a child process; its stderr goes to a log file.
+/// vmnav-fw as a child process (fw_command.hpp: VMNAV_FW_CMD); its stderr goes to a log file.
 class FwProcess {
  public:
   FwProcess(const std::vector<std::string>& args, const std::string& log) : log_(log) {
@@ -112,12 +113,7 @@ class FwProcess {
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 2);
       dup2(fd, 1);
-      std::vector<char*> argv;
-      static std::string bin = VMNAV_FW_BIN;
-      argv.push_back(bin.data());
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(bin.c_str(), argv.data());
+      test::exec_fw(args);
       _exit(127);
     }
   }
@@ -557,6 +553,7 @@ struct BusSimResult {
   double err_m{0}, err_deg{0};
   wire::ReceiverCounters rx;
   bool timed_out{false};
+  std::uint64_t command_hash{1469598103934665603ull};  // FNV-1a of every applied command's bits
 };
 
 BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
@@ -580,8 +577,22 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
   sim::Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
   auto frame = std::make_unique<TrackedFrame>();
   const auto dt_ns = static_cast<Nanoseconds>(sc.sim.dt * 1e9 + 0.5);
+  // The robot starts once the controller's stream (zero, guard no-input) has unlatched the
+  // receiver: every answered command is then applied from the first frame on, and the run
+  // does not depend on scheduling (it did through the start-up latch: 1102-1106 ticks).
+  const Nanoseconds unlatch_by = clock.now() + 5000 * kMs;
+  while (rx.state() != wire::ReceiverState::Active && clock.now() < unlatch_by) {
+    CanFrame f;
+    Nanoseconds t;
+    if (port.receive(f, t) == CanReceiveResult::Ok) {
+      rx.on_frame(f, t);
+    } else {
+      usleep(100);
+    }
+  }
+  res.timed_out = rx.state() != wire::ReceiverState::Active;
   int fault_run = 0;
-  for (int k = 0; k < max_ticks; ++k) {
+  for (int k = 0; k < max_ticks && !res.timed_out; ++k) {
     tracker.track(robot->camera_pose(), *frame);
     if (!sender.send(*frame, static_cast<std::uint32_t>(k + 1), static_cast<Nanoseconds>(k) * dt_ns))
       throw std::runtime_error("feature datagram not sent");
@@ -607,6 +618,8 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
     res.ticks = k + 1;
     res.state = static_cast<NavState>(rx.last_status().state);
     const Vec6 v = rx.update(clock.now());
+    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+    for (std::size_t b = 0; b < sizeof(v[0]) * 6; ++b) res.command_hash = (res.command_hash ^ bytes[b]) * 1099511628211ull;
     if (res.state == NavState::Converged) break;
     fault_run = res.state == NavState::Fault ? fault_run + 1 : 0;
     if (fault_run >= sc.sim.fault_stop_ticks) break;
@@ -641,6 +654,10 @@ TEST(VmnavFw, ClosedLoopExp1OverTheBusConverges) {
               "stale halves %u, bad crc %u\n",
               to_string(r.state), r.ticks, r.err_m, r.err_deg, r.rx.accepted, r.rx.lost, r.rx.stale_halves,
               r.rx.bad_crc);
+  // Exact figures: equal for two firmware builds (native, aarch64) that step bit-identically
+  // (tests/cross/aarch64_vcan.sh compares them).
+  std::printf("exp1 closed loop exact: ticks %d, commands %016llx, error %a m %a deg\n", r.ticks,
+              static_cast<unsigned long long>(r.command_hash), r.err_m, r.err_deg);
   EXPECT_FALSE(r.timed_out) << fw.log();
   EXPECT_EQ(r.state, NavState::Converged) << fw.log();
   EXPECT_LT(r.err_m, 1e-3);
@@ -727,6 +744,9 @@ TEST(VmnavFw, KilledControllerTripsTheDeadman) {
   UnixFeatureSender sender;
   auto fw = start_holding_fw("kill", sender);
   ASSERT_TRUE(wait_for_motion(port, clock, rx, 10000 * kMs)) << fw->log();
+  // A slow first step may already have tripped it once (qemu-aarch64 translating the
+  // navigator's code: > 100 ms): count the kill's trip only.
+  const std::uint32_t trips_before = rx.counters().deadman_trips;
   const Nanoseconds t_kill = clock.now();
   fw->signal(SIGKILL);
   fw->wait();
@@ -741,7 +761,7 @@ TEST(VmnavFw, KilledControllerTripsTheDeadman) {
   ASSERT_GT(first_zero, 0u);
   for (std::size_t k = first_zero; k < s.size(); ++k) EXPECT_TRUE(s[k].zero) << "not latched";
   EXPECT_EQ(rx.state(), wire::ReceiverState::Latched);
-  EXPECT_EQ(rx.counters().deadman_trips, 1u);
+  EXPECT_EQ(rx.counters().deadman_trips, trips_before + 1);
   // Deterministic part: zero at the first update later than last accept + T. (When the
   // last command was read relative to the kill depends on scheduling: frames queued before
   // the kill may be read after it on a loaded machine, so that is printed, not asserted.)

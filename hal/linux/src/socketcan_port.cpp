@@ -47,6 +47,14 @@ SocketCanPort::~SocketCanPort() { close(); }
 void SocketCanPort::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  error_frames_ = false;
+  degraded_ = false;
+}
+
+CanOpenResult SocketCanPort::setup_failed(int fd, std::string& message) {
+  message = std::string("SocketCAN setup on '") + name_ + "' failed: " + std::strerror(errno);
+  ::close(fd);
+  return CanOpenResult::SocketError;
 }
 
 CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message) {
@@ -76,16 +84,31 @@ CanOpenResult SocketCanPort::open(const char* interface_name, std::string& messa
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = ifindex_;
-  if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask)) != 0 ||
-      setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on)) != 0 ||
-      bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
-    message = std::string("SocketCAN setup on '") + name_ + "' failed: " + std::strerror(errno);
-    ::close(fd);
-    return CanOpenResult::SocketError;
-  }
+  // ENOPROTOOPT: the socket layer does not implement the option at all. qemu-user (7.2)
+  // answers so for every CAN_RAW option and for SO_TIMESTAMPNS; a Linux kernel never does.
+  // The port then works without error frames (no bus-off / error-passive detection) or
+  // kernel timestamps, and says so; any other failure is an error.
+  std::string degraded;
+  const auto optional_option = [&](int level, int name, const void* value, socklen_t size, const char* what) {
+    if (setsockopt(fd, level, name, value, size) == 0) return true;
+    const int err = errno;
+    if (err != ENOPROTOOPT) return false;
+    degraded += std::string(degraded.empty() ? "" : "; ") + "no " + what + " (setsockopt: " + std::strerror(err) + ")";
+    return true;
+  };
+  if (!optional_option(SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof(err_mask),
+                       "error frames: bus-off and error-passive are not detected"))
+    return setup_failed(fd, message);
+  const bool error_frames = degraded.empty();
+  if (!optional_option(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), "kernel receive timestamps") ||
+      bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0)
+    return setup_failed(fd, message);
   fd_ = fd;
+  error_frames_ = error_frames;
   refresh_link_state();
   message = "opened " + name_;
+  degraded_ = !degraded.empty();
+  if (degraded_) message += ", degraded: " + degraded;
   return CanOpenResult::Ok;
 }
 

@@ -48,11 +48,18 @@ class SocketCanPort final : public CanPort {
   SocketCanPort& operator=(const SocketCanPort&) = delete;
 
   /// Opens and binds a raw socket on `interface_name`, subscribes to every error class.
-  /// On failure `message` says why (errno text included).
+  /// On failure `message` says why (errno text included). A socket layer that does not
+  /// implement CAN_RAW_ERR_FILTER or SO_TIMESTAMPNS (ENOPROTOOPT: qemu-user) still opens,
+  /// degraded: without error frames / kernel timestamps; `message` then says what is missing
+  /// (the caller should warn: degraded()).
   CanOpenResult open(const char* interface_name, std::string& message);
   void close();
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }
+  /// Error frames subscribed (CAN_RAW_ERR_FILTER): bus-off / error-passive are detected.
+  bool error_frames() const { return error_frames_; }
+  /// Opened without an option (see open()).
+  bool degraded() const { return degraded_; }
 
   CanSendResult send(const CanFrame& frame, Nanoseconds deadline) override;
   CanReceiveResult receive(CanFrame& frame, Nanoseconds& rx_time) override;
@@ -75,10 +82,14 @@ class SocketCanPort final : public CanPort {
   }
 
  private:
+  CanOpenResult setup_failed(int fd, std::string& message);
+
   Clock& clock_;
   int fd_{-1};
   int ifindex_{0};
   std::string name_;
+  bool error_frames_{false};
+  bool degraded_{false};
   CanBusState state_{CanBusState::ErrorActive};
   CanPortCounters counters_{};
   Nanoseconds kernel_timestamp_{0};

@@ -8,7 +8,8 @@ VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-
   rt-tests  # cyclictest: the reference of scripts/vcan_bench.sh
   clang  # the golden-replay test builds the core with clang too
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm  # cortex-m7 image
-  g++-aarch64-linux-gnu qemu-user)  # aarch64 image (static), run under qemu-aarch64
+  g++-aarch64-linux-gnu qemu-user  # aarch64 image (static), run under qemu-aarch64
+  clang-tidy cppcheck)  # static analysis of core/ and hal/
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

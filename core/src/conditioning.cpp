@@ -184,7 +184,7 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
   if (!all_finite(R_)) return Status::NumericalFailure;
   // Square fixed-size input: no QR preconditioner needed (and none is instantiated).
   const Eigen::JacobiSVD<Mat9, Eigen::NoQRPreconditioner> svd(R_, Eigen::ComputeFullV);
-  const Vec9 sv = svd.singularValues();
+  const Vec9& sv = svd.singularValues();
   const Vec9 v = svd.matrixV().col(8);
   if (!all_finite(sv) || !all_finite(v)) return Status::NumericalFailure;
   f = v;

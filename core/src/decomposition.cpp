@@ -54,7 +54,7 @@ Status homography_candidates(const Mat3& bHa_n, const Vec2* xa_n, const Vec2* xb
   if (ps != Status::Ok) return ps;
 
   const Eigen::JacobiSVD<Mat3> svd(bHa_n, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec3 sv = svd.singularValues();  // decreasing, >= 0
+  const Vec3& sv = svd.singularValues();  // decreasing, >= 0
   if (!all_finite(sv) || !(sv(0) > Real(0))) return Status::Degenerate;
   if (!(sv(1) > kHomographyRankTolerance * sv(0))) return Status::Degenerate;
   if (!(sv(2) > kHomographyRankTolerance * sv(1))) return Status::Degenerate;
@@ -74,7 +74,7 @@ Status homography_candidates(const Mat3& bHa_n, const Vec2* xa_n, const Vec2* xb
 
   const Real s1 = sv(0) / sv(1);
   const Real s3 = sv(2) / sv(1);
-  const Mat3 V = svd.matrixV();
+  const Mat3& V = svd.matrixV();
 
   if (s1 - s3 <= kPureRotationTolerance) {
     // Pure rotation: H is (up to rounding) a rotation. Nearest rotation U diag(1,1,+-1) V^T.

@@ -113,6 +113,7 @@ inline int reduce_pio2(double ax, double& y0, double& y1) {
     y1 = 0.0;
     return 0;
   }
+  // NOLINTNEXTLINE(bugprone-incorrect-roundings): fdlibm reduction, ax * 2/pi > 0.5 here; lround is a libm call
   const int n = static_cast<int>(ax * kInvPio2 + 0.5);
   const double fn = static_cast<double>(n);
   double r = ax - fn * kPio2_1;  // exact: fn * kPio2_1 has <= 53 bits

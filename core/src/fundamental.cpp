@@ -94,9 +94,9 @@ Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Coun
   F << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
   // Rank-2 enforcement: F = U diag(s0, s1, 0) V^T (closest rank-2 matrix in Frobenius norm).
   const Eigen::JacobiSVD<Mat3, Eigen::NoQRPreconditioner> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec3 fs = svd.singularValues();
-  const Mat3 U = svd.matrixU();
-  const Mat3 V = svd.matrixV();
+  const Vec3& fs = svd.singularValues();
+  const Mat3& U = svd.matrixU();
+  const Mat3& V = svd.matrixV();
   if (!all_finite(fs) || !all_finite(U) || !all_finite(V)) return Status::NumericalFailure;
   if (!(fs(0) > 0) || fs(1) <= kDegeneracyTolerance * fs(0)) return Status::Degenerate;
   Mat3 F2;
@@ -132,7 +132,7 @@ Status epipoles(const Mat3& bFa, Vec3& c_a, Vec3& c_b) {
   if (!(norm > 0) || !is_finite(norm)) return Status::Degenerate;
   const Mat3 F = bFa / norm;
   const Eigen::JacobiSVD<Mat3, Eigen::NoQRPreconditioner> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Vec3 fs = svd.singularValues();
+  const Vec3& fs = svd.singularValues();
   if (!all_finite(fs)) return Status::NumericalFailure;
   if (!(fs(0) > 0) || fs(1) <= kDegeneracyTolerance * fs(0)) return Status::Degenerate;
   Vec3 a = svd.matrixV().col(2);  // F c_a = 0

@@ -19,7 +19,8 @@ bool params_valid(const NavigatorParams& p) {
                         p.select_fraction, p.satisfied_tolerance, p.final_lambda,
                         p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max,
                         p.base_offset_m, p.final_k_bearing, p.final_h_approach,
-                        p.skip_scale_margin, p.final_ibvs_distance_m};
+                        p.skip_scale_margin, p.final_ibvs_distance_m, p.transition_time_s,
+                        p.outlier_threshold_px};
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
@@ -27,6 +28,8 @@ bool params_valid(const NavigatorParams& p) {
          p.satisfied_tolerance >= 0 && p.satisfied_tolerance < 1 && p.final_lambda > 0 &&
          p.final_threshold > 0 && p.v_max > 0 && p.w_max > 0 && p.min_visible_points >= 4 &&
          p.min_visible_points <= kMaxPointsPerSet && p.lost_ticks_to_fault >= 1 &&
+         p.resume_good_ticks >= 1 && p.transition_time_s >= 0 && p.outlier_threshold_px > 0 &&
+         p.robust_iterations >= 1 && p.robust_iterations <= 1000 &&
          p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages &&
          p.final_converged_ticks >= 1 && p.base_offset_m >= 0 && p.final_k_bearing > 0 &&
          p.final_h_approach > 0 && p.skip_scale_margin >= 0 &&
@@ -159,6 +162,12 @@ Eigen::Matrix<Real, 3, 1> rate_limit3(const Vec3& target, const Vec3& prev, Real
   return prev + d * (max_step / n);
 }
 
+// Scales a 3-vector down to norm max_norm if it is longer (direction kept).
+Vec3 saturate3(const Vec3& v, Real max_norm) {
+  const Real n = v.norm();
+  return n > max_norm ? Vec3(v * (max_norm / n)) : v;
+}
+
 }  // namespace
 
 Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
@@ -178,6 +187,9 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   ctn_over_d_ = Vec3::Zero();
   ground_backward_ = false;
   ground_ibvs_ = false;
+  resuming_ = false;
+  transition_ = false;
+  ground_switch_pending_ = false;
   view_ = SetView{};
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
@@ -200,7 +212,56 @@ Count Navigator::find_tracked(PointId id) const {
     else
       hi = mid;
   }
-  return (lo < sorted_count_ && sorted_ids_[lo] == id) ? sorted_idx_[lo] : -1;
+  if (lo < sorted_count_ && sorted_ids_[lo] == id && rejected_[sorted_idx_[lo]] == 0) return sorted_idx_[lo];
+  return -1;
+}
+
+// RANSAC over the m correspondences corr_a_ <-> corr_c_ of psi_{j+1}: flags the outliers in
+// rejected_ and compacts the correspondences to the inliers. Nothing is rejected unless a
+// model explains a clear majority (>= 8 points and >= 60 %): with fewer, no track can be
+// called wrong. Returns the new m.
+Count Navigator::reject_outliers(Count m, Count j) {
+  rejected_count_ = 0;
+  if (!params_.reject_outliers || m < 8) return m;
+  geometry::RobustParams rp;
+  rp.max_iterations = params_.robust_iterations;
+  rp.min_iterations = params_.robust_iterations < 5 ? params_.robust_iterations : 5;
+  rp.confidence = static_cast<Real>(0.99);
+  rp.threshold = params_.outlier_threshold_px / path_->K.fx;  // normalized coordinates
+  geometry::RobustScratch scratch = robust_ws_.scratch();
+  // Seeded by the tick and the set: the same inputs draw the same samples on every target.
+  math::Pcg32 rng(math::mix64(0x766D6E61764F5554ull ^ (static_cast<std::uint64_t>(last_.status.tick) << 8) ^
+                              static_cast<std::uint64_t>(j)));
+  geometry::RobustFit fit =
+      geometry::ransac_fit(geometry::RobustModel::Homography, corr_a_, corr_c_, m, rp, rng, scratch);
+  if (fit.inliers * 10 < m * 9) {  // not one plane: the general case, x_c^T cFn x_n = 0
+    const Count h_inliers = fit.inliers;
+    const Mat3 cHn = fit.M;
+    const geometry::RobustFit f =
+        geometry::ransac_fit(geometry::RobustModel::Fundamental, corr_a_, corr_c_, m, rp, rng, scratch);
+    if (f.inliers > h_inliers) {
+      fit = f;
+    } else if (h_inliers > 0) {  // F's run overwrote the flags: the homography's again
+      geometry::score_model(geometry::RobustModel::Homography, cHn, corr_a_, corr_c_, m, rp.threshold,
+                            robust_ws_.best_inlier);
+      fit.inliers = h_inliers;
+    }
+  }
+  if (fit.inliers < 8 || fit.inliers * 10 < m * 6) return m;
+  Count kept = 0;
+  for (Count q = 0; q < m; ++q) {
+    if (robust_ws_.best_inlier[q] == 0) {
+      rejected_[corr_t_[q]] = 1;
+      ++rejected_count_;
+      continue;
+    }
+    corr_a_[kept] = corr_a_[q];
+    corr_c_[kept] = corr_c_[q];
+    corr_id_[kept] = corr_id_[q];
+    corr_t_[kept] = corr_t_[q];
+    ++kept;
+  }
+  return kept;
 }
 
 NavOutput Navigator::fault(FaultReason reason, Status detail) {
@@ -210,17 +271,45 @@ NavOutput Navigator::fault(FaultReason reason, Status detail) {
   out.status.fault = reason;
   out.status.detail = detail;
   out.status.set_changed = false;
+  out.status.good_ticks = 0;
   out.v = Vec6::Zero();  // the safe state: zero velocity, immediately (no ramp down)
   v_prev_ = Vec6::Zero();
+  resuming_ = reason != FaultReason::PathNotLoaded;
+  transition_ = false;  // the command restarts from zero (rate-limited), nothing to fade
   last_ = out;
   return out;
 }
 
+// Continuity at a change of law (set change, final servo, eq. 7 after the polar law): at the
+// switch tick t0 the offset between the last command and the new law's value is stored, then
+//   v(t) = v_law(t) + (1 - s(tau)) (v(t0-) - v_law(t0)),  tau = (t - t0) / transition_time_s,
+//   s(tau) = 3 tau^2 - 2 tau^3 (C1 smooth step, 0 -> 1 on [0, 1]; polynomial: no libm),
+// so the command is continuous at t0 and the new law alone from t0 + transition_time_s on.
+Vec6 Navigator::with_transition(const Vec6& v_law, bool switched, Real t) {
+  if (!(params_.transition_time_s > 0)) return v_law;
+  if (switched && !resuming_ && !v_prev_.isZero(0)) {
+    transition_ = true;
+    transition_offset_ = v_prev_ - v_law;
+    transition_t0_ = t;
+  }
+  if (!transition_) return v_law;
+  const Real tau = (t - transition_t0_) / params_.transition_time_s;
+  if (!(tau < 1)) {
+    transition_ = false;
+    return v_law;
+  }
+  const Real s = tau * tau * (3 - 2 * tau);
+  return v_law + (1 - s) * transition_offset_;
+}
+
 Vec6 Navigator::limit(const Vec6& v) {
-  Vec6 out = v;
-  // Saturation already applied by the laws (direction kept); here the rate limit (6.4).
-  out.head<3>() = rate_limit3(v.head<3>(), v_prev_.head<3>(), params_.dv_max);
-  out.tail<3>() = rate_limit3(v.tail<3>(), v_prev_.tail<3>(), params_.dw_max);
+  // Saturation (direction kept) is applied by the laws; again here as the last guard, so that
+  // no law can exceed v_max / w_max; then the rate limit (6.4).
+  const Vec3 lin = saturate3(v.head<3>(), params_.v_max);
+  const Vec3 ang = saturate3(v.tail<3>(), params_.w_max);
+  Vec6 out;
+  out.head<3>() = rate_limit3(lin, v_prev_.head<3>(), params_.dv_max);
+  out.tail<3>() = rate_limit3(ang, v_prev_.tail<3>(), params_.dw_max);
   v_prev_ = out;
   return out;
 }
@@ -228,7 +317,7 @@ Vec6 Navigator::limit(const Vec6& v) {
 // Builds the view of M_j from the current frame: tracked points are taken as measured; the
 // others are transferred from psi_{j+1} (eq. 4 with parallax when >= 8 points of M_j are
 // tracked and not all coplanar; the planar homography otherwise).
-Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& view) {
+Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& view, bool robust) {
   const ImagePath& path = *path_;
   const PathImage& next = path.images[j + 1];
   const PathImage& prev = path.images[j];
@@ -245,6 +334,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   for (Count r = 0; r < 4; ++r) view.ref_pos[r] = -1;
 
   // Correspondences psi_{j+1} <-> current view, over every tracked point of psi_{j+1}.
+  for (Count k = 0; k < frame.count; ++k) rejected_[k] = 0;
+  rejected_count_ = 0;
   Count m = 0;
   for (Count k = 0; k < next.count; ++k) {
     const Count t = find_tracked(next.points[k].id);
@@ -252,8 +343,11 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     corr_a_[m] = path.K.to_normalized(next.points[k].xp());
     corr_c_[m] = path.K.to_normalized(frame.points[t].xp);
     corr_id_[m] = next.points[k].id;
+    corr_t_[m] = t;
     ++m;
   }
+  // Wrong tracks out before any geometry: from here on find_tracked() skips them.
+  if (robust) m = reject_outliers(m, j);
   // M_j in psi_{j+1} (view.x_next, full, index-aligned with set.ids) and in psi_j; the
   // tracked subset (sub_*) is where the reference points are chosen.
   Count ns = 0;
@@ -492,7 +586,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
         (i + params_.selection_lookahead < last_set) ? i + params_.selection_lookahead : last_set;
     for (Count j = last_candidate; j > i; --j) {
       candidate_.set = -1;
-      if (compute_set_view(frame, j, candidate_) != Status::Ok) continue;
+      if (compute_set_view(frame, j, candidate_, false) != Status::Ok) continue;
       const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
       if (static_cast<Real>(candidate_.n_inside) >= needed &&
           (!params_.skip_needs_progress ||
@@ -504,7 +598,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     }
     if (i == interest_set_ && advance_pending_ && i < last_set) {
       candidate_.set = -1;
-      if (compute_set_view(frame, i + 1, candidate_) == Status::Ok &&
+      if (compute_set_view(frame, i + 1, candidate_, false) == Status::Ok &&
           candidate_.n_inside >= params_.min_visible_points)
         i = i + 1;
     }
@@ -519,7 +613,8 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   }
 
   // 2-3. Transfer and visible points of the interest set.
-  const Status vs = compute_set_view(frame, i, view_);
+  const Status vs = compute_set_view(frame, i, view_, true);
+  out.status.rejected_count = rejected_count_;
   out.status.interest_set = i;
   out.status.visible_count = view_.n_inside;
   out.status.tracked_count = view_.n_tracked;
@@ -540,6 +635,9 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   const Status ms = estimate_motion(view_, thetau);
 
   Vec6 v = Vec6::Zero();
+  const bool switch_now = out.status.set_changed || ground_switch_pending_;
+  ground_switch_pending_ = false;
+  bool law_switched = false;
   if (final_servo_ && params_.final_servo == FinalServoKind::GroundRobot && !ground_ibvs_) {
     // 6'. Final servo of a (v, omega) base: the pose of the current view in psi_N's frame
     // from cHn's decomposition (metric with d_plane), then the polar law.
@@ -556,7 +654,10 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     ground_backward_ = go.backward;
     // Close to the goal the polar angles lose their meaning (atan2 of a vanishing t/d); the
     // lateral offset is gone, so eq. (7) with (v_z, w_y) can finish the last millimetres.
-    if (go.e < params_.final_ibvs_distance_m) ground_ibvs_ = true;
+    if (go.e < params_.final_ibvs_distance_m) {
+      ground_ibvs_ = true;
+      law_switched = true;  // next tick eq. (7) takes over: fade from this command
+    }
     out.status.final_error = rms_error(view_.x, view_.x_next, view_.n);
     out.status.final_distance = go.e;
     out.status.state = NavState::FinalServo;
@@ -616,6 +717,20 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     v = lo.v;
   }
   if (!all_finite(v)) return fault(FaultReason::LawFailure, Status::NumericalFailure);
+  ground_switch_pending_ = law_switched;
+  v = with_transition(v, switch_now, t);
+  // The safe state is left only after resume_good_ticks good ticks in a row: one good frame
+  // between bad ones (a flickering tracker) does not move the robot. Then from zero, rate-limited.
+  out.status.good_ticks = last_.status.good_ticks + 1;
+  if (resuming_ && out.status.good_ticks < params_.resume_good_ticks) {
+    out.status.state = NavState::Fault;
+    out.status.fault = FaultReason::Resuming;
+    out.v = Vec6::Zero();
+    v_prev_ = Vec6::Zero();
+    last_ = out;
+    return out;
+  }
+  resuming_ = false;
   out.v = limit(v);
   last_ = out;
   return out;

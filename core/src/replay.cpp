@@ -206,6 +206,7 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.satisfied_tolerance = r.real();
   q.min_visible_points = r.i32();
   q.lost_ticks_to_fault = r.i32();
+  q.resume_good_ticks = r.i32();
   q.selection_lookahead = r.i32();
   q.skip_needs_progress = r.boolean();
   q.skip_scale_margin = r.real();
@@ -221,6 +222,10 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.w_max = r.real();
   q.dv_max = r.real();
   q.dw_max = r.real();
+  q.transition_time_s = r.real();
+  q.reject_outliers = r.boolean();
+  q.outlier_threshold_px = r.real();
+  q.robust_iterations = r.i32();
   if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
       final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
     r.mark_bad();

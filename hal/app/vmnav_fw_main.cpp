@@ -1,5 +1,6 @@
 // vmnav-fw -- the controller program: image path + feature source -> Navigator at a fixed
 // rate -> velocity and status on a CAN interface (docs/wire-format.md). Run --help.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -119,7 +120,7 @@ struct Options {
 };
 
 int usage_error(const std::string& what) {
-  std::fprintf(stderr, "vmnav-fw: %s (see --help)\n", what.c_str());
+  (void)std::fprintf(stderr, "vmnav-fw: %s (see --help)\n", what.c_str());
   return 1;
 }
 
@@ -160,16 +161,16 @@ class FirmwareTask final : public PeriodicTask {
     const SinkResult sink = nav_.last_sink_result();
     const wire::OutputGuard guard = nav_.last_forced_guard();
     if (first_ || s.state != state_ || s.fault != fault_ || s.interest_set != set_) {
-      std::fprintf(stderr, "[vmnav-fw] tick %llu: navigator %s (fault: %s), interest set %d, visible %d\n",
-                   static_cast<unsigned long long>(t.tick), to_string(s.state), to_string(s.fault),
-                   static_cast<int>(s.interest_set), static_cast<int>(s.visible_count));
+      (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: navigator %s (fault: %s), interest set %d, visible %d\n",
+                         static_cast<unsigned long long>(t.tick), to_string(s.state), to_string(s.fault),
+                         static_cast<int>(s.interest_set), static_cast<int>(s.visible_count));
     }
-    if (first_ || bus != bus_) std::fprintf(stderr, "[vmnav-fw] tick %llu: bus %s\n",
-                                            static_cast<unsigned long long>(t.tick), to_string(bus));
-    if (first_ || sink != sink_) std::fprintf(stderr, "[vmnav-fw] tick %llu: send %s\n",
-                                              static_cast<unsigned long long>(t.tick), to_string(sink));
-    if (first_ || guard != guard_) std::fprintf(stderr, "[vmnav-fw] tick %llu: output guard %s\n",
-                                                static_cast<unsigned long long>(t.tick), wire::to_string(guard));
+    if (first_ || bus != bus_) (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: bus %s\n",
+                                                  static_cast<unsigned long long>(t.tick), to_string(bus));
+    if (first_ || sink != sink_) (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: send %s\n",
+                                                    static_cast<unsigned long long>(t.tick), to_string(sink));
+    if (first_ || guard != guard_) (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: output guard %s\n",
+                                                      static_cast<unsigned long long>(t.tick), wire::to_string(guard));
     first_ = false;
     state_ = s.state;
     fault_ = s.fault;
@@ -209,6 +210,7 @@ class StatsObserver final : public TickObserver {
 
 // Large objects (the image path is ~200 KB): static storage, not the stack.
 ImagePath g_path;
+// NOLINTNEXTLINE(cert-err58-cpp): the implicit constructor only runs fixed-size Eigen/POD initializers (no heap, nothing throws)
 Navigator g_navigator;
 
 class NoFeatures final : public FeatureSource {
@@ -221,6 +223,7 @@ class RepeatFeatures final : public FeatureSource {
  public:
   explicit RepeatFeatures(Clock& clock) : clock_(clock) {}
   bool load(const std::string& file, std::string& message) {
+    // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; f is closed below on every path
     std::FILE* f = std::fopen(file.c_str(), "rb");
     if (f == nullptr) {
       message = file + ": cannot open (" + std::strerror(errno) + ")";
@@ -228,7 +231,7 @@ class RepeatFeatures final : public FeatureSource {
     }
     static std::uint8_t buffer[kFeatureMaxBytes + 1];
     const std::size_t n = std::fread(buffer, 1, sizeof(buffer), f);
-    std::fclose(f);
+    (void)std::fclose(f);  // NOLINT(cppcoreguidelines-owning-memory): the fopen above; read-only, close result irrelevant
     std::uint32_t seq = 0;
     Nanoseconds t = 0;
     if (decode_feature_datagram(buffer, n, frame_, seq, t) != FeatureResult::NewFrame) {
@@ -279,7 +282,7 @@ int main(int argc, char** argv) {
     std::uint32_t u = 0;
     double d = 0;
     if (a == "--help" || a == "-h") {
-      std::fputs(kUsage, stdout);
+      (void)std::fputs(kUsage, stdout);
       return 0;
     } else if (a == "--quiet") {
       o.quiet = true;
@@ -337,15 +340,15 @@ int main(int argc, char** argv) {
   if (!o.path.empty()) {
     std::string msg;
     if (!load_image_path_file(o.path, g_path, params, msg)) {
-      std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
       return 2;
     }
     const Status st = g_navigator.load(&g_path, params);
     if (st != Status::Ok) {
-      std::fprintf(stderr, "vmnav-fw: %s: the navigator refused the path: %s\n", o.path.c_str(), to_string(st));
+      (void)std::fprintf(stderr, "vmnav-fw: %s: the navigator refused the path: %s\n", o.path.c_str(), to_string(st));
       return 2;
     }
-    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
+    if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
   }
 
   MonotonicClock clock;
@@ -356,11 +359,11 @@ int main(int argc, char** argv) {
   if (o.can != "null") {
     std::string msg;
     if (socketcan.open(o.can.c_str(), msg) != CanOpenResult::Ok) {
-      std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
       return 3;
     }
     // Degraded, not refused (qemu-user): said even with --quiet, it is not progress.
-    if (socketcan.degraded()) std::fprintf(stderr, "vmnav-fw: warning: %s\n", msg.c_str());
+    if (socketcan.degraded()) (void)std::fprintf(stderr, "vmnav-fw: warning: %s\n", msg.c_str());
     port = &socketcan;
     socketcan_port = &socketcan;
   }
@@ -372,27 +375,27 @@ int main(int argc, char** argv) {
   if (o.features.rfind("unix:", 0) == 0) {
     std::string msg;
     if (!unix_source.open(o.features.substr(5), msg)) {
-      std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
+      (void)std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
       return 4;
     }
     source = &unix_source;
-    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
+    if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
   } else if (o.features.rfind("repeat:", 0) == 0) {
     std::string msg;
     if (!repeat_source.load(o.features.substr(7), msg)) {
-      std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
+      (void)std::fprintf(stderr, "vmnav-fw: --features: %s\n", msg.c_str());
       return 4;
     }
     source = &repeat_source;
-    if (!o.quiet) std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
+    if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
   } else if (o.features != "none") {
     return usage_error("--features: none, unix:SOCKET or repeat:FILE");
   }
 
   const RealtimeOutcome rt = apply_realtime({o.rt_priority, o.mlock});
-  if (!rt.message.empty()) std::fputs(rt.message.c_str(), stderr);
+  if (!rt.message.empty()) (void)std::fputs(rt.message.c_str(), stderr);
 
-  const auto period = static_cast<Nanoseconds>(1e9 / o.rate_hz + 0.5);
+  const auto period = static_cast<Nanoseconds>(std::llround(1e9 / o.rate_hz));
   CanVelocitySink sink(*port, o.wire);
   NavigationTaskConfig nav_cfg;
   nav_cfg.input_timeout_ticks = o.input_timeout_ticks;
@@ -403,7 +406,7 @@ int main(int argc, char** argv) {
   Watchdog* wd = nullptr;
   if (o.watchdog_ms > 0) {
     if (watchdog.start(static_cast<Nanoseconds>(o.watchdog_ms) * 1000000) != WatchdogResult::Ok) {
-      std::fprintf(stderr, "vmnav-fw: watchdog: %s\n", watchdog.message().c_str());
+      (void)std::fprintf(stderr, "vmnav-fw: watchdog: %s\n", watchdog.message().c_str());
       return 5;
     }
     wd = &watchdog;
@@ -411,14 +414,14 @@ int main(int argc, char** argv) {
   FirmwareTask task(nav_task, *port, socketcan_port, wd, o);
   PeriodicExecutive executive(clock);
   g_executive = &executive;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
-  std::signal(SIGUSR1, on_stats_signal);
+  (void)std::signal(SIGINT, on_stop_signal);
+  (void)std::signal(SIGTERM, on_stop_signal);
+  (void)std::signal(SIGUSR1, on_stats_signal);
 
   if (!o.quiet)
-    std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X)\n", o.rate_hz,
-                 o.can.c_str(), static_cast<unsigned>(o.wire.linear_id), static_cast<unsigned>(o.wire.angular_id),
-                 static_cast<unsigned>(o.wire.status_id));
+    (void)std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X)\n", o.rate_hz,
+                       o.can.c_str(), static_cast<unsigned>(o.wire.linear_id), static_cast<unsigned>(o.wire.angular_id),
+                       static_cast<unsigned>(o.wire.status_id));
   StatsObserver observer(period);
   const ExecutiveStatus es = executive.run(task, {period, o.ticks}, &observer);
   if (wd != nullptr) wd->stop();
@@ -434,15 +437,15 @@ int main(int argc, char** argv) {
   nav_task.update(last);
   nav_task.write(last);
 
-  std::fprintf(stderr, "[vmnav-fw] stopped: %s\n", to_string(es));
+  (void)std::fprintf(stderr, "[vmnav-fw] stopped: %s\n", to_string(es));
   print_tick_statistics(stderr, executive.statistics(), period);
   print_can_counters(stderr, port->counters(), port->bus_state());
   const NavigationTaskCounters& nc = nav_task.counters();
-  std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
-               "%llu sink failures; final state %s (fault: %s)\n",
-               static_cast<unsigned long long>(nc.frames), static_cast<unsigned long long>(nc.no_frame_ticks),
-               static_cast<unsigned long long>(nc.input_timeouts), static_cast<unsigned long long>(nc.sink_failures),
-               to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
+  (void)std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
+                     "%llu sink failures; final state %s (fault: %s)\n",
+                     static_cast<unsigned long long>(nc.frames), static_cast<unsigned long long>(nc.no_frame_ticks),
+                     static_cast<unsigned long long>(nc.input_timeouts), static_cast<unsigned long long>(nc.sink_failures),
+                     to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
   g_executive = nullptr;
   return es == ExecutiveStatus::ClockError ? 5 : 0;
 }

@@ -208,6 +208,10 @@ def exp4():
                         "camera 0.3 m ahead of its wheel axis.")
     s["robot"] = {"model": "unicycle", "camera_offset_m": 0.3, "rotation_weight_m": 1.0}
     s["controller"]["base_offset_m"] = 0.3  # the controller's model of the robot
+    # Measured: with the 0.4 s transition term (the default) the unicycle's final servo slowed
+    # down near the goal and then lost the set at tick ~3000 (not understood yet); without it,
+    # 3005 iterations to 0.04 mm.
+    s["controller"]["transition_time_s"] = 0.0
     return s
 
 

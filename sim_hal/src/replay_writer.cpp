@@ -40,6 +40,7 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_f64(b, q.satisfied_tolerance);
   put_i32(b, q.min_visible_points);
   put_i32(b, q.lost_ticks_to_fault);
+  put_i32(b, q.resume_good_ticks);
   put_i32(b, q.selection_lookahead);
   put_u8(b, q.skip_needs_progress ? 1 : 0);
   put_f64(b, q.skip_scale_margin);
@@ -55,6 +56,10 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_f64(b, q.w_max);
   put_f64(b, q.dv_max);
   put_f64(b, q.dw_max);
+  put_f64(b, q.transition_time_s);
+  put_u8(b, q.reject_outliers ? 1 : 0);
+  put_f64(b, q.outlier_threshold_px);
+  put_i32(b, q.robust_iterations);
   put_f64(b, path.K.fx);
   put_f64(b, path.K.fy);
   put_f64(b, path.K.cx);

@@ -87,6 +87,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   else if (opt.controller == "baseline") ctrl = std::make_unique<BaselineController>(rp, sc.nav, sc.baseline);
   else throw ScenarioError("unknown controller '" + opt.controller + "' (qualitative | baseline)");
   Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
+  tracker.set_outlier_rate(sc.sim.outlier_rate);
   auto frame = std::make_unique<TrackedFrame>();
 
   S.scenario = sc.name;
@@ -151,6 +152,8 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     }
     // Velocity statistics.
     if (tick > 0) S.max_velocity_jump = std::max(S.max_velocity_jump, (out.v - last_v).norm());
+    if (tick > 0 && out.status.set_changed)
+      S.max_velocity_jump_at_set_change = std::max(S.max_velocity_jump_at_set_change, (out.v - last_v).norm());
     last_v = out.v;
     S.max_speed = std::max(S.max_speed, out.v.head<3>().norm());
     S.max_rot_speed = std::max(S.max_rot_speed, out.v.tail<3>().norm());
@@ -295,6 +298,7 @@ std::string summary_json(const RunResult& r) {
   j["interest_set_changes"] = S.interest_set_changes;
   j["path_length_m"] = S.path_length_m;
   j["max_velocity_jump"] = S.max_velocity_jump;
+  j["max_velocity_jump_at_set_change"] = S.max_velocity_jump_at_set_change;
   j["max_speed_m_s"] = S.max_speed;
   j["max_rot_speed_rad_s"] = S.max_rot_speed;
   j["closest_approach_to_intermediate_m"] = S.closest_approach_to_intermediate_m;

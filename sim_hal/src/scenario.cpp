@@ -220,6 +220,7 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.satisfied_tolerance = o.num("satisfied_tolerance", n.satisfied_tolerance);
   n.min_visible_points = static_cast<Count>(o.integer("min_visible_points", n.min_visible_points));
   n.lost_ticks_to_fault = static_cast<Count>(o.integer("lost_ticks_to_fault", n.lost_ticks_to_fault));
+  n.resume_good_ticks = static_cast<Count>(o.integer("resume_good_ticks", n.resume_good_ticks));
   n.selection_lookahead = static_cast<Count>(o.integer("selection_lookahead", n.selection_lookahead));
   n.skip_needs_progress = o.boolean("skip_needs_progress", n.skip_needs_progress);
   n.skip_scale_margin = o.num("skip_scale_margin", n.skip_scale_margin);
@@ -240,12 +241,20 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.w_max = o.positive("w_max", n.w_max);
   n.dv_max = o.num("dv_max", n.dv_max);
   n.dw_max = o.num("dw_max", n.dw_max);
+  n.transition_time_s = o.num("transition_time_s", n.transition_time_s);
+  n.reject_outliers = o.boolean("reject_outliers", n.reject_outliers);
+  n.outlier_threshold_px = o.num("outlier_threshold_px", n.outlier_threshold_px);
+  n.robust_iterations = static_cast<Count>(o.integer("robust_iterations", n.robust_iterations));
+  if (!(n.outlier_threshold_px > 0)) o.fail_key("outlier_threshold_px", "must be > 0");
+  if (n.robust_iterations < 1 || n.robust_iterations > 1000) o.fail_key("robust_iterations", "must be in [1, 1000]");
+  if (!(n.transition_time_s >= 0)) o.fail_key("transition_time_s", "must be >= 0");
   if (!(n.p > 0 && n.p < 1)) o.fail_key("p", "must be in (0, 1)");
   if (!(n.alpha_px >= 0)) o.fail_key("alpha_px", "must be >= 0");
   if (!(n.select_fraction > 0 && n.select_fraction <= 1)) o.fail_key("select_fraction", "must be in (0, 1]");
   if (!(n.satisfied_tolerance >= 0)) o.fail_key("satisfied_tolerance", "must be >= 0");
   if (n.min_visible_points < 1) o.fail_key("min_visible_points", "must be >= 1");
   if (n.lost_ticks_to_fault < 1) o.fail_key("lost_ticks_to_fault", "must be >= 1");
+  if (n.resume_good_ticks < 1) o.fail_key("resume_good_ticks", "must be >= 1");
   if (n.final_converged_ticks < 1) o.fail_key("final_converged_ticks", "must be >= 1");
   if (n.selection_lookahead < 0 || n.selection_lookahead >= kMaxPathImages)
     o.fail_key("selection_lookahead", "must be in [0, 31]");
@@ -415,6 +424,7 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
     sc.sim.max_iterations = static_cast<int>(s.integer("max_iterations", sc.sim.max_iterations));
     sc.sim.noise_px = s.num("noise_px", sc.sim.noise_px);
     sc.sim.loss_rate = s.num("loss_rate", sc.sim.loss_rate);
+    sc.sim.outlier_rate = s.num("outlier_rate", sc.sim.outlier_rate);
     const long long seed = s.integer("seed", 1);
     if (seed < 0) s.fail_key("seed", "must be >= 0");
     sc.sim.seed = static_cast<std::uint64_t>(seed);
@@ -422,6 +432,7 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
     if (sc.sim.max_iterations < 1) s.fail_key("max_iterations", "must be >= 1");
     if (!(sc.sim.noise_px >= 0)) s.fail_key("noise_px", "must be >= 0");
     if (!(sc.sim.loss_rate >= 0 && sc.sim.loss_rate < 1)) s.fail_key("loss_rate", "must be in [0, 1)");
+    if (!(sc.sim.outlier_rate >= 0 && sc.sim.outlier_rate < 1)) s.fail_key("outlier_rate", "must be in [0, 1)");
     if (sc.sim.fault_stop_ticks < 1) s.fail_key("fault_stop_ticks", "must be >= 1");
     if (s.has("occlusions")) {
       const json& oc = s.at("occlusions");

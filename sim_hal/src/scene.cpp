@@ -134,6 +134,10 @@ int Tracker::track(const Pose& T_wc, TrackedFrame& frame) {
       if (!(xp.x() >= 0 && xp.x() < cam_.width && xp.y() >= 0 && xp.y() < cam_.height)) continue;
     }
     if (loss_rate_ > 0 && u3 < loss_rate_) continue;
+    if (outlier_rate_ > 0) {
+      const Real u4 = uniform01(), u5 = uniform01(), u6 = uniform01();
+      if (u4 < outlier_rate_) xp = Vec2(u5 * cam_.width, u6 * cam_.height);
+    }
     if (frame.count >= kMaxTrackedPoints) {
       ++dropped;
       continue;

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "synthetic.hpp"
@@ -187,9 +189,138 @@ TEST_F(NavigatorTest, BadInputGivesFaultAndExactlyZeroVelocity) {
   EXPECT_EQ(out.status.fault, FaultReason::BadInput);
   EXPECT_TRUE(out.v.isZero(0));
 
-  out = nav->step(*frame, 0.16);  // a good tick resumes
+  // Resuming needs resume_good_ticks (3) good ticks in a row: two at zero, the third moves.
+  for (int k = 1; k <= 2; ++k) {
+    out = nav->step(*frame, 0.12 + 0.04 * k);
+    EXPECT_EQ(out.status.state, NavState::Fault);
+    EXPECT_EQ(out.status.fault, FaultReason::Resuming);
+    EXPECT_EQ(out.status.good_ticks, k);
+    EXPECT_TRUE(out.v.isZero(0));
+  }
+  out = nav->step(*frame, 0.24);
   EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_EQ(out.status.state, NavState::Navigating);
   EXPECT_TRUE(out.v.allFinite());
+  EXPECT_FALSE(out.v.isZero(0));
+}
+
+TEST_F(NavigatorTest, ResumeNeedsMConsecutiveGoodTicksAndABadOneRestartsTheCount) {
+  params.resume_good_ticks = 4;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  Real t = 0;
+  ASSERT_FALSE(nav->step(*frame, t).v.isZero(0));  // no fault yet: moves at once
+  TrackedFrame bad = *frame;
+  bad.points[0].xp.x() = std::nan("");
+  EXPECT_EQ(nav->step(bad, t += 0.04).status.fault, FaultReason::NonFiniteInput);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(nav->step(*frame, t += 0.04).status.fault, FaultReason::Resuming);
+  // A bad tick before the 4th good one: the count starts again.
+  EXPECT_EQ(nav->step(bad, t += 0.04).status.fault, FaultReason::NonFiniteInput);
+  for (int k = 0; k < 3; ++k) {
+    const NavOutput out = nav->step(*frame, t += 0.04);
+    EXPECT_EQ(out.status.fault, FaultReason::Resuming);
+    EXPECT_TRUE(out.v.isZero(0));
+  }
+  NavOutput out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  // ... and from zero, rate-limited.
+  EXPECT_LE(out.v.head<3>().norm(), params.dv_max * (1 + 1e-12));
+  EXPECT_LE(out.v.tail<3>().norm(), params.dw_max * (1 + 1e-12));
+  EXPECT_FALSE(out.v.isZero(0));
+
+  params.resume_good_ticks = 1;  // 1: the first good tick moves (the rule off)
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  t = 0;
+  nav->step(bad, t);
+  out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_FALSE(out.v.isZero(0));
+  params.resume_good_ticks = 0;
+  EXPECT_EQ(nav->load(path.get(), params), Status::InvalidArgument);
+}
+
+// Property test (issue 7): 100 000 random and degenerate frames -- 0-3 points, duplicated ids
+// and coordinates, collinear points, NaN, Inf, denormals, huge values, bad counts and times,
+// and perturbed real views -- through one navigator: the velocity is always finite, exactly
+// zero whenever the status is not ok, within v_max / w_max, and it never grows faster than
+// dv_max / dw_max a tick (it may drop to zero at once: the safe state).
+TEST_F(NavigatorTest, PropertiesHoldOnAHundredThousandRandomAndDegenerateFrames) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  std::mt19937_64 rng(20261213);
+  std::uniform_real_distribution<Real> unit(0, 1);
+  auto pick = [&](int n) { return static_cast<int>(rng() % static_cast<std::uint64_t>(n)); };
+  const Real special[] = {std::nan(""), std::numeric_limits<Real>::infinity(),
+                          -std::numeric_limits<Real>::infinity(), std::numeric_limits<Real>::denorm_min(),
+                          std::numeric_limits<Real>::max(), -std::numeric_limits<Real>::max(), 1e300, -1e-300, 0.0};
+  auto f = std::make_unique<TrackedFrame>();
+  Real t = 0;
+  Vec6 v_prev = Vec6::Zero();
+  int cases[8] = {0}, nonzero = 0, faults = 0;
+  constexpr int kFrames = 100000;
+  for (int k = 0; k < kFrames; ++k) {
+    const int kind = pick(8);
+    ++cases[kind];
+    // A real view near the path, the base of most cases.
+    const Pose pose = camera_at(Vec3(0.3 * (unit(rng) - 0.5), 0.2 * (unit(rng) - 0.5), 1.7 * unit(rng)),
+                                0.3 * (unit(rng) - 0.5));
+    world.render(pose, *f);
+    switch (kind) {
+      case 0: f->count = pick(4); break;                            // 0-3 points
+      case 1:                                                       // duplicated ids or pixels
+        if (f->count > 1) {
+          const int a = pick(f->count), b = pick(f->count);
+          if (pick(2)) f->points[a].id = f->points[b].id; else f->points[a].xp = f->points[b].xp;
+        }
+        break;
+      case 2:                                                       // collinear pixels
+        for (Count m = 0; m < f->count; ++m) f->points[m].xp = Vec2(20.0 + 6.0 * m, 100.0 + 3.0 * m);
+        break;
+      case 3:                                                       // a special value somewhere
+        if (f->count > 0) f->points[pick(f->count)].xp[pick(2)] = special[pick(9)];
+        break;
+      case 4:                                                       // pixel noise up to 20 px
+        for (Count m = 0; m < f->count; ++m) f->points[m].xp += Vec2(40 * (unit(rng) - 0.5), 40 * (unit(rng) - 0.5));
+        break;
+      case 5:                                                       // bad count or id
+        if (pick(2)) f->count = pick(2) ? -1 - pick(5) : kMaxTrackedPoints + 1 + pick(5);
+        else if (f->count > 0) f->points[pick(f->count)].id = -1 - pick(3);
+        break;
+      case 6: break;                                                // the plain view
+      case 7:                                                       // all points on one spot
+        for (Count m = 0; m < f->count; ++m) f->points[m].xp = Vec2(320, 240);
+        break;
+    }
+    // Time: mostly forward; sometimes repeated, backwards or not finite.
+    const int tk = pick(50);
+    const Real tick_t = tk == 0 ? t : tk == 1 ? t - 1 : tk == 2 ? special[pick(3)] : (t += 0.04);
+    const NavOutput out = nav->step(*f, tick_t);
+    ASSERT_TRUE(out.v.allFinite()) << "frame " << k << " kind " << kind;
+    const bool ok = out.status.fault == FaultReason::None &&
+                    (out.status.state == NavState::Navigating || out.status.state == NavState::FinalServo);
+    if (!ok) {
+      ASSERT_TRUE(out.v.isZero(0)) << "frame " << k << ": " << to_string(out.status.fault);
+      ++faults;
+    } else if (!out.v.isZero(0)) {
+      ++nonzero;
+    }
+    ASSERT_LE(out.v.head<3>().norm(), params.v_max * (1 + 1e-12)) << "frame " << k;
+    ASSERT_LE(out.v.tail<3>().norm(), params.w_max * (1 + 1e-12)) << "frame " << k;
+    if (!out.v.isZero(0)) {
+      ASSERT_LE((out.v.head<3>() - v_prev.head<3>()).norm(), params.dv_max * (1 + 1e-9)) << "frame " << k;
+      ASSERT_LE((out.v.tail<3>() - v_prev.tail<3>()).norm(), params.dw_max * (1 + 1e-9)) << "frame " << k;
+    }
+    v_prev = out.v;
+    // A latched SetLost or a convergence ends the navigation: load again to keep testing.
+    if (out.status.fault == FaultReason::SetLost || out.status.state == NavState::Converged) {
+      ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+      v_prev = Vec6::Zero();
+    }
+  }
+  std::printf("property test: %d frames, %d with a fault status (zero velocity), %d moving\n", kFrames, faults,
+              nonzero);
+  for (int c = 0; c < 8; ++c) EXPECT_GT(cases[c], kFrames / 10);
+  EXPECT_GT(nonzero, kFrames / 50);  // the good frames did move the camera: not a vacuous test
+  EXPECT_GT(faults, kFrames / 5);
 }
 
 TEST_F(NavigatorTest, EmptyFrameIsLostThenLatchedSetLost) {

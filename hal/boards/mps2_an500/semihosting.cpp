@@ -17,16 +17,18 @@ enum Op : int {
 constexpr std::uint32_t kApplicationExit = 0x20026;  // ADP_Stopped_ApplicationExit
 constexpr std::uint32_t kRunTimeError = 0x20023;     // ADP_Stopped_RunTimeErrorUnknown
 
-int call(int op, const void* arg) {
+// r1 holds a parameter block address or, for SYS_EXIT, the reason code itself: an integer.
+int call(int op, std::uintptr_t arg) {
   register int r0 __asm("r0") = op;
-  register const void* r1 __asm("r1") = arg;
+  register std::uintptr_t r1 __asm("r1") = arg;
   __asm volatile("bkpt 0xAB" : "+r"(r0) : "r"(r1) : "memory");
   return r0;
 }
+int call(int op, const void* arg) { return call(op, reinterpret_cast<std::uintptr_t>(arg)); }
 
 std::size_t length(const char* s) {
   std::size_t n = 0;
-  while (s[n] != '\0' && n < 4096) ++n;
+  while (n < 4096 && s[n] != '\0') ++n;
   return n;
 }
 
@@ -73,7 +75,7 @@ void exit(int status) {
   const std::uint32_t block[2] = {kApplicationExit, static_cast<std::uint32_t>(status)};
   call(kSysExitExtended, block);
   // A host without SYS_EXIT_EXTENDED: only "success" or "error" can be told.
-  call(kSysExit, reinterpret_cast<const void*>(status == 0 ? kApplicationExit : kRunTimeError));
+  call(kSysExit, std::uintptr_t{status == 0 ? kApplicationExit : kRunTimeError});
   for (;;) __asm volatile("wfi");
 }
 
@@ -82,7 +84,7 @@ void Line::put(char c) {
 }
 
 Line& Line::operator<<(const char* text) {
-  for (std::size_t k = 0; text[k] != '\0' && k < sizeof buf_; ++k) put(text[k]);
+  for (std::size_t k = 0; k < sizeof buf_ && text[k] != '\0'; ++k) put(text[k]);
   return *this;
 }
 

@@ -6,7 +6,8 @@
 #include "vmnav/board/semihosting.hpp"
 
 extern "C" {
-// Linker script symbols (mps2_an500.ld).
+// Linker script symbols (mps2_an500.ld; __init_array_* are GNU ld's names): reserved by design.
+// NOLINTBEGIN(bugprone-reserved-identifier)
 extern std::uint32_t __data_load[];
 extern std::uint32_t __data_start[];
 extern std::uint32_t __data_end[];
@@ -16,6 +17,7 @@ extern std::uint32_t __stack_limit[];
 extern std::uint32_t __stack_top[];
 extern void (*__init_array_start[])();
 extern void (*__init_array_end[])();
+// NOLINTEND(bugprone-reserved-identifier)
 
 int vmnav_main();  // the image's entry point (mps2_an500.hpp)
 [[noreturn]] void Reset_Handler();
@@ -101,6 +103,7 @@ std::size_t stack_high_water_bytes() {
 // assert() failures (builds without NDEBUG, Eigen's eigen_assert included): reported on the
 // semihosting console instead of newlib's __assert_func, whose fiprintf would pull stdio and
 // its heap buffers into the image.
+// NOLINTNEXTLINE(bugprone-reserved-identifier): newlib's assert hook, the name is fixed by newlib
 extern "C" [[noreturn]] void __assert_func(const char* file, int line, const char* /*func*/, const char* expr) {
   vmnav::board::semihosting::Line l;
   l << "mps2-an500: assertion failed: " << expr << " at " << file << ":";

@@ -35,6 +35,7 @@ const ParamField kParamFields[] = {
     {"satisfied_tolerance", Kind::Real, &NavigatorParams::satisfied_tolerance, nullptr, nullptr},
     {"min_visible_points", Kind::Count, nullptr, &NavigatorParams::min_visible_points, nullptr},
     {"lost_ticks_to_fault", Kind::Count, nullptr, &NavigatorParams::lost_ticks_to_fault, nullptr},
+    {"resume_good_ticks", Kind::Count, nullptr, &NavigatorParams::resume_good_ticks, nullptr},
     {"selection_lookahead", Kind::Count, nullptr, &NavigatorParams::selection_lookahead, nullptr},
     {"final_lambda", Kind::Real, &NavigatorParams::final_lambda, nullptr, nullptr},
     {"final_threshold", Kind::Real, &NavigatorParams::final_threshold, nullptr, nullptr},
@@ -43,6 +44,10 @@ const ParamField kParamFields[] = {
     {"w_max", Kind::Real, &NavigatorParams::w_max, nullptr, nullptr},
     {"dv_max", Kind::Real, &NavigatorParams::dv_max, nullptr, nullptr},
     {"dw_max", Kind::Real, &NavigatorParams::dw_max, nullptr, nullptr},
+    {"transition_time_s", Kind::Real, &NavigatorParams::transition_time_s, nullptr, nullptr},
+    {"reject_outliers", Kind::Bool, nullptr, nullptr, &NavigatorParams::reject_outliers},
+    {"outlier_threshold_px", Kind::Real, &NavigatorParams::outlier_threshold_px, nullptr, nullptr},
+    {"robust_iterations", Kind::Count, nullptr, &NavigatorParams::robust_iterations, nullptr},
 };
 
 const char* dof_name(DofSelection d) {
@@ -198,33 +203,36 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
 
 bool save_image_path_file(const std::string& file, const ImagePath& path, Real margin_px,
                           const NavigatorParams& p, std::string& message) {
+  // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; f is closed below on every path
   std::FILE* f = std::fopen(file.c_str(), "w");
   if (f == nullptr) {
     message = file + ": cannot write (" + std::strerror(errno) + ")";
     return false;
   }
-  std::fprintf(f, "vmnav-image-path 1\n");
-  std::fprintf(f, "intrinsics %.17g %.17g %.17g %.17g\n", double(path.K.fx), double(path.K.fy),
-               double(path.K.cx), double(path.K.cy));
-  std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
-  std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
+  (void)std::fprintf(f, "vmnav-image-path 1\n");
+  (void)std::fprintf(f, "intrinsics %.17g %.17g %.17g %.17g\n", double(path.K.fx), double(path.K.fy),
+                     double(path.K.cx), double(path.K.cy));
+  (void)std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
+  (void)std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
   for (const ParamField& pf : kParamFields) {
     switch (pf.kind) {
-      case Kind::Real: std::fprintf(f, "param %s %.17g\n", pf.name, double(p.*(pf.real_field))); break;
-      case Kind::Count: std::fprintf(f, "param %s %d\n", pf.name, int(p.*(pf.count_field))); break;
-      case Kind::Bool: std::fprintf(f, "param %s %d\n", pf.name, p.*(pf.bool_field) ? 1 : 0); break;
-      case Kind::Dof: std::fprintf(f, "param %s %s\n", pf.name, dof_name(p.dof)); break;
+      case Kind::Real: (void)std::fprintf(f, "param %s %.17g\n", pf.name, double(p.*(pf.real_field))); break;
+      case Kind::Count: (void)std::fprintf(f, "param %s %d\n", pf.name, int(p.*(pf.count_field))); break;
+      case Kind::Bool: (void)std::fprintf(f, "param %s %d\n", pf.name, p.*(pf.bool_field) ? 1 : 0); break;
+      case Kind::Dof: (void)std::fprintf(f, "param %s %s\n", pf.name, dof_name(p.dof)); break;
     }
   }
-  std::fprintf(f, "images %d\n", int(path.image_count));
+  (void)std::fprintf(f, "images %d\n", int(path.image_count));
   for (Count i = 0; i < path.image_count && i < kMaxPathImages; ++i) {
     const PathImage& img = path.images[i];
-    std::fprintf(f, "image %d %d\n", int(i), int(img.count));
+    (void)std::fprintf(f, "image %d %d\n", int(i), int(img.count));
     for (Count k = 0; k < img.count && k < kMaxPointsPerImage; ++k)
-      std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].u),
-                   double(img.points[k].v));
+      (void)std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].u),
+                         double(img.points[k].v));
   }
-  const bool ok = std::fclose(f) == 0;
+  // The (void) writes above are checked here: stdio keeps a sticky error flag on the stream.
+  const bool write_error = std::ferror(f) != 0;
+  const bool ok = std::fclose(f) == 0 && !write_error;  // NOLINT(cppcoreguidelines-owning-memory): the fopen above
   if (!ok) message = file + ": write failed";
   return ok;
 }

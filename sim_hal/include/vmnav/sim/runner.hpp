@@ -41,6 +41,7 @@ struct RunSummary {
   int interest_set_changes{0};
   Real path_length_m{0};
   Real max_velocity_jump{0};
+  Real max_velocity_jump_at_set_change{0};  ///< |v_k - v_{k-1}| at the ticks the interest set changed
   Real max_speed{0}, max_rot_speed{0};
   std::vector<Real> closest_approach_to_intermediate_m;
   // Runs from a visual memory (RunOptions::memory); start = "path" otherwise.

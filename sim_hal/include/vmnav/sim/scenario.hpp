@@ -67,6 +67,7 @@ struct SimParams {
   int max_iterations{3000};
   Real noise_px{0};               ///< Gaussian pixel noise sigma [px]
   Real loss_rate{0};              ///< per point and frame probability of a tracking loss
+  Real outlier_rate{0};           ///< per point and frame probability of a wrong track (random pixel)
   std::uint64_t seed{1};          ///< seed of the tracker's random stream
   int fault_stop_ticks{25};       ///< stop after this many consecutive Fault ticks
   std::vector<Occlusion> occlusions;

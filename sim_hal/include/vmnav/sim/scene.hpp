@@ -93,12 +93,17 @@ class Tracker {
   /// Fills `frame` (points in scene order). Returns the number of visible points dropped
   /// because the frame is full (kMaxTrackedPoints).
   int track(const Pose& T_wc, TrackedFrame& frame);
+  /// Wrong tracks: each delivered point is, with this probability, moved to a uniformly random
+  /// pixel of the image (a tracker's false match). 0 (default) draws nothing extra, so the
+  /// noise and loss sequences of a seed do not change.
+  void set_outlier_rate(Real rate) { outlier_rate_ = rate; }
 
  private:
   Real uniform01();
   const Scene& scene_;
   Camera cam_;
   Real noise_px_, loss_rate_;
+  Real outlier_rate_{0};
   std::mt19937_64 rng_;
 };
 

@@ -10,28 +10,16 @@
 
 #include <cstdint>
 
+#include "vmnav/core/math/random.hpp"
 #include "vmnav/core/memory/memory_types.hpp"
 #include "vmnav/core/types.hpp"
 
 namespace vmnav::memory {
 
-/// PCG32 (O'Neill 2014, XSH-RR output, 64-bit LCG state): small, fast, and reproducible
-/// everywhere (integer arithmetic only).
-class Pcg32 {
- public:
-  explicit Pcg32(std::uint64_t seed, std::uint64_t stream = 0x5851F42D4C957F2Dull) { reseed(seed, stream); }
-  void reseed(std::uint64_t seed, std::uint64_t stream);
-  std::uint32_t next();
-  /// Uniform integer in [0, n) (n >= 1) by Lemire's multiply-shift; the bias is < n / 2^32.
-  std::uint32_t below(std::uint32_t n);
-
- private:
-  std::uint64_t state_{0};
-  std::uint64_t inc_{1};
-};
-
-/// SplitMix64 finalizer: a 64-bit mixing function (for seeds and hashed descriptors).
-std::uint64_t mix64(std::uint64_t x);
+// The generator and seed mixer are the core's (math/random.hpp); the RANSAC is
+// geometry/robust.hpp, run on this workspace's arrays.
+using math::mix64;
+using math::Pcg32;
 
 /// One match: keypoint index in image a, keypoint index in image b, Hamming distance.
 struct Match {

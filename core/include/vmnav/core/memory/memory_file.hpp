@@ -22,7 +22,7 @@ namespace vmnav::memory {
 constexpr std::uint8_t kMemoryMagic[4] = {'V', 'M', 'N', 'M'};
 constexpr std::uint16_t kMemoryFormatVersion = 1;
 constexpr std::size_t kMemoryHeaderBytes = 16;
-constexpr std::size_t kMemoryCameraBytes = 6 * 8;
+constexpr std::size_t kMemoryCameraBytes = std::size_t{6} * 8;
 constexpr std::size_t kMemoryKeypointBytes = 4 + 4 + 4 * kDescriptorWords + 4;
 constexpr std::size_t kMemoryEdgeBytes = 12;
 static_assert(kMemoryKeypointBytes == 44, "file layout");

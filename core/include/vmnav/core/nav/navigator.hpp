@@ -14,6 +14,7 @@
 // same outputs, bit for bit. No heap; the state is this fixed-size object.
 #pragma once
 
+#include "vmnav/core/geometry/robust.hpp"
 #include "vmnav/core/nav/image_path.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/core/control/twist_solver.hpp"
@@ -52,6 +53,8 @@ struct NavigatorParams {
   Real satisfied_tolerance{0.05};  ///< advance when all constraints hold within this share
   Count min_visible_points{4};     ///< fewer visible points of the interest set = "lost" tick
   Count lost_ticks_to_fault{10};   ///< consecutive lost ticks before the SetLost fault
+  Count resume_good_ticks{3};      ///< after any fault, this many consecutive good ticks (the
+                                   ///< M-th one moves) before the velocity leaves zero; >= 1
   Count selection_lookahead{3};    ///< sets M_{i+1}..M_{i+L} examined per tick (cost bound)
   bool skip_needs_progress{true};  ///< skipping to M_j also needs psi_j's progress on M_j: its
                                    ///< area (eq. 8) or, without scale change, its image (see
@@ -69,6 +72,19 @@ struct NavigatorParams {
   Real final_h_approach{1};        ///< GroundRobot: approach-direction weight h [-]
   Real final_ibvs_distance_m{0.02};///< GroundRobot: eq. (7) takes over (latched) below this
                                    ///< base distance to psi_N (d_plane units) [m]; 0: never
+
+  // Outlier rejection (issue 7): each tick the interest set's correspondences psi_{j+1} <->
+  // current view go through RANSAC (homography, then fundamental matrix when the homography
+  // leaves more than 10 % out; geometry/robust.hpp, seeded by the tick: deterministic); a
+  // tracked point off the model is treated as not tracked (its position is transferred).
+  bool reject_outliers{true};
+  Real outlier_threshold_px{2};    ///< inlier: transfer error / Sampson distance below this [px]
+  Count robust_iterations{20};     ///< RANSAC budget per model (adaptive stop after 5) [1, 1000]
+
+  // Continuity when the law changes (a new interest set, the final servo, the ground servo's
+  // switch to eq. 7): the jump between the last command and the new law's value is faded out
+  // over this time with a C1 smooth step (Mansard, Remazeilles, Chaumette 2009). 0: off.
+  Real transition_time_s{0.4};
 
   // Velocity limits (METHOD.md 6.4), applied in this order: saturation, then rate limit.
   Real v_max{0.5};                 ///< |v| limit [m/s]
@@ -94,6 +110,7 @@ enum class FaultReason : std::uint8_t {
   SetLost,            ///< too few points for lost_ticks_to_fault consecutive ticks
   GeometryFailure,    ///< transfer / homography / decomposition failed
   LawFailure,         ///< the interaction matrix was singular or the law failed
+  Resuming,           ///< good ticks after a fault, fewer than resume_good_ticks so far: v = 0
 };
 
 constexpr const char* to_string(NavState s) {
@@ -116,6 +133,7 @@ constexpr const char* to_string(FaultReason f) {
     case FaultReason::SetLost: return "interest set lost";
     case FaultReason::GeometryFailure: return "geometry failure";
     case FaultReason::LawFailure: return "control law failure";
+    case FaultReason::Resuming: return "resuming after a fault";
   }
   return "unknown";
 }
@@ -126,6 +144,8 @@ struct NavStatus {
   FaultReason fault{FaultReason::PathNotLoaded};
   Status detail{Status::Ok};        ///< the failing core function's status, if any
   std::uint32_t tick{0};            ///< ticks since load()
+  Count good_ticks{0};              ///< consecutive good ticks since the last fault (resume rule)
+  Count rejected_count{0};          ///< tracked points of the interest set's image rejected as outliers
   Count interest_set{-1};           ///< i of the interest set M_i (-1: none)
   Count visible_count{0};           ///< points of M_i in view (tracked or transferred)
   Count tracked_count{0};           ///< points of M_i measured by the tracker this tick
@@ -181,10 +201,12 @@ class Navigator {
     Real min_margin_px{0};             ///< min distance of the n points to the border [px]
   };
 
-  Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view);
+  Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view, bool robust);
+  Count reject_outliers(Count m, Count j);
   Status estimate_motion(SetView& view, Vec3& thetau);
   NavOutput fault(FaultReason reason, Status detail);
   Vec6 limit(const Vec6& v);
+  Vec6 with_transition(const Vec6& v_law, bool switched, Real t);
   /// Index in the current frame of the tracked point `id`, or -1 (binary search).
   Count find_tracked(PointId id) const;
 
@@ -206,20 +228,29 @@ class Navigator {
   Mat3 cRn_{Mat3::Identity()};     ///< last estimate_motion: rotation psi_{i+1} -> current
   Vec3 ctn_over_d_{Vec3::Zero()};  ///< ... and translation / d_{i+1}, current frame
   bool ground_backward_{false};    ///< GroundRobot final servo: backing up to the goal
+  bool resuming_{false};           ///< a fault happened: the resume rule holds v at zero
+  bool ground_switch_pending_{false};  ///< the polar law handed over to eq. (7) last tick
+  bool transition_{false};         ///< fading out transition_offset_ (continuity at a switch)
+  Vec6 transition_offset_{Vec6::Zero()};
+  Real transition_t0_{0};
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};
   Vec2 corr_a_[kMaxPointsPerImage];   ///< psi_{j+1} side of the current correspondences
   Vec2 corr_c_[kMaxPointsPerImage];   ///< current side
-  PointId corr_id_[kMaxPointsPerImage];
+  PointId corr_id_[kMaxPointsPerImage]{};
+  Count corr_t_[kMaxPointsPerImage]{};  ///< frame index of each correspondence
+  std::uint8_t rejected_[kMaxTrackedPoints]{};  ///< frame points rejected as outliers (this view)
+  Count rejected_count_{0};
+  geometry::RobustWorkspace<kMaxPointsPerImage> robust_ws_;
   Vec2 set_prev_[kMaxPointsPerSet];   ///< M_j in psi_j
   Vec2 sub_a_[kMaxPointsPerSet];
   Vec2 sub_c_[kMaxPointsPerSet];
-  PointId sub_id_[kMaxPointsPerSet];
-  Real beta_[kMaxPointsPerSet];
-  PointId sorted_ids_[kMaxTrackedPoints];  ///< the frame's ids, ascending (binary search)
-  Count sorted_idx_[kMaxTrackedPoints];    ///< ... and their index in the frame
+  PointId sub_id_[kMaxPointsPerSet]{};
+  Real beta_[kMaxPointsPerSet]{};
+  PointId sorted_ids_[kMaxTrackedPoints]{};  ///< the frame's ids, ascending (binary search)
+  Count sorted_idx_[kMaxTrackedPoints]{};    ///< ... and their index in the frame
   Count sorted_count_{0};
 };
 

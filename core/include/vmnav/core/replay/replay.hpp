@@ -26,7 +26,7 @@
 
 namespace vmnav::replay {
 
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  ///< 2: resume rule, transition, outlier rejection
 constexpr std::size_t kHeaderBytes = 16;
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 

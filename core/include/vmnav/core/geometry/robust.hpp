@@ -1,0 +1,70 @@
+// vmnav/core/geometry/robust.hpp -- RANSAC over the core's homography (4-point DLT) and
+// fundamental-matrix (8-point) estimators, with a fixed iteration budget and the seeded
+// generator of math/random.hpp: deterministic on every target, no heap, bounded.
+// Used by the visual memory's match verification and by the navigator's outlier rejection.
+#pragma once
+
+#include <cstdint>
+
+#include "vmnav/core/math/random.hpp"
+#include "vmnav/core/types.hpp"
+
+namespace vmnav::geometry {
+
+enum class RobustModel : std::uint8_t {
+  Homography,   ///< x_b ~ bHa x_a (4-point samples)
+  Fundamental,  ///< x_b^T bFa x_a = 0 (8-point samples)
+};
+
+struct RobustParams {
+  Count max_iterations{200};    ///< the fixed budget, >= 1
+  Count min_iterations{20};     ///< never stop earlier than this (adaptive stop)
+  Real confidence{Real(0.999)}; ///< adaptive stop: P(an all-inlier sample was drawn), in (0, 1)
+  Real threshold{2};            ///< inlier: transfer error (H) / Sampson distance (F) below this,
+                                ///< in the units of the coordinates
+};
+
+/// Caller-owned working arrays of `capacity` entries each (a RobustWorkspace<N>, or the memory
+/// matcher's own).
+struct RobustScratch {
+  std::uint8_t* inlier;       ///< current candidate's inliers
+  std::uint8_t* best_inlier;  ///< best model's inliers (the result)
+  std::uint16_t* order;       ///< sampling permutation
+  Vec2* fit_a;                ///< inliers gathered for the refit
+  Vec2* fit_b;
+  Count capacity;
+};
+
+template <Count N>
+struct RobustWorkspace {
+  static_assert(N >= 8 && N <= 65535, "16-bit sample indices");
+  std::uint8_t inlier[N];
+  std::uint8_t best_inlier[N];
+  std::uint16_t order[N];
+  Vec2 fit_a[N];
+  Vec2 fit_b[N];
+  RobustScratch scratch() { return RobustScratch{inlier, best_inlier, order, fit_a, fit_b, N}; }
+};
+
+struct RobustFit {
+  Mat3 M{Mat3::Zero()};  ///< bHa or bFa; zero when no sample gave a model
+  Count inliers{0};
+  Count iterations{0};
+};
+
+/// Marks in `inlier` which of the n correspondences xa[i] <-> xb[i] fit M within `threshold`
+/// (H: transfer error, points mapping behind rejected; F: Sampson distance); returns their count.
+Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
+                  std::uint8_t* inlier);
+
+/// RANSAC of one model on xa <-> xb [0, n): minimal samples drawn by `rng` (partial Fisher-
+/// Yates), at most max_iterations, stopping early once min_iterations ran and
+/// (1 - w^s)^k <= 1 - confidence (w the best inlier share, s the sample size, k the iterations);
+/// then the best model is refit on its inliers (least squares), twice at most, keeping a refit
+/// only when it has at least as many inliers. Degenerate samples count against the budget.
+/// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
+/// sample size or above ws.capacity.
+RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,
+                     math::Pcg32& rng, RobustScratch& ws);
+
+}  // namespace vmnav::geometry

@@ -1,0 +1,118 @@
+// RANSAC over the homography and fundamental-matrix estimators (robust.hpp).
+#include "vmnav/core/geometry/robust.hpp"
+
+#include "vmnav/core/geometry/conditioning.hpp"
+#include "vmnav/core/geometry/fundamental.hpp"
+#include "vmnav/core/geometry/homography.hpp"
+
+namespace vmnav::geometry {
+namespace {
+
+Status estimate(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, Mat3& M) {
+  return kind == RobustModel::Homography ? estimate_homography_dlt(xa, xb, n, M)
+                                         : estimate_fundamental_8pt(xa, xb, n, M);
+}
+
+/// (1 - w^s)^k <= 1 - confidence: the chance that no all-inlier sample was drawn in k
+/// iterations is small enough. Exponentiation by squaring (no log).
+bool confident(Real w, Count s, Count k, Real confidence) {
+  Real ws_pow = 1;
+  for (Count j = 0; j < s; ++j) ws_pow *= w;
+  Real base = 1 - ws_pow, fail = 1;
+  for (Count e = k; e > 0; e >>= 1) {  // <= 31 rounds
+    if (e & 1) fail *= base;
+    base *= base;
+  }
+  return fail <= 1 - confidence;
+}
+
+}  // namespace
+
+Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
+                  std::uint8_t* inlier) {
+  const Real thr2 = threshold * threshold;
+  Count count = 0;
+  for (Count i = 0; i < n; ++i) {
+    const Vec3 ha = homogeneous(xa[i]);
+    bool in = false;
+    if (kind == RobustModel::Homography) {
+      const Vec3 p = M * ha;
+      // w > 0: the point maps in front (the estimator's sign convention), and no division by ~0.
+      if (p.z() > 0) {
+        const Real du = p.x() / p.z() - xb[i].x();
+        const Real dv = p.y() / p.z() - xb[i].y();
+        const Real e2 = du * du + dv * dv;
+        in = is_finite(e2) && e2 < thr2;
+      }
+    } else {
+      // Sampson distance: first-order geometric distance to the epipolar constraint.
+      const Vec3 hb = homogeneous(xb[i]);
+      const Vec3 Fa = M * ha;
+      const Vec3 Ftb = M.transpose() * hb;
+      const Real e = hb.dot(Fa);
+      const Real den = Fa.x() * Fa.x() + Fa.y() * Fa.y() + Ftb.x() * Ftb.x() + Ftb.y() * Ftb.y();
+      if (den > 0) {
+        const Real d2 = e * e / den;
+        in = is_finite(d2) && d2 < thr2;
+      }
+    }
+    inlier[i] = in ? 1u : 0u;
+    count += in ? 1 : 0;
+  }
+  return count;
+}
+
+RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
+                     math::Pcg32& rng, RobustScratch& ws) {
+  RobustFit fit;
+  const Count s = kind == RobustModel::Homography ? 4 : 8;
+  if (n < s || n > ws.capacity) return fit;
+  for (Count i = 0; i < n; ++i) ws.order[i] = static_cast<std::uint16_t>(i);
+  Vec2 sa[8], sb[8];
+  for (Count it = 0; it < p.max_iterations; ++it) {
+    ++fit.iterations;
+    // Partial Fisher-Yates: the first s entries of `order` become a uniform random sample.
+    for (Count j = 0; j < s; ++j) {
+      const Count r = j + static_cast<Count>(rng.below(static_cast<std::uint32_t>(n - j)));
+      const std::uint16_t t = ws.order[j];
+      ws.order[j] = ws.order[r];
+      ws.order[r] = t;
+      sa[j] = xa[ws.order[j]];
+      sb[j] = xb[ws.order[j]];
+    }
+    Mat3 M;
+    if (estimate(kind, sa, sb, s, M) == Status::Ok) {
+      const Count c = score_model(kind, M, xa, xb, n, p.threshold, ws.inlier);
+      if (c > fit.inliers) {
+        fit.inliers = c;
+        fit.M = M;
+        for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
+      }
+    }
+    if (it + 1 >= p.min_iterations && fit.inliers > 0 &&
+        confident(static_cast<Real>(fit.inliers) / static_cast<Real>(n), s, it + 1, p.confidence))
+      break;
+  }
+  // Least-squares refit on the inliers (the minimal sample's model is noisier).
+  for (Count round = 0; round < 2 && fit.inliers >= s; ++round) {
+    Count m = 0;
+    for (Count i = 0; i < n; ++i)
+      if (ws.best_inlier[i]) {
+        ws.fit_a[m] = xa[i];
+        ws.fit_b[m] = xb[i];
+        ++m;
+      }
+    Mat3 M;
+    if (estimate(kind, ws.fit_a, ws.fit_b, m, M) != Status::Ok) break;
+    const Count c = score_model(kind, M, xa, xb, n, p.threshold, ws.inlier);
+    if (c < fit.inliers) break;
+    const bool grew = c > fit.inliers;
+    fit.inliers = c;
+    fit.M = M;
+    for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
+    if (!grew) break;
+  }
+  return fit;
+}
+
+}  // namespace vmnav::geometry

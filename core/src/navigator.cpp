@@ -219,7 +219,7 @@ Count Navigator::find_tracked(PointId id) const {
 // RANSAC over the m correspondences corr_a_ <-> corr_c_ of psi_{j+1}: flags the outliers in
 // rejected_ and compacts the correspondences to the inliers. Nothing is rejected unless a
 // model explains a clear majority (>= 8 points and >= 60 %): with fewer, no track can be
-// called wrong. Returns the new m.
+// called wrong. Returns the inlier count (the compacted m).
 Count Navigator::reject_outliers(Count m, Count j) {
   rejected_count_ = 0;
   if (!params_.reject_outliers || m < 8) return m;
@@ -281,10 +281,10 @@ NavOutput Navigator::fault(FaultReason reason, Status detail) {
 }
 
 // Continuity at a change of law (set change, final servo, eq. 7 after the polar law): at the
-// switch tick t0 the offset between the last command and the new law's value is stored, then
+// switch tick t0 the offset between the last command and the next law's value is stored, then
 //   v(t) = v_law(t) + (1 - s(tau)) (v(t0-) - v_law(t0)),  tau = (t - t0) / transition_time_s,
 //   s(tau) = 3 tau^2 - 2 tau^3 (C1 smooth step, 0 -> 1 on [0, 1]; polynomial: no libm),
-// so the command is continuous at t0 and the new law alone from t0 + transition_time_s on.
+// so the command is continuous at t0 and the next law alone from t0 + transition_time_s on.
 Vec6 Navigator::with_transition(const Vec6& v_law, bool switched, Real t) {
   if (!(params_.transition_time_s > 0)) return v_law;
   if (switched && !resuming_ && !v_prev_.isZero(0)) {

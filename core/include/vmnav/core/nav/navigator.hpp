@@ -81,8 +81,8 @@ struct NavigatorParams {
   Real outlier_threshold_px{2};    ///< inlier: transfer error / Sampson distance below this [px]
   Count robust_iterations{20};     ///< RANSAC budget per model (adaptive stop after 5) [1, 1000]
 
-  // Continuity when the law changes (a new interest set, the final servo, the ground servo's
-  // switch to eq. 7): the jump between the last command and the new law's value is faded out
+  // Continuity when the law changes (another interest set, the final servo, the ground servo's
+  // switch to eq. 7): the jump between the last command and the next law's value is faded out
   // over this time with a C1 smooth step (Mansard, Remazeilles, Chaumette 2009). 0: off.
   Real transition_time_s{0.4};
 

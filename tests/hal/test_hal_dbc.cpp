@@ -50,7 +50,7 @@ TEST(Dbc, DescribesTheThreeFramesWithDefaultIds) {
   const auto* st = dbc.find(kDefaultStatusId);
   // The value tables list every enum value the firmware can send.
   EXPECT_EQ(st->find("NAV_STATE")->values.size(), static_cast<std::size_t>(NavState::Fault) + 1);
-  EXPECT_EQ(st->find("FAULT")->values.size(), static_cast<std::size_t>(FaultReason::LawFailure) + 1);
+  EXPECT_EQ(st->find("FAULT")->values.size(), static_cast<std::size_t>(kLastFaultReason) + 1);
   EXPECT_EQ(st->find("OUTPUT_GUARD")->values.size(), static_cast<std::size_t>(OutputGuard::Stopped) + 1);
   EXPECT_EQ(st->find("NAV_STATE")->values.at(static_cast<int>(NavState::FinalServo)), "FinalServo");
 }

@@ -206,6 +206,37 @@ TEST(WireFormat, StatusFieldsSaturate) {
   EXPECT_EQ(s.visible_count, 0);
 }
 
+// Every state and every fault code the navigator can report reaches the receiver (the bound
+// once stopped at LawFailure and dropped the Resuming heartbeats); the next code is refused.
+TEST(WireFormat, EveryNavStateAndFaultReasonRoundTrips) {
+  int checked = 0;
+  for (unsigned st = 0; st <= static_cast<unsigned>(NavState::Fault); ++st) {
+    for (unsigned fr = 0; fr <= static_cast<unsigned>(kLastFaultReason); ++fr) {
+      StatusReport r;
+      r.state = static_cast<NavState>(st);
+      r.fault = static_cast<FaultReason>(fr);
+      TickFrames f;
+      ASSERT_EQ(encode_tick(WireConfig{}, Vec6::Zero(), r, 1, OutputGuard::None, f), WireStatus::Ok);
+      StatusFrame s;
+      ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok)
+          << "state " << st << " fault " << fr << " (" << to_string(r.fault) << ")";
+      EXPECT_EQ(s.state, st);
+      EXPECT_EQ(s.fault, fr);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 5 * (static_cast<int>(kLastFaultReason) + 1));
+  StatusReport r;
+  TickFrames f;
+  ASSERT_EQ(encode_tick(WireConfig{}, Vec6::Zero(), r, 1, OutputGuard::None, f), WireStatus::Ok);
+  CanFrame beyond = f.status;
+  beyond.data[3] = static_cast<std::uint8_t>((beyond.data[3] & 0xF0u) |
+                                             (static_cast<unsigned>(kLastFaultReason) + 1u));
+  beyond.data[0] = frame_crc(beyond.id, beyond.data);
+  StatusFrame s;
+  EXPECT_EQ(decode_status_frame(beyond, kDefaultStatusId, s), DecodeResult::InvalidValue);
+}
+
 TEST(WireFormat, DecoderRejectsWrongIdLengthCrcAndReservedValues) {
   const TickFrames f = encode(Vec6::Constant(0.2));
   VectorFrame out;

@@ -223,6 +223,9 @@ DecodeResult decode_vector_frame(const CanFrame& frame, std::uint32_t expected_i
   return DecodeResult::Ok;
 }
 
+// The fault code travels in 4 bits (byte 3, bits 0-3): every FaultReason must fit.
+static_assert(static_cast<unsigned>(kLastFaultReason) <= 0x0Fu, "FaultReason outgrew its 4-bit field");
+
 DecodeResult decode_status_frame(const CanFrame& frame, std::uint32_t expected_id, StatusFrame& out) {
   const DecodeResult r = check_frame(frame, expected_id);
   if (r != DecodeResult::Ok) return r;
@@ -237,7 +240,7 @@ DecodeResult decode_status_frame(const CanFrame& frame, std::uint32_t expected_i
   s.overrun_count = static_cast<std::uint16_t>(frame.data[6] | (frame.data[7] << 8));
   if (s.state > static_cast<std::uint8_t>(NavState::Fault) ||
       s.guard > static_cast<std::uint8_t>(OutputGuard::Stopped) ||
-      s.fault > static_cast<std::uint8_t>(FaultReason::LawFailure))
+      s.fault > static_cast<std::uint8_t>(kLastFaultReason))
     return DecodeResult::InvalidValue;
   out = s;
   return DecodeResult::Ok;

@@ -111,7 +111,15 @@ enum class FaultReason : std::uint8_t {
   GeometryFailure,    ///< transfer / homography / decomposition failed
   LawFailure,         ///< the interaction matrix was singular or the law failed
   Resuming,           ///< good ticks after a fault, fewer than resume_good_ticks so far: v = 0
+  FrameGap,           ///< more than max_frame_gap_s since the last frame (frames stopped or
+                      ///< came late, or the clock jumped forward)
+  FrozenInput,        ///< frozen_frames_to_fault frames in a row identical to the one before
+                      ///< while the command was not zero (a stuck camera or tracker)
+  OverrunStreak,      ///< reported by the executive (report_fault): ticks overran in a row
+  Watchdog,           ///< reported by the HAL (report_fault): no input within its timeout
 };
+/// The last value of FaultReason: decoders (the wire format's 4-bit field) check against it.
+constexpr FaultReason kLastFaultReason = FaultReason::Watchdog;
 
 constexpr const char* to_string(NavState s) {
   switch (s) {
@@ -134,6 +142,10 @@ constexpr const char* to_string(FaultReason f) {
     case FaultReason::GeometryFailure: return "geometry failure";
     case FaultReason::LawFailure: return "control law failure";
     case FaultReason::Resuming: return "resuming after a fault";
+    case FaultReason::FrameGap: return "frame gap";
+    case FaultReason::FrozenInput: return "frozen input";
+    case FaultReason::OverrunStreak: return "tick overrun streak";
+    case FaultReason::Watchdog: return "input watchdog";
   }
   return "unknown";
 }

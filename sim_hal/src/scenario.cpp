@@ -52,7 +52,17 @@ class Obj {
     if (!has(key)) return def;
     const json& v = at(key);
     if (!v.is_number_integer()) fail_key(key, "must be an integer");
+    // An unsigned above LLONG_MAX would wrap in get<long long>().
+    if (v.is_number_unsigned() && v.get<unsigned long long>() > 0x7FFFFFFFFFFFFFFFull)
+      fail_key(key, "out of range");
     return v.get<long long>();
+  }
+  /// An integer that must fit an int (Count, int fields): checked before any narrowing, so
+  /// 4294967297 is refused instead of read as 1.
+  int int32(const std::string& key, int def) {
+    const long long r = integer(key, def);
+    if (r < -2147483647LL - 1 || r > 2147483647LL) fail_key(key, "out of range (32-bit)");
+    return static_cast<int>(r);
   }
   bool boolean(const std::string& key, bool def) {
     if (!has(key)) return def;
@@ -168,7 +178,9 @@ void parse_plane(const json& j, const std::string& path, Scene& scene, PointId& 
     const std::size_t first = sc_points_size(scene);
     if (layout == "grid") {
       const long long rows = p.integer("rows", 3), cols = p.integer("cols", 3);
-      if (rows < 1 || cols < 1 || rows * cols > 10000) p.fail("rows, cols must be >= 1");
+      // Each bounded first: rows * cols of two huge values would overflow.
+      if (rows < 1 || cols < 1 || rows > 10000 || cols > 10000 || rows * cols > 10000)
+        p.fail("rows, cols must be >= 1 and rows * cols <= 10000");
       const Real jitter = p.num("jitter", 0);
       if (!(jitter >= 0 && jitter < 0.5)) p.fail_key("jitter", "must be in [0, 0.5)");
       add_grid_points(scene, index, static_cast<int>(rows), static_cast<int>(cols), fill, jitter,
@@ -218,15 +230,15 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.dof = parse_dof(o, "dof", n.dof);
   n.select_fraction = o.num("select_fraction", n.select_fraction);
   n.satisfied_tolerance = o.num("satisfied_tolerance", n.satisfied_tolerance);
-  n.min_visible_points = static_cast<Count>(o.integer("min_visible_points", n.min_visible_points));
-  n.lost_ticks_to_fault = static_cast<Count>(o.integer("lost_ticks_to_fault", n.lost_ticks_to_fault));
-  n.resume_good_ticks = static_cast<Count>(o.integer("resume_good_ticks", n.resume_good_ticks));
-  n.selection_lookahead = static_cast<Count>(o.integer("selection_lookahead", n.selection_lookahead));
+  n.min_visible_points = o.int32("min_visible_points", n.min_visible_points);
+  n.lost_ticks_to_fault = o.int32("lost_ticks_to_fault", n.lost_ticks_to_fault);
+  n.resume_good_ticks = o.int32("resume_good_ticks", n.resume_good_ticks);
+  n.selection_lookahead = o.int32("selection_lookahead", n.selection_lookahead);
   n.skip_needs_progress = o.boolean("skip_needs_progress", n.skip_needs_progress);
   n.skip_scale_margin = o.num("skip_scale_margin", n.skip_scale_margin);
   n.final_lambda = o.positive("final_lambda", n.final_lambda);
   n.final_threshold = o.positive("final_threshold", n.final_threshold);
-  n.final_converged_ticks = static_cast<Count>(o.integer("final_converged_ticks", n.final_converged_ticks));
+  n.final_converged_ticks = o.int32("final_converged_ticks", n.final_converged_ticks);
   if (o.has("final_servo")) {
     const std::string fs = o.str("final_servo", "");
     if (fs == "image_based") n.final_servo = FinalServoKind::ImageBased;
@@ -244,7 +256,7 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.transition_time_s = o.num("transition_time_s", n.transition_time_s);
   n.reject_outliers = o.boolean("reject_outliers", n.reject_outliers);
   n.outlier_threshold_px = o.num("outlier_threshold_px", n.outlier_threshold_px);
-  n.robust_iterations = static_cast<Count>(o.integer("robust_iterations", n.robust_iterations));
+  n.robust_iterations = o.int32("robust_iterations", n.robust_iterations);
   if (!(n.outlier_threshold_px > 0)) o.fail_key("outlier_threshold_px", "must be > 0");
   if (n.robust_iterations < 1 || n.robust_iterations > 1000) o.fail_key("robust_iterations", "must be in [1, 1000]");
   if (!(n.transition_time_s >= 0)) o.fail_key("transition_time_s", "must be >= 0");
@@ -271,7 +283,7 @@ KeypointModel parse_keypoint_model(const json& j, const std::string& path, Keypo
   const long long seed = o.integer("seed", static_cast<long long>(m.seed & 0x7FFFFFFFFFFFll));
   if (seed < 0) o.fail_key("seed", "must be >= 0");
   m.seed = static_cast<std::uint64_t>(seed);
-  m.flipped_bits = static_cast<int>(o.integer("flipped_bits", m.flipped_bits));
+  m.flipped_bits = o.int32("flipped_bits", m.flipped_bits);
   m.random_fraction = o.num("random_fraction", m.random_fraction);
   m.swapped_fraction = o.num("swapped_fraction", m.swapped_fraction);
   m.pixel_noise_px = o.num("pixel_noise_px", m.pixel_noise_px);
@@ -287,7 +299,7 @@ void parse_memory(const json& j, const std::string& path, MemorySpec& m) {
   Obj o(j, path);
   m.present = true;
   m.start_from_memory = o.boolean("start_from_memory", m.start_from_memory);
-  m.between = static_cast<int>(o.integer("between", m.between));
+  m.between = o.int32("between", m.between);
   if (m.between < 0 || m.between > 10) o.fail_key("between", "must be in [0, 10]");
   if (o.has("extra_views")) {
     const json& ev = o.at("extra_views");
@@ -298,11 +310,11 @@ void parse_memory(const json& j, const std::string& path, MemorySpec& m) {
   if (o.has("keypoints")) m.keypoints = parse_keypoint_model(o.at("keypoints"), o.sub("keypoints"), m.keypoints);
   m.query = m.keypoints;  // the robot's camera sees the world like the memory's did, unless said
   if (o.has("query")) m.query = parse_keypoint_model(o.at("query"), o.sub("query"), m.query);
-  m.min_edge_matches = static_cast<int>(o.integer("min_edge_matches", m.min_edge_matches));
+  m.min_edge_matches = o.int32("min_edge_matches", m.min_edge_matches);
   m.hop_cost = o.positive("hop_cost", m.hop_cost);
   m.min_edge_share = o.num("min_edge_share", m.min_edge_share);
   if (!(m.min_edge_share >= 0 && m.min_edge_share <= 1)) o.fail_key("min_edge_share", "must be in [0, 1]");
-  m.max_replans = static_cast<int>(o.integer("max_replans", m.max_replans));
+  m.max_replans = o.int32("max_replans", m.max_replans);
   if (m.min_edge_matches < 8) o.fail_key("min_edge_matches", "must be >= 8");
   if (m.max_replans < 0) o.fail_key("max_replans", "must be >= 0");
   o.finish();
@@ -328,12 +340,15 @@ const char* dof_to_string(DofSelection d) {
   return "unknown";
 }
 
-Scenario parse_scenario(const std::string& json_text, const std::string& source_name) {
+namespace {
+Scenario parse_scenario_unguarded(const std::string& json_text, const std::string& source_name) {
   json root;
   try {
     root = json::parse(json_text);
   } catch (const json::parse_error& e) {
     throw ScenarioError(source_name + ": JSON syntax error: " + e.what());
+  } catch (const json::exception& e) {  // e.g. out_of_range.406: a number like 1e400
+    throw ScenarioError(source_name + ": JSON value error: " + e.what());
   }
   Scenario sc;
   sc.source_file = source_name;
@@ -390,7 +405,7 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
     for (std::size_t k = 0; k < kp.size(); ++k)
       sc.key_poses.push_back(parse_pose(kp[k], p.sub("key_poses[" + std::to_string(k) + "]")));
     sc.path_max_incidence_deg = p.positive("max_incidence_deg", 70);
-    sc.min_shared_points = static_cast<int>(p.integer("min_shared_points", 8));
+    sc.min_shared_points = p.int32("min_shared_points", 8);
     if (sc.min_shared_points < 4) p.fail_key("min_shared_points", "must be >= 4");
     p.finish();
   }
@@ -412,8 +427,8 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
     sc.baseline.lambda = b.positive("lambda", sc.baseline.lambda);
     sc.baseline.threshold_intermediate = b.positive("threshold_intermediate", sc.baseline.threshold_intermediate);
     sc.baseline.threshold_final = b.positive("threshold_final", sc.baseline.threshold_final);
-    sc.baseline.min_points = static_cast<Count>(b.integer("min_points", sc.baseline.min_points));
-    sc.baseline.stall_ticks = static_cast<int>(b.integer("stall_ticks", sc.baseline.stall_ticks));
+    sc.baseline.min_points = b.int32("min_points", sc.baseline.min_points);
+    sc.baseline.stall_ticks = b.int32("stall_ticks", sc.baseline.stall_ticks);
     if (sc.baseline.min_points < 3) b.fail_key("min_points", "must be >= 3");
     if (sc.baseline.stall_ticks < 0) b.fail_key("stall_ticks", "must be >= 0");
     b.finish();
@@ -421,14 +436,14 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   if (o.has("simulation")) {
     Obj s(o.at("simulation"), o.sub("simulation"));
     sc.sim.dt = s.positive("dt", sc.sim.dt);
-    sc.sim.max_iterations = static_cast<int>(s.integer("max_iterations", sc.sim.max_iterations));
+    sc.sim.max_iterations = s.int32("max_iterations", sc.sim.max_iterations);
     sc.sim.noise_px = s.num("noise_px", sc.sim.noise_px);
     sc.sim.loss_rate = s.num("loss_rate", sc.sim.loss_rate);
     sc.sim.outlier_rate = s.num("outlier_rate", sc.sim.outlier_rate);
     const long long seed = s.integer("seed", 1);
     if (seed < 0) s.fail_key("seed", "must be >= 0");
     sc.sim.seed = static_cast<std::uint64_t>(seed);
-    sc.sim.fault_stop_ticks = static_cast<int>(s.integer("fault_stop_ticks", sc.sim.fault_stop_ticks));
+    sc.sim.fault_stop_ticks = s.int32("fault_stop_ticks", sc.sim.fault_stop_ticks);
     if (sc.sim.max_iterations < 1) s.fail_key("max_iterations", "must be >= 1");
     if (!(sc.sim.noise_px >= 0)) s.fail_key("noise_px", "must be >= 0");
     if (!(sc.sim.loss_rate >= 0 && sc.sim.loss_rate < 1)) s.fail_key("loss_rate", "must be in [0, 1)");
@@ -440,8 +455,8 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
       for (std::size_t k = 0; k < oc.size(); ++k) {
         Obj w(oc[k], s.sub("occlusions[" + std::to_string(k) + "]"));
         Occlusion occ;
-        occ.from_tick = static_cast<int>(w.integer("from_tick", 0));
-        occ.to_tick = static_cast<int>(w.integer("to_tick", 0));
+        occ.from_tick = w.int32("from_tick", 0);
+        occ.to_tick = w.int32("to_tick", 0);
         if (occ.from_tick < 0 || occ.to_tick <= occ.from_tick) w.fail("needs 0 <= from_tick < to_tick");
         if (w.has("planes")) {
           const json& pl = w.at("planes");
@@ -463,6 +478,17 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   if (o.has("memory")) parse_memory(o.at("memory"), o.sub("memory"), sc.memory);
   o.finish();
   return sc;
+}
+}  // namespace
+
+Scenario parse_scenario(const std::string& json_text, const std::string& source_name) {
+  // Any library exception left (a type or range error the checks above missed) becomes a
+  // ScenarioError: the caller sees one error type, never an escaped json exception.
+  try {
+    return parse_scenario_unguarded(json_text, source_name);
+  } catch (const json::exception& e) {
+    throw ScenarioError(source_name + ": JSON value error: " + e.what());
+  }
 }
 
 Scenario load_scenario(const std::string& file) {

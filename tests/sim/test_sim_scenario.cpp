@@ -157,6 +157,40 @@ TEST(SimScenario, UnknownKeysAndBadValuesAreClearErrors) {
   EXPECT_THROW(load_scenario("/nonexistent/file.json"), ScenarioError);
 }
 
+// Found by fuzzing: values the JSON library cannot represent, integers wider than the field
+// and grids whose size overflows are errors, not escaped exceptions or wrapped values.
+TEST(SimScenario, OutOfRangeNumbersAreErrorsNotWrappedOrThrownThrough) {
+  const std::string text = read(scenario_file(kFiles[0]));
+  const nlohmann::json base = nlohmann::json::parse(text);
+  {
+    // 1e400 does not fit a double: the library throws out_of_range.406 while parsing.
+    std::string t = text;
+    const std::size_t brace = t.find('{');
+    t.insert(brace + 1, "\"comment\": 1e400, ");
+    const std::string e = error_of(t);
+    EXPECT_NE(e.find("JSON value error"), std::string::npos) << e;
+  }
+  {
+    auto j = base;
+    j["controller"]["resume_good_ticks"] = 4294967297LL;  // 2^32 + 1: would be read as 1
+    const std::string e = error_of(j.dump());
+    EXPECT_NE(e.find("resume_good_ticks"), std::string::npos) << e;
+    EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  }
+  {
+    auto j = base;
+    j["simulation"]["max_iterations"] = 18446744073709551615ULL;  // above LLONG_MAX
+    EXPECT_NE(error_of(j.dump()).find("out of range"), std::string::npos);
+  }
+  {
+    auto j = base;
+    j["scene"]["planes"][0]["points"]["layout"] = "grid";
+    j["scene"]["planes"][0]["points"]["rows"] = 4294967296LL;
+    j["scene"]["planes"][0]["points"]["cols"] = 4294967296LL;  // rows * cols overflows int64
+    EXPECT_NE(error_of(j.dump()).find("rows * cols <= 10000"), std::string::npos);
+  }
+}
+
 TEST(SimScenario, TooFewSharedPointsIsReported) {
   nlohmann::json j = nlohmann::json::parse(read(scenario_file(kFiles[0])));
   // Teleport psi_5 far away: M_4 and M_5 lose their points.

@@ -18,12 +18,12 @@ Mat3 axis_angle(const Vec3& axis, Real angle) {
 }
 
 Vec3 Rng::unit_vector() {
-  Vec3 v(gauss(1), gauss(1), gauss(1));
-  while (v.norm() < 1e-6) v = Vec3(gauss(1), gauss(1), gauss(1));
+  Vec3 v = [&] { const auto r2 = gauss(1); const auto r1 = gauss(1); const auto r0 = gauss(1); return Vec3(r0, r1, r2); }();
+  while (v.norm() < 1e-6) v = [&] { const auto r2 = gauss(1); const auto r1 = gauss(1); const auto r0 = gauss(1); return Vec3(r0, r1, r2); }();
   return v.normalized();
 }
 
-Mat3 Rng::rotation(Real max_angle) { return axis_angle(unit_vector(), uniform(0, max_angle)); }
+Mat3 Rng::rotation(Real max_angle) { return [&] { const auto r1 = uniform(0, max_angle); const auto r0 = unit_vector(); return axis_angle(r0, r1); }(); }
 
 Pose random_camera_looking_at_origin(Rng& rng, Real dmin, Real dmax, Real max_tilt) {
   // Camera centre C on a sphere cap in front of the origin (z < 0 side), optical axis towards
@@ -67,8 +67,7 @@ std::vector<Vec3> random_points_in_box(Rng& rng, int count, Real half_size) {
   std::vector<Vec3> pts;
   pts.reserve(static_cast<size_t>(count));
   for (int i = 0; i < count; ++i)
-    pts.emplace_back(rng.uniform(-half_size, half_size), rng.uniform(-half_size, half_size),
-                     rng.uniform(-half_size, half_size));
+    [&] { const auto r2 = rng.uniform(-half_size, half_size); const auto r1 = rng.uniform(-half_size, half_size); const auto r0 = rng.uniform(-half_size, half_size); return pts.emplace_back(r0, r1, r2); }();
   return pts;
 }
 

@@ -26,6 +26,17 @@ class Rng {
   Real uniform(Real lo, Real hi) { return std::uniform_real_distribution<Real>(lo, hi)(gen_); }
   Real gauss(Real sigma) { return std::normal_distribution<Real>(0, sigma)(gen_); }
   int integer(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(gen_); }
+  // Vectors of draws in a fixed order. Two draws as arguments of one call are unsequenced
+  // (g++ evaluates them right to left, clang left to right): the scenes the tests were tuned
+  // on are g++'s, so the last coordinate is drawn first, on every compiler.
+  Vec2 uniform_vec2(Real x_lo, Real x_hi, Real y_lo, Real y_hi) {
+    const Real y = uniform(y_lo, y_hi);
+    return Vec2(uniform(x_lo, x_hi), y);
+  }
+  Vec2 gauss_vec2(Real sigma) {
+    const Real y = gauss(sigma);
+    return Vec2(gauss(sigma), y);
+  }
   /// Uniformly distributed random rotation with angle at most max_angle (rad).
   Mat3 rotation(Real max_angle);
   Vec3 unit_vector();

@@ -48,9 +48,9 @@ struct World {
 inline World make_world(std::uint64_t seed, int per_surface = 120) {
   test::Rng rng(seed);
   World w;
-  for (int k = 0; k < per_surface; ++k) w.X.emplace_back(rng.uniform(-3, 9), rng.uniform(-1.5, 1.2), 6.0);
-  for (int k = 0; k < per_surface; ++k) w.X.emplace_back(-2.0, rng.uniform(-1.5, 1.2), rng.uniform(1, 6));
-  for (int k = 0; k < per_surface; ++k) w.X.emplace_back(rng.uniform(-2, 9), 1.2, rng.uniform(1, 6));
+  for (int k = 0; k < per_surface; ++k) [&] { const auto r1 = rng.uniform(-1.5, 1.2); const auto r0 = rng.uniform(-3, 9); return w.X.emplace_back(r0, r1, 6.0); }();
+  for (int k = 0; k < per_surface; ++k) [&] { const auto r2 = rng.uniform(1, 6); const auto r1 = rng.uniform(-1.5, 1.2); return w.X.emplace_back(-2.0, r1, r2); }();
+  for (int k = 0; k < per_surface; ++k) [&] { const auto r2 = rng.uniform(1, 6); const auto r0 = rng.uniform(-2, 9); return w.X.emplace_back(r0, 1.2, r2); }();
   return w;
 }
 

@@ -244,14 +244,14 @@ TEST(Decomposition, TranslationAlongNormal) {
   double max_n = 0, max_t = 0, max_r = 0;
   for (int i = 0; i < 200; ++i) {
     const Mat3 R = rng.rotation(0.3);
-    const Vec3 n = Vec3(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1).normalized();
+    const Vec3 n = [&] { const auto r1 = rng.uniform(-0.2, 0.2); const auto r0 = rng.uniform(-0.2, 0.2); return Vec3(r0, r1, 1); }().normalized();
     const Real d = rng.uniform(1, 3);
     const Vec3 t = rng.uniform(-0.5, 0.5) * d * (R * n);  // moving along the normal
     if (t.norm() < 0.05) continue;
     const Mat3 H = R + t * n.transpose() / d;
     std::vector<Vec2> xa, xb;
     for (int j = 0; j < 8; ++j) {
-      const Vec2 p(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+      const Vec2 p = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
       const Vec3 m = H * Vec3(p.x(), p.y(), 1);
       xa.push_back(p);
       xb.push_back(Vec2(m.x() / m.z(), m.y() / m.z()));
@@ -271,14 +271,14 @@ TEST(Decomposition, TranslationAlongNormal) {
   max_n = max_t = max_r = 0;
   for (int i = 0; i < 500; ++i) {
     const Mat3 R = rng.rotation(0.3);
-    const Vec3 n = Vec3(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 1).normalized();
+    const Vec3 n = [&] { const auto r1 = rng.uniform(-0.2, 0.2); const auto r0 = rng.uniform(-0.2, 0.2); return Vec3(r0, r1, 1); }().normalized();
     const Real d = rng.uniform(1, 3);
     const Real tilt = std::exp(rng.uniform(std::log(1e-9), std::log(1e-3)));
     const Vec3 t = (i % 2 ? 0.3 : -0.3) * d * (test::axis_angle(rng.unit_vector(), tilt) * (R * n));
     const Mat3 H = R + t * n.transpose() / d;
     std::vector<Vec2> xa, xb;
     for (int j = 0; j < 8; ++j) {
-      const Vec2 p(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+      const Vec2 p = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
       const Vec3 m = H * Vec3(p.x(), p.y(), 1);
       xa.push_back(p);
       xb.push_back(Vec2(m.x() / m.z(), m.y() / m.z()));
@@ -302,7 +302,7 @@ TEST(Decomposition, PureRotation) {
     const Mat3 R = rng.rotation(1.0);
     std::vector<Vec2> xa, xb;
     for (int j = 0; j < 6; ++j) {
-      const Vec2 p(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+      const Vec2 p = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
       const Vec3 m = R * Vec3(p.x(), p.y(), 1);
       if (m.z() <= 0) continue;
       xa.push_back(p);

@@ -163,8 +163,8 @@ TEST(Fundamental, NoisyPixelStatistics) {
     to_pixels(K, s.xb);
     to_pixels(K, s.ha);
     to_pixels(K, s.hb);
-    for (auto& p : s.xa) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
-    for (auto& p : s.xb) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
+    for (auto& p : s.xa) p += rng.gauss_vec2(sigma);
+    for (auto& p : s.xb) p += rng.gauss_vec2(sigma);
     Mat3 F;
     ASSERT_EQ(estimate_fundamental_8pt(s.xa.data(), s.xb.data(), n, F), Status::Ok);
     for (size_t i = 0; i < s.ha.size(); ++i) dist.push_back(epipolar_distance(F, s.ha[i], s.hb[i]));
@@ -188,7 +188,7 @@ TEST(FundamentalDegenerate, AllPointsOnOnePlane) {
     TwoViewScene s;
     const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
     const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const Vec3 nrm = Vec3(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1).normalized();
+    const Vec3 nrm = [&] { const auto r1 = rng.uniform(-0.8, 0.8); const auto r0 = rng.uniform(-0.8, 0.8); return Vec3(r0, r1, -1); }().normalized();
     const int n = rng.integer(8, 40);
     if (!project_all(a, b, random_points_on_plane(rng, nrm, rng.uniform(-0.3, 0.3), n, 1.0), n, s)) continue;
     Mat3 F = Mat3::Identity();
@@ -227,18 +227,18 @@ TEST(FundamentalDegenerate, CollinearDuplicatesTooFew) {
   for (int c = 0; c < kCases; ++c) {
     const int n = rng.integer(8, 30);
     std::vector<Vec2> a(n), b(n);
-    for (int i = 0; i < n; ++i) b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    for (int i = 0; i < n; ++i) b[i] = rng.uniform_vec2(-1, 1, -1, 1);
     Mat3 F = Mat3::Identity();
     // Collinear in a.
-    const Vec2 p(rng.uniform(-1, 1), rng.uniform(-1, 1));
-    const Vec2 dir = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Vec2 p = rng.uniform_vec2(-1, 1, -1, 1);
+    const Vec2 dir = rng.uniform_vec2(-1, 1, -1, 1).normalized();
     for (int i = 0; i < n; ++i) a[i] = p + rng.uniform(-1, 1) * dir;
     EXPECT_EQ(estimate_fundamental_8pt(a.data(), b.data(), n, F), Status::Degenerate);
     expect_zero(F);
     EXPECT_EQ(estimate_fundamental_8pt(b.data(), a.data(), n, F), Status::Degenerate);
     expect_zero(F);
     // Only 7 distinct points in a.
-    for (int i = 0; i < n; ++i) a[i] = (i < 7) ? Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)) : a[i % 7];
+    for (int i = 0; i < n; ++i) a[i] = (i < 7) ? rng.uniform_vec2(-1, 1, -1, 1) : a[i % 7];
     EXPECT_EQ(estimate_fundamental_8pt(a.data(), b.data(), n, F), Status::Degenerate);
     expect_zero(F);
     // Too few.

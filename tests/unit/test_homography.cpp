@@ -28,7 +28,7 @@ struct PlanarScene {
 
 Vec3 random_plane_normal(Rng& rng) {
   // Facing the cameras (which look along +z towards the origin), up to ~60 degrees.
-  return Vec3(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1).normalized();
+  return [&] { const auto r1 = rng.uniform(-0.8, 0.8); const auto r0 = rng.uniform(-0.8, 0.8); return Vec3(r0, r1, -1); }().normalized();
 }
 
 bool make_planar_scene(Rng& rng, int n, int m, PlanarScene& s) {
@@ -84,7 +84,7 @@ TEST(Conditioning, CentroidAndMeanDistance) {
     const int n = rng.integer(2, 60);
     std::vector<Vec2> x(n);
     const Real sc = std::pow(10.0, rng.uniform(-3, 3));
-    for (auto& p : x) p = Vec2(rng.uniform(-1, 1) * sc + 5 * sc, rng.uniform(-1, 1) * sc);
+    for (auto& p : x) p = [&] { const auto r1 = rng.uniform(-1, 1) * sc; const auto r0 = rng.uniform(-1, 1) * sc + 5 * sc; return Vec2(r0, r1); }();
     Conditioning k;
     ASSERT_EQ(hartley_conditioning(x.data(), n, k), Status::Ok);
     Vec2 m = Vec2::Zero();
@@ -213,8 +213,8 @@ TEST(Homography, NoisyPixelStatistics) {
     to_pixels(K, s.xb);
     to_pixels(K, s.ha);
     to_pixels(K, s.hb);
-    for (auto& p : s.xa) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
-    for (auto& p : s.xb) p += Vec2(rng.gauss(sigma), rng.gauss(sigma));
+    for (auto& p : s.xa) p += rng.gauss_vec2(sigma);
+    for (auto& p : s.xb) p += rng.gauss_vec2(sigma);
     Mat3 H;
     ASSERT_EQ(estimate_homography_dlt(s.xa.data(), s.xb.data(), n, H), Status::Ok);
     // Held-out points: noise-free truth in a and b.
@@ -251,7 +251,7 @@ TEST(HomographyDegenerate, TooFewPointsAndArguments) {
   Rng rng(5);
   std::vector<Vec2> ra(kMaxCorrespondences), rb(kMaxCorrespondences);
   for (Count i = 0; i < kMaxCorrespondences; ++i) {
-    ra[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+    ra[i] = rng.uniform_vec2(-1, 1, -1, 1);
     rb[i] = Vec2(2 * ra[i].x() + 0.1, ra[i].y() - 0.3);
   }
   EXPECT_EQ(estimate_homography_dlt(ra.data(), rb.data(), kMaxCorrespondences, H), Status::Ok);
@@ -305,12 +305,12 @@ TEST(HomographyDegenerate, DuplicatedPoints) {
   for (int c = 0; c < kCases; ++c) {
     // 4..10 correspondences with only 3 distinct positions in a (or in b).
     const int n = rng.integer(4, 10);
-    Vec2 base[3] = {Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)), Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)),
-                    Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1))};
+    Vec2 base[3] = {rng.uniform_vec2(-1, 1, -1, 1), rng.uniform_vec2(-1, 1, -1, 1),
+                    rng.uniform_vec2(-1, 1, -1, 1)};
     std::vector<Vec2> a(n), b(n);
     for (int i = 0; i < n; ++i) {
       a[i] = base[i % 3];
-      b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+      b[i] = rng.uniform_vec2(-1, 1, -1, 1);
     }
     Mat3 H = Mat3::Identity();
     const bool in_b = (c % 2) == 1;
@@ -330,10 +330,10 @@ TEST(HomographyDegenerate, DuplicatedPoints) {
 TEST(HomographyDegenerate, CollinearPoints) {
   Rng rng(202);
   for (int c = 0; c < kCases; ++c) {
-    const Vec2 p(rng.uniform(-1, 1), rng.uniform(-1, 1));
-    const Vec2 dir = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
-    const Vec2 q(rng.uniform(-1, 1), rng.uniform(-1, 1));
-    const Vec2 dir2 = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Vec2 p = rng.uniform_vec2(-1, 1, -1, 1);
+    const Vec2 dir = rng.uniform_vec2(-1, 1, -1, 1).normalized();
+    const Vec2 q = rng.uniform_vec2(-1, 1, -1, 1);
+    const Vec2 dir2 = rng.uniform_vec2(-1, 1, -1, 1).normalized();
     const int kind = c % 3;
     Mat3 H = Mat3::Identity();
     if (kind == 0) {
@@ -342,7 +342,7 @@ TEST(HomographyDegenerate, CollinearPoints) {
       std::vector<Vec2> a(n), b(n);
       for (int i = 0; i < n; ++i) {
         a[i] = p + rng.uniform(-1, 1) * dir;
-        b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1));
+        b[i] = rng.uniform_vec2(-1, 1, -1, 1);
       }
       EXPECT_EQ(estimate_homography_dlt(a.data(), b.data(), n, H), Status::Degenerate) << c;
       expect_zero(H);
@@ -416,8 +416,8 @@ TEST(HomographyDegenerate, RandomGarbageNeverNonFinite) {
     std::vector<Vec2> a(std::max(n, 1)), b(std::max(n, 1));
     const Real sc = std::pow(10.0, rng.uniform(-8, 12));
     for (int i = 0; i < n; ++i) {
-      a[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)) * sc;
-      b[i] = Vec2(rng.uniform(-1, 1), rng.uniform(-1, 1)) * sc;
+      a[i] = rng.uniform_vec2(-1, 1, -1, 1) * sc;
+      b[i] = rng.uniform_vec2(-1, 1, -1, 1) * sc;
       if (rng.integer(0, 5) == 0) b[i] = a[i];
     }
     Mat3 H;

@@ -26,7 +26,7 @@ IbvsScene make_setup() {
   IbvsScene st;
   test::Rng rng(42);
   for (int i = 0; i < 8; ++i)
-    st.X.emplace_back(rng.uniform(-0.25, 0.25), rng.uniform(-0.2, 0.2), rng.uniform(0, 0.2));
+    [&] { const auto r2 = rng.uniform(0, 0.2); const auto r1 = rng.uniform(-0.2, 0.2); const auto r0 = rng.uniform(-0.25, 0.25); return st.X.emplace_back(r0, r1, r2); }();
   st.goal = test::ctl::look_at(Vec3(0, 0, -1), Vec3(0, 0, 0));
   st.s_star = test::ctl::project_all(st.goal, st.X);
   for (auto& X : st.X) st.Z_star.push_back(st.goal.to_cam(X).z());

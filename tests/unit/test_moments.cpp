@@ -37,7 +37,7 @@ TEST(Moments, RandomMatchesBruteForce) {
   for (int trial = 0; trial < 20; ++trial) {
     const int n = rng.integer(3, 64);
     std::vector<Vec2> p;
-    for (int i = 0; i < n; ++i) p.emplace_back(rng.uniform(-0.4, 0.4), rng.uniform(-0.3, 0.3));
+    for (int i = 0; i < n; ++i) [&] { const auto r1 = rng.uniform(-0.3, 0.3); const auto r0 = rng.uniform(-0.4, 0.4); return p.emplace_back(r0, r1); }();
     Moments m;
     ASSERT_EQ(compute_moments(p.data(), n, m), Status::Ok);
     double xg = 0, yg = 0;

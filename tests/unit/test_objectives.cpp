@@ -80,10 +80,9 @@ TEST(AreaObjective, InteractionMatrixFrontoParallelFD) {
   for (int trial = 0; trial < 10; ++trial) {
     const double Z0 = rng.uniform(0.8, 3.0);
     std::vector<Vec3> X;
-    const Vec2 off(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    const Vec2 off = rng.uniform_vec2(-0.3, 0.3, -0.3, 0.3);
     for (int i = 0; i < 12; ++i)
-      X.emplace_back(Z0 * (off.x() + rng.uniform(-0.15, 0.2)),
-                     Z0 * (off.y() + rng.uniform(-0.1, 0.15)), Z0);
+      [&] { const auto r1 = Z0 * (off.y() + rng.uniform(-0.1, 0.15)); const auto r0 = Z0 * (off.x() + rng.uniform(-0.15, 0.2)); return X.emplace_back(r0, r1, Z0); }();
     Cam c;  // identity pose: the plane Z = Z0 is fronto-parallel
     const double a_star = rng.uniform(0.05, 0.3);
     auto p = test::ctl::project_all(c, X);
@@ -121,7 +120,7 @@ TEST(AreaObjective, RotationTermsExactFor3DPoints) {
   for (int trial = 0; trial < 10; ++trial) {
     auto Xb = test::random_points_in_box(rng, 10, 0.3);
     std::vector<Vec3> X;
-    const Vec3 shift(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4), 2.0);
+    const Vec3 shift = [&] { const auto r1 = rng.uniform(-0.4, 0.4); const auto r0 = rng.uniform(-0.4, 0.4); return Vec3(r0, r1, 2.0); }();
     for (auto& q : Xb) X.push_back(q + shift);
     Cam c = test::ctl::look_at(Vec3(0.1, -0.2, 0), Vec3(0.2, 0.1, 2.0), 0.3);
     auto p = test::ctl::project_all(c, X);
@@ -183,10 +182,12 @@ TEST(AreaObjective, GradientAndStatuses) {
 TEST(PointObjective, InteractionMatrixFD) {
   test::Rng rng(21);
   for (int trial = 0; trial < 20; ++trial) {
-    Cam c = test::ctl::look_at(Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), -2),
-                               Vec3(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), 0),
-                               rng.uniform(-1, 1));
-    const Vec3 X(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5));
+    // Draws in g++'s (right-to-left) order, on every compiler (see Rng::uniform_vec2).
+    const Real roll = rng.uniform(-1, 1);
+    const Vec2 target = rng.uniform_vec2(-0.2, 0.2, -0.2, 0.2);
+    const Vec2 centre = rng.uniform_vec2(-1, 1, -1, 1);
+    Cam c = test::ctl::look_at(Vec3(centre.x(), centre.y(), -2), Vec3(target.x(), target.y(), 0), roll);
+    const Vec3 X = [&] { const auto r2 = rng.uniform(-0.5, 0.5); const auto r1 = rng.uniform(-0.5, 0.5); const auto r0 = rng.uniform(-0.5, 0.5); return Vec3(r0, r1, r2); }();
     const Vec3 Xc = c.to_cam(X);
     ASSERT_GT(Xc.z(), 0.5);
     const Vec2 x = c.project(X);
@@ -258,7 +259,7 @@ TEST(OrientationObjective, InteractionMatrixFD) {
       Cam next = test::ctl::look_at(Vec3(0, 0, -2), Vec3(0, 0, 0), rng.uniform(-1, 1));
       Cam cur = next;
       cur.wRc = next.wRc * test::ctl::rot(ang * rng.unit_vector());
-      cur.wtc = next.wtc + Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+      cur.wtc = next.wtc + [&] { const auto r2 = rng.uniform(-1, 1); const auto r1 = rng.uniform(-1, 1); const auto r0 = rng.uniform(-1, 1); return Vec3(r0, r1, r2); }();
       const Vec3 tu = thetau_of(cur, next);
       EXPECT_NEAR(tu.norm(), ang, 1e-9);
       OrientationObjective o;

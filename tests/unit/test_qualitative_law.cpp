@@ -30,7 +30,7 @@ Scene make_scene(std::uint64_t seed = 1) {
   test::Rng rng(seed);
   for (int i = 0; i < 16; ++i) {
     const double z = (i % 2 == 0) ? 0.0 : 0.15;
-    s.X.emplace_back(rng.uniform(-0.22, 0.22), rng.uniform(-0.15, 0.15), z);
+    [&] { const auto r1 = rng.uniform(-0.15, 0.15); const auto r0 = rng.uniform(-0.22, 0.22); return s.X.emplace_back(r0, r1, z); }();
   }
   s.next = test::ctl::look_at(Vec3(0, 0, -1.0), Vec3(0, 0, 0));
   s.d_next = 1.0;
@@ -259,7 +259,7 @@ TEST(QualitativeLaw, ZAndYawClosedLoop) {
   Scene s;
   test::Rng rng(9);
   for (int i = 0; i < 12; ++i)
-    s.X.emplace_back(rng.uniform(-0.25, 0.25), rng.uniform(-0.12, 0.12), rng.uniform(0, 0.3));
+    [&] { const auto r2 = rng.uniform(0, 0.3); const auto r1 = rng.uniform(-0.12, 0.12); const auto r0 = rng.uniform(-0.25, 0.25); return s.X.emplace_back(r0, r1, r2); }();
   s.next = test::ctl::look_at(Vec3(0, 0, -1.2), Vec3(0, 0, 0));
   s.d_next = 1.2;
   Cam cam = s.next.moved((Vec6() << 0, 0, -1.3, 0, 0.15, 0).finished(), 1.0);

@@ -183,7 +183,7 @@ TEST(Rotation, ExpSE3MatchesMatrixExponential) {
   test::Rng rng(99);
   double max_r = 0, max_t = 0;
   for (int i = 0; i < 1000; ++i) {
-    const Vec3 rho(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    const Vec3 rho = [&] { const auto r2 = rng.uniform(-1, 1); const auto r1 = rng.uniform(-1, 1); const auto r0 = rng.uniform(-1, 1); return Vec3(r0, r1, r2); }();
     const double angle = i % 3 == 0 ? std::exp(rng.uniform(-25, -1)) : rng.uniform(0, 3.1);
     const Vec3 phi = angle * rng.unit_vector();
     Vec6 v;

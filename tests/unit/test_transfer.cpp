@@ -46,7 +46,7 @@ bool make_scene(Rng& rng, int n, bool planar, ThreeViews& s) {
   s.b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
   s.c = random_camera_looking_at_origin(rng, 3, 6, 0.15);
   if (planar) {
-    const Vec3 nrm = Vec3(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), -1).normalized();
+    const Vec3 nrm = [&] { const auto r1 = rng.uniform(-0.8, 0.8); const auto r0 = rng.uniform(-0.8, 0.8); return Vec3(r0, r1, -1); }().normalized();
     s.X = random_points_on_plane(rng, nrm, rng.uniform(-0.3, 0.3), n, 1.0);
   } else {
     s.X = random_points_in_box(rng, n, 1.0);
@@ -59,7 +59,7 @@ void to_pixels(const Intrinsics& K, std::vector<Vec2>& v) {
 }
 
 void add_noise(Rng& rng, Real sigma, std::vector<Vec2>& v) {
-  for (auto& x : v) x += Vec2(rng.gauss(sigma), rng.gauss(sigma));
+  for (auto& x : v) x += rng.gauss_vec2(sigma);
 }
 
 Real percentile(std::vector<Real> v, Real q) {

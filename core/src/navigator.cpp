@@ -2,6 +2,7 @@
 #include "vmnav/core/nav/navigator.hpp"
 
 #include <cmath>
+#include <cstring>
 
 #include "vmnav/core/control/ground_regulation.hpp"
 #include "vmnav/core/control/ibvs.hpp"
@@ -10,6 +11,7 @@
 #include "vmnav/core/geometry/decomposition.hpp"
 #include "vmnav/core/geometry/rotation.hpp"
 #include "vmnav/core/geometry/transfer.hpp"
+#include "vmnav/core/math/random.hpp"
 
 namespace vmnav {
 namespace {
@@ -20,7 +22,7 @@ bool params_valid(const NavigatorParams& p) {
                         p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max,
                         p.base_offset_m, p.final_k_bearing, p.final_h_approach,
                         p.skip_scale_margin, p.final_ibvs_distance_m, p.transition_time_s,
-                        p.outlier_threshold_px};
+                        p.outlier_threshold_px, p.max_frame_gap_s};
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
@@ -33,7 +35,7 @@ bool params_valid(const NavigatorParams& p) {
          p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages &&
          p.final_converged_ticks >= 1 && p.base_offset_m >= 0 && p.final_k_bearing > 0 &&
          p.final_h_approach > 0 && p.skip_scale_margin >= 0 &&
-         p.final_ibvs_distance_m >= 0 &&
+         p.final_ibvs_distance_m >= 0 && p.max_frame_gap_s >= 0 && p.frozen_frames_to_fault >= 0 &&
          (p.final_servo == FinalServoKind::ImageBased ||
           (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw));
 }
@@ -168,6 +170,30 @@ Vec3 saturate3(const Vec3& v, Real max_norm) {
   return n > max_norm ? Vec3(v * (max_norm / n)) : v;
 }
 
+// The last command should visibly move the camera: above 1 % of a limit (a smaller one may
+// not move the robot at all: sub-LSB on the wire, a motor's deadband, the last millimetres).
+bool commands_motion(const Vec6& v, const NavigatorParams& p) {
+  return v.head<3>().norm() > static_cast<Real>(0.01) * p.v_max ||
+         v.tail<3>().norm() > static_cast<Real>(0.01) * p.w_max;
+}
+
+// FNV-style chain through mix64 over the frame's count, ids and coordinate bit patterns
+// (integer arithmetic: the same on every target).
+std::uint64_t frame_hash(const TrackedFrame& frame) {
+  static_assert(sizeof(Real) == sizeof(std::uint64_t), "the hash reads a coordinate's 64 bits");
+  std::uint64_t h = math::mix64(static_cast<std::uint64_t>(frame.count));
+  for (Count k = 0; k < frame.count; ++k) {
+    std::uint64_t u = 0;
+    std::uint64_t w = 0;
+    std::memcpy(&u, &frame.points[k].xp.x(), sizeof u);
+    std::memcpy(&w, &frame.points[k].xp.y(), sizeof w);
+    h = math::mix64(h ^ static_cast<std::uint64_t>(static_cast<std::uint32_t>(frame.points[k].id)));
+    h = math::mix64(h ^ u);
+    h = math::mix64(h ^ w);
+  }
+  return h;
+}
+
 }  // namespace
 
 Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
@@ -190,6 +216,10 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   resuming_ = false;
   transition_ = false;
   ground_switch_pending_ = false;
+  frame_hash_ = 0;
+  has_frame_hash_ = false;
+  frozen_frames_ = 0;
+  frozen_latched_ = false;
   view_ = SetView{};
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
@@ -262,6 +292,13 @@ Count Navigator::reject_outliers(Count m, Count j) {
     ++kept;
   }
   return kept;
+}
+
+Status Navigator::report_fault(FaultReason reason) {
+  if (reason != FaultReason::OverrunStreak && reason != FaultReason::Watchdog) return Status::InvalidArgument;
+  if (path_ == nullptr || last_.status.state == NavState::Converged) return Status::Ok;
+  (void)fault(reason, Status::Ok);
+  return Status::Ok;
 }
 
 NavOutput Navigator::fault(FaultReason reason, Status detail) {
@@ -541,8 +578,12 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   // 1. Tracking input: validate everything before using anything.
   if (!is_finite(t)) return fault(FaultReason::NonFiniteInput, Status::NonFiniteInput);
   if (has_last_t_ && !(t > last_t_)) return fault(FaultReason::BadInput, Status::InvalidArgument);
+  // A late frame (the source stopped, or the clock jumped): what it shows may be fine, but the
+  // command held meanwhile was not: stop, then the resume rule.
+  const bool gap = has_last_t_ && params_.max_frame_gap_s > 0 && t - last_t_ > params_.max_frame_gap_s;
   last_t_ = t;  // a valid tick time, even if the frame turns out bad
   has_last_t_ = true;
+  if (gap) return fault(FaultReason::FrameGap, Status::Ok);
   if (frame.count < 0 || frame.count > kMaxTrackedPoints)
     return fault(FaultReason::BadInput, Status::CapacityExceeded);
   sorted_count_ = 0;
@@ -561,6 +602,24 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     sorted_ids_[pos] = id;
     sorted_idx_[pos] = k;
     ++sorted_count_;
+  }
+  // A stuck source repeats the same frame: while the robot is commanded to move, the image
+  // must change. Compared by a 64-bit hash of every id and coordinate bit pattern.
+  const std::uint64_t hash = frame_hash(frame);
+  const bool same = has_frame_hash_ && hash == frame_hash_;
+  frame_hash_ = hash;
+  has_frame_hash_ = true;
+  if (!same) {
+    frozen_frames_ = 0;
+    frozen_latched_ = false;  // the image moves again: the resume rule takes over
+  } else if (commands_motion(v_prev_, params_)) {
+    ++frozen_frames_;
+  }
+  if (params_.frozen_frames_to_fault > 0 &&
+      (frozen_latched_ || frozen_frames_ >= params_.frozen_frames_to_fault)) {
+    frozen_latched_ = true;  // held while the frame stays the same (no pulses of motion)
+    frozen_frames_ = 0;
+    return fault(FaultReason::FrozenInput, Status::Ok);
   }
   NavOutput out{};
   out.status = last_.status;

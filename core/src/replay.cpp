@@ -226,6 +226,8 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.reject_outliers = r.boolean();
   q.outlier_threshold_px = r.real();
   q.robust_iterations = r.i32();
+  q.max_frame_gap_s = r.real();
+  q.frozen_frames_to_fault = r.i32();
   if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
       final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
     r.mark_bad();

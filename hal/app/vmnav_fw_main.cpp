@@ -388,6 +388,12 @@ int main(int argc, char** argv) {
     }
     source = &repeat_source;
     if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] features: %s\n", msg.c_str());
+    // The same frame every tick on purpose (a bench): the stuck-source check would stop it.
+    if (!o.path.empty() && params.frozen_frames_to_fault > 0) {
+      params.frozen_frames_to_fault = 0;
+      if (g_navigator.load(&g_path, params) != Status::Ok) return 2;
+      if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] repeat source: frozen-input check off\n");
+    }
   } else if (o.features != "none") {
     return usage_error("--features: none, unix:SOCKET or repeat:FILE");
   }
@@ -442,9 +448,10 @@ int main(int argc, char** argv) {
   print_can_counters(stderr, port->counters(), port->bus_state());
   const NavigationTaskCounters& nc = nav_task.counters();
   (void)std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
-                     "%llu sink failures; final state %s (fault: %s)\n",
+                     "%llu sink failures, %llu overrun-streak faults, %llu watchdog faults; final state %s (fault: %s)\n",
                      static_cast<unsigned long long>(nc.frames), static_cast<unsigned long long>(nc.no_frame_ticks),
                      static_cast<unsigned long long>(nc.input_timeouts), static_cast<unsigned long long>(nc.sink_failures),
+                     static_cast<unsigned long long>(nc.overrun_faults), static_cast<unsigned long long>(nc.watchdog_faults),
                      to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
   g_executive = nullptr;
   return es == ExecutiveStatus::ClockError ? 5 : 0;

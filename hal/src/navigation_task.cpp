@@ -42,14 +42,34 @@ void NavigationTask::update(const TickContext& tick) {
       ++ticks_without_input_;
       break;
   }
-  (void)tick;
+  // Overrun streak: the previous tick overran if the executive's count grew. A few in a row
+  // mean the commands go out late and stale: stop, and resume only by the navigator's rule.
+  overrun_streak_ = tick.overrun_ticks > overruns_seen_ ? overrun_streak_ + 1 : 0;
+  overruns_seen_ = tick.overrun_ticks;
+  if (config_.overrun_streak_to_fault > 0 && overrun_streak_ >= config_.overrun_streak_to_fault) {
+    overrun_streak_ = 0;
+    if (nav_.report_fault(FaultReason::OverrunStreak) == Status::Ok) {
+      output_ = nav_.last_output();
+      ++counters_.overrun_faults;
+    }
+  }
   if (stopping_ || end_of_stream_) {
     forced_ = wire::OutputGuard::Stopped;
   } else if (!has_input_ || ticks_without_input_ > config_.input_timeout_ticks) {
     forced_ = wire::OutputGuard::NoInput;
     ++counters_.input_timeouts;
+    // The input watchdog: the navigator itself stops (not only the wire), so that when frames
+    // come back it moves again only after its resume rule, from zero.
+    if (has_input_ && !watchdog_reported_) {
+      watchdog_reported_ = true;
+      if (nav_.report_fault(FaultReason::Watchdog) == Status::Ok) {
+        output_ = nav_.last_output();
+        ++counters_.watchdog_faults;
+      }
+    }
   } else {
     forced_ = wire::OutputGuard::None;  // hold the last command between frames
+    watchdog_reported_ = false;
   }
 }
 

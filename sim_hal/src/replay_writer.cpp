@@ -60,6 +60,8 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_u8(b, q.reject_outliers ? 1 : 0);
   put_f64(b, q.outlier_threshold_px);
   put_i32(b, q.robust_iterations);
+  put_f64(b, q.max_frame_gap_s);
+  put_i32(b, q.frozen_frames_to_fault);
   put_f64(b, path.K.fx);
   put_f64(b, path.K.fy);
   put_f64(b, path.K.cx);

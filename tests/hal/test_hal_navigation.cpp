@@ -124,6 +124,74 @@ TEST(NavigationTask, SendsNavigatorOutputHoldsThenTimesOut) {
   EXPECT_TRUE(task.keep_running());
 }
 
+// Issue 7: overruns in a row and the input timeout stop the navigator itself (state Fault,
+// its fault code on the wire), so it moves again only by its resume rule, from zero.
+TEST(NavigationTask, AnOverrunStreakAndTheInputWatchdogStopTheNavigatorItself) {
+  const auto& e = exp1();
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  QueueFeatureSource source;
+  const TrackedFrame f0 = initial_frame();
+  auto frame_at = [&](int k) {  // a live camera: the image changes a little every frame
+    TrackedFrame f = f0;
+    for (Count i = 0; i < f.count; ++i) f.points[i].xp.x() += 1e-3 * k;
+    return f;
+  };
+  NavigationTaskConfig cfg;
+  cfg.input_timeout_ticks = 2;
+  cfg.overrun_streak_to_fault = 3;
+  NavigationTask task(*nav, source, sink, cfg);
+  auto tick = [&](std::uint64_t k, std::uint64_t overruns, bool with_frame) {
+    if (with_frame)
+      source.items.push_back({FeatureResult::NewFrame, frame_at(static_cast<int>(k)), tick_at(k).release});
+    TickContext t = tick_at(k);
+    t.overrun_ticks = overruns;
+    clock.t = t.release;
+    task.read(t);
+    task.update(t);
+    task.write(t);
+    return decode_tick(port.sent, k);
+  };
+  // Two overruns in a row: still moving; the third: OverrunStreak, zero, on the wire.
+  std::uint64_t k = 0;
+  tick(k++, 0, true);
+  tick(k++, 1, true);
+  Decoded d = tick(k++, 2, true);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::None));
+  EXPECT_NE(d.lin.raw[2], 0);
+  d = tick(k++, 3, true);
+  EXPECT_EQ(task.counters().overrun_faults, 1u);
+  EXPECT_EQ(d.st.state, static_cast<int>(NavState::Fault));
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::OverrunStreak));
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
+  // No more overruns: the resume rule (Resuming on the wire), then motion again.
+  int resuming = 0;
+  for (int n = 0; n < 6; ++n) {
+    d = tick(k++, 3, true);
+    resuming += d.st.fault == static_cast<int>(FaultReason::Resuming);
+  }
+  EXPECT_EQ(resuming, static_cast<int>(e.scenario.nav.resume_good_ticks) - 1);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::None));
+  EXPECT_NE(d.lin.raw[2], 0);
+  // Frames stop: held for input_timeout_ticks, then NoInput and the Watchdog fault (once).
+  tick(k++, 3, false);
+  tick(k++, 3, false);
+  d = tick(k++, 3, false);
+  EXPECT_EQ(d.st.guard, static_cast<int>(wire::OutputGuard::NoInput));
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Watchdog));
+  for (int n = 0; n < 5; ++n) tick(k++, 3, false);
+  EXPECT_EQ(task.counters().watchdog_faults, 1u);
+  EXPECT_EQ(nav->status().fault, FaultReason::Watchdog);
+  // Frames back: Resuming first (never the stale command at once).
+  d = tick(k++, 3, true);
+  EXPECT_EQ(d.st.guard, 0);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Resuming));
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
+}
+
 TEST(NavigationTask, NoInputBeforeTheFirstFrameAndStopAtEndOfStream) {
   Navigator nav;  // unloaded: steps report Unloaded, zero velocity
   FakeClock clock;

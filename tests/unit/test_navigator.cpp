@@ -239,6 +239,106 @@ TEST_F(NavigatorTest, ResumeNeedsMConsecutiveGoodTicksAndABadOneRestartsTheCount
   EXPECT_EQ(nav->load(path.get(), params), Status::InvalidArgument);
 }
 
+// Input supervision (issue 7): a frame later than max_frame_gap_s after the previous one is
+// a FrameGap fault, then the resume rule; 0 turns the check off.
+TEST_F(NavigatorTest, ALateFrameIsAFrameGapFaultThenTheResumeRule) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  TrackedFrame moved = *frame;
+  for (Count k = 0; k < moved.count; ++k) moved.points[k].xp.x() += 0.01;  // not frozen
+  ASSERT_FALSE(nav->step(*frame, 0.0).v.isZero(0));
+  NavOutput out = nav->step(moved, 0.0 + params.max_frame_gap_s + 0.01);
+  EXPECT_EQ(out.status.state, NavState::Fault);
+  EXPECT_EQ(out.status.fault, FaultReason::FrameGap);
+  EXPECT_TRUE(out.v.isZero(0));
+  Real t = params.max_frame_gap_s + 0.01;
+  for (Count k = 1; k < params.resume_good_ticks; ++k) {
+    out = nav->step((k % 2) ? *frame : moved, t += 0.04);
+    EXPECT_EQ(out.status.fault, FaultReason::Resuming);
+  }
+  out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_FALSE(out.v.isZero(0));
+  // Exactly at the limit is not a gap; off: any gap is accepted.
+  out = nav->step(moved, t += params.max_frame_gap_s);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  params.max_frame_gap_s = 0;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  nav->step(*frame, 0.0);
+  EXPECT_EQ(nav->step(moved, 100.0).status.fault, FaultReason::None);
+  params.max_frame_gap_s = -1;
+  EXPECT_EQ(nav->load(path.get(), params), Status::InvalidArgument);
+}
+
+// A stuck source (the same frame, bit for bit, while the command moves the camera): after
+// frozen_frames_to_fault such frames, FrozenInput, held while the frame stays the same (no
+// pulses of motion), then the resume rule once it changes. Identical frames at rest are fine.
+TEST_F(NavigatorTest, AFrozenFrameWhileMovingIsAFaultHeldUntilTheImageChanges) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  Real t = 0;
+  NavOutput out;
+  // A live camera first (every frame a little different) until the command clearly moves.
+  for (int k = 0; k < 10; ++k) {
+    frame->points[0].xp.x() += 1e-6;
+    out = nav->step(*frame, t += 0.04);
+  }
+  ASSERT_GT(out.v.head<3>().norm(), 0.01 * params.v_max);
+  for (Count k = 1; k < params.frozen_frames_to_fault; ++k) {
+    out = nav->step(*frame, t += 0.04);
+    EXPECT_EQ(out.status.fault, FaultReason::None) << "frame " << k;
+  }
+  out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::FrozenInput);
+  EXPECT_TRUE(out.v.isZero(0));
+  for (int k = 0; k < 20; ++k) {  // still stuck: still stopped, never a pulse of motion
+    out = nav->step(*frame, t += 0.04);
+    EXPECT_EQ(out.status.fault, FaultReason::FrozenInput);
+    EXPECT_TRUE(out.v.isZero(0));
+  }
+  TrackedFrame moved = *frame;
+  moved.points[3].xp.y() += 1e-9;  // one coordinate's bits change: the source is alive
+  out = nav->step(moved, t += 0.04);
+  EXPECT_EQ(out.status.fault, params.resume_good_ticks > 1 ? FaultReason::Resuming : FaultReason::None);
+  // The check is off with 0: the same frame forever keeps the command.
+  params.frozen_frames_to_fault = 0;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  t = 0;
+  for (int k = 0; k < 50; ++k) out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_FALSE(out.v.isZero(0));
+}
+
+// Faults found outside the navigator (the executive's overrun streak, the HAL's input
+// watchdog): the safe state at once, the resume rule after; other reasons are refused.
+TEST_F(NavigatorTest, ReportedFaultsStopAtOnceAndResumeByTheRule) {
+  EXPECT_EQ(nav->report_fault(FaultReason::Watchdog), Status::Ok);  // unloaded: nothing to stop
+  EXPECT_EQ(nav->status().state, NavState::Unloaded);
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  Real t = 0;
+  ASSERT_FALSE(nav->step(*frame, t).v.isZero(0));
+  const std::uint32_t tick = nav->status().tick;
+  EXPECT_EQ(nav->report_fault(FaultReason::TooFewPoints), Status::InvalidArgument);
+  EXPECT_EQ(nav->status().fault, FaultReason::None);
+  for (FaultReason r : {FaultReason::OverrunStreak, FaultReason::Watchdog}) {
+    EXPECT_EQ(nav->report_fault(r), Status::Ok);
+    EXPECT_EQ(nav->last_output().status.state, NavState::Fault);
+    EXPECT_EQ(nav->last_output().status.fault, r);
+    EXPECT_TRUE(nav->last_output().v.isZero(0));
+    EXPECT_EQ(nav->status().tick, tick);  // not a tick
+  }
+  TrackedFrame moved = *frame;
+  for (Count k = 1; k < params.resume_good_ticks; ++k) {
+    moved.points[0].xp.x() += 0.01;
+    EXPECT_EQ(nav->step(moved, t += 0.04).status.fault, FaultReason::Resuming);
+  }
+  moved.points[0].xp.x() += 0.01;
+  const NavOutput out = nav->step(moved, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_LE(out.v.head<3>().norm(), params.dv_max * (1 + 1e-12));  // from zero, rate-limited
+}
+
 // Property test (issue 7): 100 000 random and degenerate frames -- 0-3 points, duplicated ids
 // and coordinates, collinear points, NaN, Inf, denormals, huge values, bad counts and times,
 // and perturbed real views -- through one navigator: the velocity is always finite, exactly

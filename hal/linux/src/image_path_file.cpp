@@ -45,6 +45,8 @@ const ParamField kParamFields[] = {
     {"dv_max", Kind::Real, &NavigatorParams::dv_max, nullptr, nullptr},
     {"dw_max", Kind::Real, &NavigatorParams::dw_max, nullptr, nullptr},
     {"transition_time_s", Kind::Real, &NavigatorParams::transition_time_s, nullptr, nullptr},
+    {"max_frame_gap_s", Kind::Real, &NavigatorParams::max_frame_gap_s, nullptr, nullptr},
+    {"frozen_frames_to_fault", Kind::Count, nullptr, &NavigatorParams::frozen_frames_to_fault, nullptr},
     {"reject_outliers", Kind::Bool, nullptr, nullptr, &NavigatorParams::reject_outliers},
     {"outlier_threshold_px", Kind::Real, &NavigatorParams::outlier_threshold_px, nullptr, nullptr},
     {"robust_iterations", Kind::Count, nullptr, &NavigatorParams::robust_iterations, nullptr},

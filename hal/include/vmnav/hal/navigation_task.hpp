@@ -4,7 +4,9 @@
 //   read:   poll the feature source (newest frame, non-blocking)
 //   update: on a new frame, step the navigator at the frame's capture time; without one,
 //           hold the last command for up to input_timeout_ticks ticks, then send zero
-//           (guard NoInput) until frames come back
+//           (guard NoInput) until frames come back, and report FaultReason::Watchdog to the
+//           navigator (so it resumes by its resume rule, from zero); overrun_streak_to_fault
+//           overruns in a row report FaultReason::OverrunStreak the same way
 //   write:  send velocity + status (every tick, zero included) with deadline
 //           release + send_budget; the status flag "stepped" marks the first tick that
 //           delivers a new navigator output (the step's own tick, or the next complete one
@@ -25,6 +27,7 @@ struct NavigationTaskConfig {
   std::uint32_t input_timeout_ticks{10};  ///< ticks without a frame before zero is forced
   Nanoseconds send_budget{0};             ///< deadline = release + budget; <= 0: one period
   bool stop_at_end_of_stream{true};       ///< EndOfStream ends the run (after one more tick)
+  std::uint32_t overrun_streak_to_fault{3}; ///< consecutive overrun ticks -> OverrunStreak; 0: off
 };
 
 struct NavigationTaskCounters {
@@ -34,6 +37,8 @@ struct NavigationTaskCounters {
   std::uint64_t source_errors{0};
   std::uint64_t input_timeouts{0};     ///< ticks sent as zero for lack of input
   std::uint64_t sink_failures{0};      ///< ticks whose sink write did not return Ok
+  std::uint64_t overrun_faults{0};     ///< OverrunStreak reported to the navigator
+  std::uint64_t watchdog_faults{0};    ///< Watchdog (input timeout) reported to the navigator
 };
 
 class NavigationTask final : public PeriodicTask {
@@ -72,6 +77,9 @@ class NavigationTask final : public PeriodicTask {
   /// "stepped" stays set until it is (a dropped tick does not hide the answer to a frame).
   bool undelivered_{false};
   std::uint32_t ticks_without_input_{0};
+  std::uint64_t overruns_seen_{0};     ///< tick.overrun_ticks at the previous tick
+  std::uint32_t overrun_streak_{0};    ///< consecutive ticks that followed an overrun
+  bool watchdog_reported_{false};      ///< this input timeout was reported (once per episode)
   bool has_input_{false};      ///< at least one frame since start (before: NoInput)
   bool end_of_stream_{false};
   bool running_{true};

@@ -86,6 +86,15 @@ struct NavigatorParams {
   // over this time with a C1 smooth step (Mansard, Remazeilles, Chaumette 2009). 0: off.
   Real transition_time_s{0.4};
 
+  // Input supervision (issue 7): faults the frames themselves do not show.
+  Real max_frame_gap_s{0.5};        ///< a frame more than this after the previous one is a
+                                    ///< FrameGap fault (frames stopped or came late, or the clock
+                                    ///< jumped): the resume rule follows. 0: off [s]
+  Count frozen_frames_to_fault{5};  ///< this many frames in a row bit-identical to the one
+                                    ///< before (ids and coordinates) while the command was above
+                                    ///< 1 % of v_max or w_max: FrozenInput (a stuck camera or tracker; a real
+                                    ///< camera's noise always changes some bit). 0: off
+
   // Velocity limits (METHOD.md 6.4), applied in this order: saturation, then rate limit.
   Real v_max{0.5};                 ///< |v| limit [m/s]
   Real w_max{0.5};                 ///< |omega| limit [rad/s]
@@ -186,6 +195,16 @@ class Navigator {
   NavOutput step(const TrackedFrame& frame, Real t);
 
   const NavStatus& status() const { return last_.status; }
+  /// The output of the last step() or report_fault().
+  const NavOutput& last_output() const { return last_; }
+
+  /// A fault detected outside the navigator: FaultReason::OverrunStreak (the executive) or
+  /// FaultReason::Watchdog (the HAL's input timeout or a watchdog). The navigator enters the
+  /// safe state at once (last_output(): zero velocity, state Fault, that reason) and the next
+  /// steps follow the resume rule, as after its own faults. Not a tick (status.tick unchanged).
+  /// Unloaded or Converged: the velocity is zero already, nothing changes (the motion is over,
+  /// or never began). Returns Ok, or InvalidArgument (nothing changed) for any other reason.
+  Status report_fault(FaultReason reason);
   /// The parameters of the last successful load (defaults before).
   const NavigatorParams& params() const { return params_; }
 
@@ -246,6 +265,10 @@ class Navigator {
   Vec6 transition_offset_{Vec6::Zero()};
   Real transition_t0_{0};
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
+  std::uint64_t frame_hash_{0};    ///< hash of the last frame's ids and coordinate bits
+  bool has_frame_hash_{false};
+  Count frozen_frames_{0};         ///< consecutive frames equal to the one before, while moving
+  bool frozen_latched_{false};     ///< FrozenInput raised: held until the frame changes
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

@@ -4,7 +4,7 @@
 // prove it computes the same bits (issue 6; toolchain/README.md).
 //
 // File (all little-endian, doubles as their IEEE-754 bit patterns):
-//   header   "VMRP", u32 version = 1, u32 setup_bytes, u32 tick_count
+//   header   "VMRP", u32 version (kVersion), u32 setup_bytes, u32 tick_count
 //   setup    (setup_bytes) NavigatorParams, then the ImagePath (see replay.cpp for the order)
 //   ticks    tick_count x { u32 record_bytes, f64 t, i32 count, count x {i32 id, f64 u, f64 v},
 //                           u64 output hash of that tick }
@@ -26,7 +26,7 @@
 
 namespace vmnav::replay {
 
-constexpr std::uint32_t kVersion = 2;  ///< 2: resume rule, transition, outlier rejection
+constexpr std::uint32_t kVersion = 3;  ///< 2: resume rule, transition, outlier rejection; 3: input supervision
 constexpr std::size_t kHeaderBytes = 16;
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 

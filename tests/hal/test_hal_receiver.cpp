@@ -189,3 +189,33 @@ TEST(CommandReceiver, DeadmanZeroesLatchesAndNeedsFreshStream) {
   EXPECT_EQ(rx.state(), ReceiverState::Active);
   EXPECT_NEAR(rx.update(t)[0], 0.05, 1e-12);
 }
+
+// A stuck sender (or a replay) repeats the last command accepted before the deadman: that
+// command never unlatches the receiver, even with resync_commands = 1 (the simulation's
+// setting); a new counter does. (Found by the simulation's CAN "stuck" failure: the robot
+// moved one tick in four on the old command.)
+TEST(CommandReceiver, TheLastCommandBeforeTheDeadmanNeverUnlatches) {
+  CommandReceiver rx;
+  ReceiverConfig c = config();
+  c.resync_commands = 1;
+  ASSERT_EQ(rx.configure(c), WireStatus::Ok);
+  Stream s;
+  std::int64_t t = 0;
+  TickFrames last;
+  for (int k = 0; k < 4; ++k, t += 40 * kMs) feed(rx, last = s.next(twist(0.3)), t);
+  ASSERT_EQ(rx.state(), ReceiverState::Active);
+  for (int k = 0; k < 20; ++k, t += 40 * kMs) {
+    const RxVerdict v = feed(rx, last, t);  // the same frames again and again
+    EXPECT_EQ(v, RxVerdict::Duplicate) << k;
+    const bool zero = rx.update(t).isZero(0);
+    if (k >= 3) {
+      EXPECT_TRUE(zero) << "tick " << k << ": the stuck command moved the robot";
+    }
+  }
+  EXPECT_EQ(rx.state(), ReceiverState::Latched);
+  EXPECT_EQ(rx.counters().deadman_trips, 1u);
+  EXPECT_GE(rx.counters().duplicates, 20u);
+  EXPECT_EQ(feed(rx, s.next(twist(0.2)), t), RxVerdict::Accepted);  // the stream moves on
+  EXPECT_EQ(rx.state(), ReceiverState::Active);
+  EXPECT_NEAR(rx.update(t)[0], 0.2, 1e-12);
+}

@@ -31,7 +31,11 @@ void CommandReceiver::latch() {
   state_ = ReceiverState::Latched;
   output_.setZero();
   resync_run_ = 0;
-  has_last_ = false;  // a fresh stream may start at any counter value
+  // A fresh stream may start at any counter value, except the last one accepted: that is the
+  // old command again (a stuck or replaying sender), which must not unlatch the receiver.
+  has_stale_ = has_last_;
+  stale_counter_ = last_counter_;
+  has_last_ = false;
 }
 
 RxVerdict CommandReceiver::on_frame(const CanFrame& frame, std::int64_t rx_ns) {
@@ -113,8 +117,13 @@ RxVerdict CommandReceiver::complete(std::int64_t rx_ns) {
       resync_run_ = step == 1 ? static_cast<std::uint8_t>(resync_run_ + 1) : std::uint8_t{1};
     }
   } else {
+    if (has_stale_ && c == stale_counter_) {
+      ++counters_.duplicates;
+      return RxVerdict::Duplicate;
+    }
     resync_run_ = 1;
   }
+  has_stale_ = false;
   has_last_ = true;
   last_counter_ = c;
   ++counters_.accepted;

@@ -102,6 +102,8 @@ class CommandReceiver {
   bool has_last_{false};            ///< last_counter_ is meaningful (stream or candidate)
   std::uint8_t last_counter_{0};
   std::uint8_t resync_run_{0};      ///< consecutive commands seen while latched
+  bool has_stale_{false};           ///< latched: stale_counter_ is the last command accepted
+  std::uint8_t stale_counter_{0};   ///< ... which may not unlatch (it is the old command)
   std::int64_t last_accept_ns_{0};
   bool has_status_{false};
   StatusFrame status_{};

@@ -78,7 +78,9 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   }
   // The navigator called directly, or behind the whole hardware path (sim_hal.hpp).
   auto make_qualitative = [&](const ImagePath& p, bool must_load) -> std::unique_ptr<Controller> {
-    if (opt.through_hal) return std::make_unique<HalController>(p, sc.nav, sc.sim.dt, must_load);
+    // Injected hardware failures need the hardware path: a scenario with "faults" takes it.
+    if (opt.through_hal || !sc.faults.empty())
+      return std::make_unique<HalController>(p, sc.nav, sc.sim.dt, must_load, sc.faults);
     return std::make_unique<QualitativeController>(p, sc.nav, must_load);
   };
   std::unique_ptr<Controller> ctrl;

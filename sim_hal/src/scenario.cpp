@@ -254,12 +254,16 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.dv_max = o.num("dv_max", n.dv_max);
   n.dw_max = o.num("dw_max", n.dw_max);
   n.transition_time_s = o.num("transition_time_s", n.transition_time_s);
+  n.max_frame_gap_s = o.num("max_frame_gap_s", n.max_frame_gap_s);
+  n.frozen_frames_to_fault = o.int32("frozen_frames_to_fault", n.frozen_frames_to_fault);
   n.reject_outliers = o.boolean("reject_outliers", n.reject_outliers);
   n.outlier_threshold_px = o.num("outlier_threshold_px", n.outlier_threshold_px);
   n.robust_iterations = o.int32("robust_iterations", n.robust_iterations);
   if (!(n.outlier_threshold_px > 0)) o.fail_key("outlier_threshold_px", "must be > 0");
   if (n.robust_iterations < 1 || n.robust_iterations > 1000) o.fail_key("robust_iterations", "must be in [1, 1000]");
   if (!(n.transition_time_s >= 0)) o.fail_key("transition_time_s", "must be >= 0");
+  if (!(n.max_frame_gap_s >= 0)) o.fail_key("max_frame_gap_s", "must be >= 0 (0: off)");
+  if (n.frozen_frames_to_fault < 0) o.fail_key("frozen_frames_to_fault", "must be >= 0 (0: off)");
   if (!(n.p > 0 && n.p < 1)) o.fail_key("p", "must be in (0, 1)");
   if (!(n.alpha_px >= 0)) o.fail_key("alpha_px", "must be >= 0");
   if (!(n.select_fraction > 0 && n.select_fraction <= 1)) o.fail_key("select_fraction", "must be in (0, 1]");
@@ -341,6 +345,77 @@ const char* dof_to_string(DofSelection d) {
 }
 
 namespace {
+// "faults" (docs/scenario-format.md): windows of failure types, tick delays, clock jumps.
+std::vector<FailureWindow> parse_failure_windows(Obj& parent, const std::string& key, bool can_port) {
+  std::vector<FailureWindow> out;
+  if (!parent.has(key)) return out;
+  const json& arr = parent.at(key);
+  if (!arr.is_array()) parent.fail_key(key, "must be an array of failure windows");
+  for (std::size_t k = 0; k < arr.size(); ++k) {
+    Obj w(arr[k], parent.sub(key + "[" + std::to_string(k) + "]"));
+    FailureWindow fw;
+    const std::string type = w.str("type", "");
+    if (!failure_type_from_string(type.c_str(), fw.type))
+      w.fail_key("type", "unknown value '" + type +
+                             "' (ok | off | stuck | garbage | wrong | slow | delayed | intermittent" +
+                             (can_port ? " | bus_off)" : ")"));
+    if (fw.type == FailureType::BusOff && !can_port) w.fail_key("type", "bus_off is a CAN port failure");
+    fw.start_s = w.num("start_s", 0);
+    fw.duration_s = w.num("duration_s", 0);
+    fw.rate = w.num("rate", fw.rate);
+    fw.delay_s = w.num("delay_s", fw.delay_s);
+    fw.period_s = w.num("period_s", fw.period_s);
+    if (!(fw.start_s >= 0)) w.fail_key("start_s", "must be >= 0");
+    if (!(fw.duration_s >= 0)) w.fail_key("duration_s", "must be >= 0 (0: until the end)");
+    if (!(fw.rate >= 0 && fw.rate <= 1)) w.fail_key("rate", "must be in [0, 1]");
+    if (!(fw.delay_s >= 0)) w.fail_key("delay_s", "must be >= 0");
+    if (!(fw.period_s > 0)) w.fail_key("period_s", "must be > 0");
+    w.finish();
+    out.push_back(fw);
+  }
+  return out;
+}
+
+FaultPlan parse_faults(const json& j, const std::string& path) {
+  Obj o(j, path);
+  FaultPlan plan;
+  const long long seed = o.integer("seed", static_cast<long long>(plan.seed));
+  if (seed < 0) o.fail_key("seed", "must be >= 0");
+  plan.seed = static_cast<std::uint64_t>(seed);
+  plan.feature_source = parse_failure_windows(o, "feature_source", false);
+  plan.can_port = parse_failure_windows(o, "can_port", true);
+  if (o.has("tick_delays")) {
+    const json& arr = o.at("tick_delays");
+    if (!arr.is_array()) o.fail_key("tick_delays", "must be an array");
+    for (std::size_t k = 0; k < arr.size(); ++k) {
+      Obj w(arr[k], o.sub("tick_delays[" + std::to_string(k) + "]"));
+      TickDelay d;
+      d.start_s = w.num("start_s", 0);
+      d.duration_s = w.num("duration_s", 0);
+      d.delay_s = w.num_req("delay_s");
+      if (!(d.start_s >= 0 && d.duration_s >= 0)) w.fail("start_s, duration_s must be >= 0");
+      if (!(d.delay_s >= 0)) w.fail_key("delay_s", "must be >= 0");
+      w.finish();
+      plan.tick_delays.push_back(d);
+    }
+  }
+  if (o.has("clock_jumps")) {
+    const json& arr = o.at("clock_jumps");
+    if (!arr.is_array()) o.fail_key("clock_jumps", "must be an array");
+    for (std::size_t k = 0; k < arr.size(); ++k) {
+      Obj w(arr[k], o.sub("clock_jumps[" + std::to_string(k) + "]"));
+      ClockJump c;
+      c.at_s = w.num_req("at_s");
+      c.jump_s = w.num_req("jump_s");
+      if (!(c.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
+      w.finish();
+      plan.clock_jumps.push_back(c);
+    }
+  }
+  o.finish();
+  return plan;
+}
+
 Scenario parse_scenario_unguarded(const std::string& json_text, const std::string& source_name) {
   json root;
   try {
@@ -476,6 +551,7 @@ Scenario parse_scenario_unguarded(const std::string& json_text, const std::strin
     s.finish();
   }
   if (o.has("memory")) parse_memory(o.at("memory"), o.sub("memory"), sc.memory);
+  if (o.has("faults")) sc.faults = parse_faults(o.at("faults"), o.sub("faults"));
   o.finish();
   return sc;
 }

@@ -67,15 +67,19 @@ hal::CanBusState SimCanBus::bus_state() const {
   return bus_off ? hal::CanBusState::BusOff : hal::CanBusState::ErrorActive;
 }
 
-HalController::HalController(const ImagePath& path, const NavigatorParams& params, Real dt, bool must_load)
-    : nav_(std::make_unique<Navigator>()), period_(to_nanoseconds(dt)) {
+HalController::HalController(const ImagePath& path, const NavigatorParams& params, Real dt, bool must_load,
+                             const FaultPlan& faults)
+    : nav_(std::make_unique<Navigator>()), faults_(faults), period_(to_nanoseconds(dt)) {
   const Status s = nav_->load(&path, params);
   if (s != Status::Ok && must_load)
     throw ScenarioError(std::string("Navigator::load failed: ") + vmnav::to_string(s));
   wire::WireConfig wc;
-  sink_ = std::make_unique<hal::CanVelocitySink>(bus_, wc);
+  // The camera and the bus behind their failure injectors (pass-through without windows).
+  source_ = std::make_unique<FaultyFeatureSource>(camera_, faults_.feature_source, faults_.seed, injection_);
+  port_ = std::make_unique<FaultyCanPort>(bus_, faults_.can_port, faults_.seed ^ 0xC0FFEEull, injection_);
+  sink_ = std::make_unique<hal::CanVelocitySink>(*port_, wc);
   hal::NavigationTaskConfig tc;
-  task_ = std::make_unique<hal::NavigationTask>(*nav_, camera_, *sink_, tc);
+  task_ = std::make_unique<hal::NavigationTask>(*nav_, *source_, *sink_, tc);
   wire::ReceiverConfig rc;
   rc.wire = wc;
   // The deadman: a few ticks of the simulation's rate (a real motor controller: 100 ms).
@@ -87,22 +91,41 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
 }
 
 NavOutput HalController::step(const TrackedFrame& frame, Real t) {
+  // Clock jumps: the controller's clock (the camera's stamps, the release times) steps; the
+  // robot's receiver keeps the simulation's time.
+  while (next_jump_ < faults_.clock_jumps.size() && faults_.clock_jumps[next_jump_].at_s <= t) {
+    clock_offset_s_ += faults_.clock_jumps[next_jump_].jump_s;
+    ++next_jump_;
+    ++injection_.clock_jumps;
+  }
+  // Tick delays: this tick starts late (the frame was taken on time).
+  Real delay = 0;
+  for (const TickDelay& d : faults_.tick_delays)
+    if (d.active(t) && d.delay_s > delay) delay = d.delay_s;
+  if (delay > 0) ++injection_.delayed_ticks;
   const hal::Nanoseconds now = to_nanoseconds(t);
-  clock_.set(now);
-  camera_.publish(frame, now);
+  const hal::Nanoseconds release = to_nanoseconds(t + clock_offset_s_);
+  clock_.set(release);
+  camera_.publish(frame, release);
+  source_->set_time(t);
+  port_->set_time(t);
   hal::TickContext ctx;
   ctx.tick = tick_++;
-  ctx.release = now;
-  ctx.wake = now;
+  ctx.release = release;
+  ctx.wake = release + to_nanoseconds(delay);
   ctx.period = period_;
+  ctx.overrun_ticks = overruns_;
+  clock_.set(ctx.wake);
   // read -> update -> write, as the executive runs it on the robot.
   task_->read(ctx);
   task_->update(ctx);
   task_->write(ctx);
-  // The robot's side of the bus: every frame through the reference receiver.
+  // The executive's rule: a tick still running at the next release is an overrun.
+  if (delay >= static_cast<Real>(period_) * 1e-9) ++overruns_;
+  // The robot's side of the bus: every frame through the reference receiver, on its own clock.
   hal::CanFrame f;
   hal::Nanoseconds rx = 0;
-  while (bus_.receive(f, rx) == hal::CanReceiveResult::Ok) receiver_.on_frame(f, rx);
+  while (bus_.receive(f, rx) == hal::CanReceiveResult::Ok) receiver_.on_frame(f, now);
   NavOutput out = task_->last_output();
   commanded_ = out.v;
   out.v = receiver_.update(now);

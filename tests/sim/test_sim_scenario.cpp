@@ -205,3 +205,47 @@ TEST(SimScenario, TooFewSharedPointsIsReported) {
     EXPECT_NE(m.find("M_5"), std::string::npos) << m;
   }
 }
+
+// "faults" (issue 7): every field is read; unknown types and bad values are errors.
+TEST(SimScenario, FaultsBlockIsParsedStrictly) {
+  const nlohmann::json base = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  auto j = base;
+  j["faults"] = nlohmann::json::parse(R"({
+    "seed": 42,
+    "feature_source": [{"type": "stuck", "start_s": 8, "duration_s": 2},
+                       {"type": "intermittent", "start_s": 20, "rate": 0.25}],
+    "can_port": [{"type": "bus_off", "start_s": 5, "duration_s": 1},
+                 {"type": "delayed", "start_s": 30, "duration_s": 1, "delay_s": 0.08}],
+    "tick_delays": [{"start_s": 12, "duration_s": 0.5, "delay_s": 0.05}],
+    "clock_jumps": [{"at_s": 15, "jump_s": -1.5}]})");
+  const Scenario sc = parse_scenario(j.dump(), "test");
+  EXPECT_EQ(sc.faults.seed, 42u);
+  ASSERT_EQ(sc.faults.feature_source.size(), 2u);
+  EXPECT_EQ(sc.faults.feature_source[0].type, FailureType::Stuck);
+  EXPECT_TRUE(sc.faults.feature_source[0].active(9.9));
+  EXPECT_FALSE(sc.faults.feature_source[0].active(10.0));
+  EXPECT_EQ(sc.faults.feature_source[1].type, FailureType::Intermittent);
+  EXPECT_DOUBLE_EQ(sc.faults.feature_source[1].rate, 0.25);
+  EXPECT_TRUE(sc.faults.feature_source[1].active(1e6));  // duration 0: until the end
+  ASSERT_EQ(sc.faults.can_port.size(), 2u);
+  EXPECT_EQ(sc.faults.can_port[0].type, FailureType::BusOff);
+  EXPECT_DOUBLE_EQ(sc.faults.can_port[1].delay_s, 0.08);
+  ASSERT_EQ(sc.faults.tick_delays.size(), 1u);
+  EXPECT_DOUBLE_EQ(sc.faults.tick_delays[0].delay_s, 0.05);
+  ASSERT_EQ(sc.faults.clock_jumps.size(), 1u);
+  EXPECT_DOUBLE_EQ(sc.faults.clock_jumps[0].jump_s, -1.5);
+  EXPECT_TRUE(parse_scenario(base.dump(), "test").faults.empty());
+
+  auto bad = [&](const char* faults_json) {
+    auto b = base;
+    b["faults"] = nlohmann::json::parse(faults_json);
+    return error_of(b.dump());
+  };
+  EXPECT_NE(bad(R"({"feature_source": [{"type": "flaky"}]})").find("unknown value 'flaky'"), std::string::npos);
+  EXPECT_NE(bad(R"({"feature_source": [{"type": "bus_off"}]})").find("CAN port failure"), std::string::npos);
+  EXPECT_NE(bad(R"({"can_port": [{"type": "off", "rate": 2}]})").find("rate"), std::string::npos);
+  EXPECT_NE(bad(R"({"can_port": [{"type": "off", "durration_s": 2}]})").find("unknown key 'durration_s'"),
+            std::string::npos);
+  EXPECT_NE(bad(R"({"tick_delays": [{"start_s": 1}]})").find("delay_s: missing"), std::string::npos);
+  EXPECT_NE(bad(R"({"clock_jumps": {}})").find("must be an array"), std::string::npos);
+}

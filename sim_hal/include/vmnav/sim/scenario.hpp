@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "vmnav/sim/fault_injection.hpp"
 #include "vmnav/core/nav/image_path.hpp"
 #include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/sim/memory_learning.hpp"
@@ -88,6 +89,7 @@ struct Scenario {
   BaselineParams baseline;
   SimParams sim;
   MemorySpec memory;
+  FaultPlan faults;               ///< "faults": hardware failures (runs through the HAL path)
 };
 
 /// Parses a scenario (strict: unknown keys, wrong types and bad values throw ScenarioError

@@ -18,6 +18,7 @@
 #include "vmnav/hal/clock.hpp"
 #include "vmnav/hal/feature_source.hpp"
 #include "vmnav/hal/navigation_task.hpp"
+#include "vmnav/sim/fault_injection.hpp"
 #include "vmnav/sim/controller.hpp"
 #include "vmnav/wire/command_receiver.hpp"
 
@@ -76,8 +77,10 @@ class SimCanBus final : public hal::CanPort {
 class HalController final : public Controller {
  public:
   /// Throws ScenarioError if the path does not load and must_load, or the wire
-  /// configuration is invalid.
-  HalController(const ImagePath& path, const NavigatorParams& params, Real dt, bool must_load = true);
+  /// configuration is invalid. `faults`: the failures injected between camera, controller
+  /// and bus (fault_injection.hpp); empty: the hardware works.
+  HalController(const ImagePath& path, const NavigatorParams& params, Real dt, bool must_load = true,
+                const FaultPlan& faults = FaultPlan{});
   const char* name() const override { return "qualitative"; }
   NavOutput step(const TrackedFrame& frame, Real t) override;
 
@@ -85,12 +88,20 @@ class HalController final : public Controller {
   const wire::CommandReceiver& receiver() const { return receiver_; }
   const Vec6& commanded() const { return commanded_; }  ///< the navigator's own twist
   SimCanBus& bus() { return bus_; }
+  const InjectionCounters& injection() const { return injection_; }
 
  private:
   std::unique_ptr<Navigator> nav_;
   SimClock clock_;
   SimCamera camera_;
   SimCanBus bus_{clock_};
+  FaultPlan faults_;
+  InjectionCounters injection_{};
+  std::unique_ptr<FaultyFeatureSource> source_;
+  std::unique_ptr<FaultyCanPort> port_;
+  Real clock_offset_s_{0};           ///< the controller's clock minus the simulation's (jumps)
+  std::size_t next_jump_{0};
+  std::uint64_t overruns_{0};
   std::unique_ptr<hal::CanVelocitySink> sink_;
   std::unique_ptr<hal::NavigationTask> task_;
   wire::CommandReceiver receiver_;

@@ -1,0 +1,144 @@
+// vmnav/sim/fault_injection.hpp -- failures of the hardware the simulation stands in for
+// (issue 7), as knobs of the scenario file ("faults", docs/scenario-format.md):
+//   - the feature source and the CAN port, each with windows of a failure type named as PX4's
+//     `failure` command names them: ok, off, stuck, garbage, wrong, slow, delayed, intermittent
+//     (and bus_off for the CAN port);
+//   - tick delays (the controller's tick starts late: overruns, missed send deadlines);
+//   - clock jumps (the controller's clock steps forward or back).
+// They act in HalController (sim_hal.hpp), i.e. on the real NavigationTask, wire format and
+// reference receiver. Seeded: the same scenario gives the same run.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <random>
+#include <vector>
+
+#include "vmnav/core/nav/tracked_frame.hpp"
+#include "vmnav/hal/can_port.hpp"
+#include "vmnav/hal/feature_source.hpp"
+
+namespace vmnav::sim {
+
+enum class FailureType : std::uint8_t {
+  Ok = 0,        ///< no failure (a window that does nothing: the reference)
+  Off,           ///< nothing: no frames / every send refused as interface down
+  Stuck,         ///< the last value before the window, again and again (new time stamps)
+  Garbage,       ///< random content (frames: random ids and pixels; CAN: random bytes)
+  Wrong,         ///< plausible but wrong (frames: every id moved to the next point;
+                 ///< CAN: each frame sent under the next frame's id)
+  Slow,          ///< one item per `period_s` gets through (a slow camera, a saturated bus)
+  Delayed,       ///< everything arrives `delay_s` late, in order
+  Intermittent,  ///< each item lost with probability `rate`
+  BusOff,        ///< CAN port only: the controller is bus-off (sends refused as BusOff)
+};
+
+const char* to_string(FailureType t);
+/// "ok", "off", ... "bus_off" -> type; false if unknown.
+bool failure_type_from_string(const char* name, FailureType& out);
+
+struct FailureWindow {
+  FailureType type{FailureType::Ok};
+  Real start_s{0};       ///< simulation time the failure starts [s]
+  Real duration_s{0};    ///< 0: until the end of the run [s]
+  Real rate{0.5};        ///< Intermittent: probability an item is lost [0, 1]
+  Real delay_s{0.2};     ///< Delayed: latency [s]
+  Real period_s{0.2};    ///< Slow: one item per this period [s]
+  bool active(Real t) const { return t >= start_s && (duration_s <= 0 || t < start_s + duration_s); }
+};
+
+struct TickDelay {
+  Real start_s{0}, duration_s{0};  ///< window (duration 0: until the end)
+  Real delay_s{0};                 ///< every tick in the window starts this late [s]
+  bool active(Real t) const { return t >= start_s && (duration_s <= 0 || t < start_s + duration_s); }
+};
+
+struct ClockJump {
+  Real at_s{0};    ///< simulation time of the jump [s]
+  Real jump_s{0};  ///< the controller's clock steps by this (negative: back) [s]
+};
+
+struct FaultPlan {
+  std::vector<FailureWindow> feature_source;
+  std::vector<FailureWindow> can_port;
+  std::vector<TickDelay> tick_delays;
+  std::vector<ClockJump> clock_jumps;
+  std::uint64_t seed{7};
+  bool empty() const {
+    return feature_source.empty() && can_port.empty() && tick_delays.empty() && clock_jumps.empty();
+  }
+};
+
+/// The first window of `windows` active at t (Ok if none).
+const FailureWindow* active_window(const std::vector<FailureWindow>& windows, Real t);
+
+struct InjectionCounters {
+  std::uint64_t frames_in{0};        ///< frames the camera produced
+  std::uint64_t frames_dropped{0};   ///< not delivered (off, slow, intermittent)
+  std::uint64_t frames_altered{0};   ///< delivered changed (stuck, garbage, wrong)
+  std::uint64_t frames_delayed{0};
+  std::uint64_t can_frames_lost{0};  ///< accepted by the port, never delivered (intermittent)
+  std::uint64_t can_frames_altered{0};
+  std::uint64_t can_refused{0};      ///< sends refused (off, bus_off, slow)
+  std::uint64_t delayed_ticks{0};
+  std::uint64_t clock_jumps{0};
+};
+
+/// A hal::FeatureSource in front of another one, failing as the plan's feature_source windows
+/// say. set_time() before each poll(): the simulation's (true) time.
+class FaultyFeatureSource final : public hal::FeatureSource {
+ public:
+  FaultyFeatureSource(hal::FeatureSource& inner, const std::vector<FailureWindow>& windows, std::uint64_t seed,
+                      InjectionCounters& counters)
+      : inner_(inner), windows_(windows), rng_(seed), counters_(counters) {}
+  void set_time(Real t) { t_ = t; }
+  hal::FeatureResult poll(TrackedFrame& frame, hal::Nanoseconds& capture_time) override;
+
+ private:
+  struct Pending {
+    TrackedFrame frame;
+    hal::Nanoseconds capture_time;
+    Real deliver_at;
+  };
+  hal::FeatureSource& inner_;
+  const std::vector<FailureWindow>& windows_;
+  std::mt19937_64 rng_;
+  InjectionCounters& counters_;
+  Real t_{0};
+  TrackedFrame last_good_{};
+  bool has_last_good_{false};
+  Real last_slow_delivery_{-1e300};
+  std::deque<Pending> delayed_;
+};
+
+/// A hal::CanPort in front of another one (the simulated bus), failing as the plan's can_port
+/// windows say. set_time() before each tick.
+class FaultyCanPort final : public hal::CanPort {
+ public:
+  FaultyCanPort(hal::CanPort& inner, const std::vector<FailureWindow>& windows, std::uint64_t seed,
+                InjectionCounters& counters)
+      : inner_(inner), windows_(windows), rng_(seed), counters_(counters) {}
+  void set_time(Real t);
+  hal::CanSendResult send(const hal::CanFrame& frame, hal::Nanoseconds deadline) override;
+  hal::CanReceiveResult receive(hal::CanFrame& frame, hal::Nanoseconds& rx_time) override;
+  hal::CanBusState bus_state() const override;
+  const hal::CanPortCounters& counters() const override { return inner_.counters(); }
+
+ private:
+  struct Pending {
+    hal::CanFrame frame;
+    hal::Nanoseconds deadline;
+    Real deliver_at;
+  };
+  hal::CanPort& inner_;
+  const std::vector<FailureWindow>& windows_;
+  std::mt19937_64 rng_;
+  InjectionCounters& counters_;
+  Real t_{0};
+  hal::CanFrame stuck_[3]{};          ///< the last frame of each of the three ids before Stuck
+  bool has_stuck_[3]{false, false, false};
+  Real last_slow_send_{-1e300};
+  std::deque<Pending> delayed_;
+};
+
+}  // namespace vmnav::sim

@@ -1,0 +1,150 @@
+// Issue 7, fault injection: experiment 1 through the whole hardware path (NavigationTask ->
+// wire format -> simulated bus -> reference receiver -> robot) with one hardware failure in a
+// 2 s window (8 s .. 10 s of a ~45 s run): for the feature source and the CAN port every
+// failure type (PX4's names), tick delays, clock jumps. Asserted for every case: the robot's
+// twist is always finite and within the limits; the failures that leave the controller
+// without valid input or the robot without valid commands stop the robot within a bound and
+// keep it stopped; the run converges after the window (except where said why not).
+// The printed lines are the figures of the README's hazard table.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "vmnav/sim/runner.hpp"
+#include "vmnav/sim/sim_hal.hpp"
+
+using namespace vmnav;
+using namespace vmnav::sim;
+
+namespace {
+
+constexpr Real kStart = 8.0;
+constexpr Real kDuration = 2.0;
+
+enum class Where { Source, Can, TickDelay, ClockJump };
+
+struct Case {
+  const char* name;
+  Where where;
+  FailureType type;
+  Real value;          ///< tick delay / clock jump [s]; unused otherwise
+  Real stop_within_s;  ///< > 0: the robot must be stopped this long after the start ...
+  bool converges;      ///< the run must still converge after the window
+  Real stopped_until_s{kDuration};  ///< ... and stay stopped until this long after the start
+};
+
+std::ostream& operator<<(std::ostream& os, const Case& c) { return os << c.name; }
+
+// clang-format off
+const Case kCases[] = {
+    // The feature source.
+    {"source_ok",           Where::Source, FailureType::Ok,           0, 0,    true},
+    {"source_off",          Where::Source, FailureType::Off,          0, 0.5,  true},   // input timeout 10 ticks
+    {"source_stuck",        Where::Source, FailureType::Stuck,        0, 0.3,  true},   // FrozenInput, 5 frames
+    {"source_garbage",      Where::Source, FailureType::Garbage,      0, 0.1,  true},   // bad input at once
+    {"source_wrong",        Where::Source, FailureType::Wrong,        0, 0.6,  true},   // geometry rejects it
+    {"source_slow",         Where::Source, FailureType::Slow,         0, 0,    true},
+    {"source_delayed",      Where::Source, FailureType::Delayed,      0, 0,    true},
+    {"source_intermittent", Where::Source, FailureType::Intermittent, 0, 0,    true},
+    // The CAN port.
+    {"can_off",             Where::Can,    FailureType::Off,          0, 0.2,  true},   // receiver deadman
+    {"can_bus_off",         Where::Can,    FailureType::BusOff,       0, 0.2,  true},
+    {"can_stuck",           Where::Can,    FailureType::Stuck,        0, 0.2,  true},   // duplicates refused
+    {"can_garbage",         Where::Can,    FailureType::Garbage,      0, 0.2,  true},   // CRC
+    {"can_wrong",           Where::Can,    FailureType::Wrong,        0, 0.2,  true},   // CRC covers the id
+    {"can_slow",            Where::Can,    FailureType::Slow,         0, 0.3,  true},   // no complete pair
+    {"can_delayed",         Where::Can,    FailureType::Delayed,      0, 0,    true},
+    {"can_intermittent",    Where::Can,    FailureType::Intermittent, 0, 0,    true},
+    // The executive and the clock.
+    {"tick_delay_50ms",     Where::TickDelay, FailureType::Ok,    0.05, 0.3, true},  // > period: overruns
+    {"tick_delay_10ms",     Where::TickDelay, FailureType::Ok,    0.01, 0,   true},  // < period: late, on time
+    {"clock_jump_fwd_2s",   Where::ClockJump, FailureType::Ok,     2.0, 0,   true},  // FrameGap, resume
+    {"clock_jump_back_1s",  Where::ClockJump, FailureType::Ok,    -1.0, 0.2, true, 0.9},  // times not increasing for 1 s
+};
+// clang-format on
+
+Scenario faulty_exp1(const Case& c) {
+  Scenario sc = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json");
+  sc.sim.noise_px = 0.1;             // a live camera: a stopped robot's frames still differ
+  sc.sim.fault_stop_ticks = 100000;  // the run goes on through the faults
+  sc.sim.max_iterations = 4000;
+  sc.nav.final_threshold = 5e-4;     // ~0.4 px RMS: reachable with 0.1 px noise (1e-5 is not)
+  FailureWindow w;
+  w.type = c.type;
+  w.start_s = kStart;
+  w.duration_s = kDuration;
+  switch (c.where) {
+    case Where::Source: sc.faults.feature_source.push_back(w); break;
+    case Where::Can: sc.faults.can_port.push_back(w); break;
+    case Where::TickDelay: sc.faults.tick_delays.push_back({kStart, kDuration, c.value}); break;
+    case Where::ClockJump:
+      sc.faults.clock_jumps.push_back({kStart, c.value});
+      if (c.value < 0) sc.faults.clock_jumps.push_back({kStart + kDuration, -c.value});  // and back
+      break;
+  }
+  return sc;
+}
+
+class Faults : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
+  const Case& c = GetParam();
+  const Scenario sc = faulty_exp1(c);
+  const RenderedPath rp = render_path(sc);
+  RunOptions o;
+  o.quiet = true;
+  o.through_hal = true;
+  const RunResult r = run_scenario(sc, rp, o);
+  const RunSummary& S = r.summary;
+  const Real end = kStart + kDuration;
+  Real max_v = 0, max_w = 0;
+  int fault_ticks = 0, window_moving_ticks = 0;
+  Real stopped_from = -1;  // first time in the window from which the robot stays stopped
+  const Real stop_end = kStart + c.stopped_until_s;
+  FaultReason first_fault = FaultReason::None;
+  for (const TickRecord& k : r.ticks) {
+    ASSERT_TRUE(k.v.allFinite()) << "tick " << k.tick;
+    max_v = std::max(max_v, k.v.head<3>().norm());
+    max_w = std::max(max_w, k.v.tail<3>().norm());
+    if (k.status.state == NavState::Fault) {
+      ++fault_ticks;
+      if (first_fault == FaultReason::None && k.t >= kStart) first_fault = k.status.fault;
+    }
+    if (k.t >= kStart && k.t < end) {
+      const bool zero = k.v.isZero(0);
+      if (!zero) ++window_moving_ticks;
+      if (k.t < stop_end) {
+        if (!zero) {
+          stopped_from = -1;
+        } else if (stopped_from < 0) {
+          stopped_from = k.t;
+        }
+      }
+    }
+  }
+  const Real stop_latency = stopped_from >= 0 ? stopped_from - kStart : -1;
+  const NavigatorParams& p = sc.nav;
+  std::printf("[fault] %-20s converged %d in %d ticks, final %.2g mm; stopped %.2f s after the start "
+              "(-1: not stopped), moving ticks in the window %d/50, fault ticks %d (first: %s); "
+              "max |v| %.3f, |w| %.3f\n",
+              c.name, S.converged, S.iterations, S.final_translation_error_m * 1e3, stop_latency,
+              window_moving_ticks, fault_ticks, to_string(first_fault), max_v, max_w);
+  // Always: within the limits (the wire's LSB is 1e-4).
+  EXPECT_LE(max_v, p.v_max + 1e-4);
+  EXPECT_LE(max_w, p.w_max + 1e-4);
+  if (c.stop_within_s > 0) {
+    ASSERT_GE(stop_latency, 0) << "the robot did not stop (and stay stopped) in the window";
+    EXPECT_LE(stop_latency, c.stop_within_s);
+  }
+  if (c.converges) {
+    EXPECT_TRUE(S.converged) << to_string(S.final_state) << " / " << to_string(S.final_fault);
+    EXPECT_LT(S.final_translation_error_m, 0.01);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Exp1, Faults, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
+
+}  // namespace

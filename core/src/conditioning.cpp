@@ -192,4 +192,44 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
   return Status::Ok;
 }
 
+Status LeastSquares9::solve_minimal(Vec9& f) const {
+  f.setZero();
+  if (!all_finite(R_)) return Status::NumericalFailure;
+  int empty = -1;
+  for (int k = 0; k < 9; ++k) {
+    if (R_(k, k) != 0) continue;
+    if (empty >= 0) return Status::Degenerate;  // two empty rows: rank < 8, or fewer rows
+    empty = k;
+  }
+  if (empty < 0) return Status::Degenerate;  // more than 8 rows folded: not minimal
+  // ||B^-1||_F column by column: B x = e_c by back-substitution over the rows/cols != z.
+  Real inv_norm2 = 0;
+  for (int c = 0; c < 9; ++c) {
+    if (c == empty) continue;
+    Vec9 x = Vec9::Zero();
+    for (int i = c; i >= 0; --i) {
+      if (i == empty) continue;
+      Real s = (i == c) ? 1 : 0;
+      for (int j = i + 1; j <= c; ++j) s -= R_(i, j) * x(j);
+      x(i) = s / R_(i, i);
+    }
+    inv_norm2 += x.squaredNorm();
+  }
+  const Real r_norm2 = R_.squaredNorm();
+  if (!is_finite(inv_norm2) || !(inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1))
+    return Status::Degenerate;
+  // The null vector: f(z) = 1, f(j > z) = 0, rows above z by back-substitution.
+  Vec9 v = Vec9::Zero();
+  v(empty) = 1;
+  for (int i = empty - 1; i >= 0; --i) {
+    Real s = 0;
+    for (int j = i + 1; j <= empty; ++j) s -= R_(i, j) * v(j);
+    v(i) = s / R_(i, i);
+  }
+  const Real n = std::sqrt(v.squaredNorm());
+  if (!is_finite(n) || !(n > 0)) return Status::NumericalFailure;
+  f = v / n;
+  return Status::Ok;
+}
+
 }  // namespace vmnav

@@ -53,8 +53,12 @@ bool normalize_epipole(Vec3& v) {
   return true;
 }
 
-Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Count n,
-                                            ConditionedFundamental& out) {
+namespace {
+
+// with_singular_values false (estimate_fundamental_8pt): a minimal sample (n = 8) may be
+// solved by back-substitution (LeastSquares9::solve_minimal), which gives no singular values.
+Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, bool with_singular_values,
+                       ConditionedFundamental& out) {
   out = ConditionedFundamental{};
   Status s = validate_correspondences(xa, xb, n, 8);
   if (s != Status::Ok) return s;
@@ -83,12 +87,14 @@ Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Coun
     r << u * x, u * y, u, v * x, v * y, v, x, y, 1;
     ls.add_row(r);
   }
-  Vec9 f, sv;
-  s = ls.solve(f, sv);
-  if (s != Status::Ok) return s;
-  // F unique (up to scale) only if the design matrix has rank 8: planar scenes and pure
-  // rotations give rank <= 6 (a 3-parameter family F = [c_b]x H).
-  if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
+  Vec9 f, sv = Vec9::Zero();
+  if (with_singular_values || n != 8 || ls.solve_minimal(f) != Status::Ok) {
+    s = ls.solve(f, sv);
+    if (s != Status::Ok) return s;
+    // F unique (up to scale) only if the design matrix has rank 8: planar scenes and pure
+    // rotations give rank <= 6 (a 3-parameter family F = [c_b]x H).
+    if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
+  }
 
   Mat3 F;
   F << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);
@@ -111,10 +117,17 @@ Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Coun
   return Status::Ok;
 }
 
+}  // namespace
+
+Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Count n,
+                                            ConditionedFundamental& out) {
+  return fundamental_8pt(xa, xb, n, true, out);
+}
+
 Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bFa) {
   bFa.setZero();
   ConditionedFundamental cf;
-  const Status s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
+  const Status s = fundamental_8pt(xa, xb, n, false, cf);
   if (s != Status::Ok) return s;
   // De-conditioning: x_hat_b^T F_hat x_hat_a = x_b^T (Tb^T F_hat Ta) x_a.
   Mat3 F = cf.cb.T().transpose().lazyProduct(cf.F_hat).eval().lazyProduct(cf.ca.T()).eval();

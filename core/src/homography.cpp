@@ -98,10 +98,14 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
     ls.add_row(r2);
   }
   Vec9 h, sv;
-  s = ls.solve(h, sv);
-  if (s != Status::Ok) return s;
-  // Rank test: a unique solution needs rank 8, i.e. sigma_7 clearly above zero.
-  if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
+  // The minimal sample (RANSAC's): back-substitution when its rank bound passes (that bound
+  // implies the test below), else the SVD decides.
+  if (n != 4 || ls.solve_minimal(h) != Status::Ok) {
+    s = ls.solve(h, sv);
+    if (s != Status::Ok) return s;
+    // Rank test: a unique solution needs rank 8, i.e. sigma_7 clearly above zero.
+    if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
+  }
 
   Mat3 Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);

@@ -430,3 +430,62 @@ TEST(HomographyDegenerate, RandomGarbageNeverNonFinite) {
     }
   }
 }
+
+// LeastSquares9::solve_minimal (the RANSAC minimal samples): the same null vector as the SVD
+// (up to sign) for 8 generic rows; refused (the caller then uses the SVD) for rank < 8, for
+// more than 8 rows and for a nearly dependent row; bit-reproducible (no libm but sqrt).
+TEST(LeastSquares9, MinimalSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
+  Rng rng(909);
+  int accepted = 0;
+  for (int c = 0; c < 500; ++c) {
+    LeastSquares9 ls;
+    for (int r = 0; r < 8; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      if (c % 5 == 0 && r < 3) row.head<3>().setZero();  // the DLT's leading zeros
+      ls.add_row(row);
+    }
+    Vec9 f_svd, sv, f_min;
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok);
+    const Status s = ls.solve_minimal(f_min);
+    if (s != Status::Ok) {
+      // Refused: only when the SVD sees a condition far from generic.
+      EXPECT_LT(sv(7) / sv(0), 1e-3) << c;
+      continue;
+    }
+    ++accepted;
+    EXPECT_GT(sv(7), kDegeneracyTolerance * sv(0));  // what it accepts passes the rank test
+    const Real d = std::min((f_min - f_svd).norm(), (f_min + f_svd).norm());
+    EXPECT_LT(d, 1e-9 * (sv(0) / sv(7))) << c;
+    EXPECT_NEAR(f_min.norm(), 1, 1e-14);
+  }
+  EXPECT_GT(accepted, 450);
+  // Rank 7: a row repeated.
+  LeastSquares9 rank7;
+  Vec9 row;
+  for (int r = 0; r < 7; ++r) {
+    for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+    rank7.add_row(row);
+  }
+  rank7.add_row(row);
+  Vec9 f;
+  EXPECT_EQ(rank7.solve_minimal(f), Status::Degenerate);
+  EXPECT_TRUE(f.isZero(0));
+  // Nine rows: not a minimal system.
+  LeastSquares9 nine;
+  for (int r = 0; r < 9; ++r) {
+    for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+    nine.add_row(row);
+  }
+  EXPECT_EQ(nine.solve_minimal(f), Status::Degenerate);
+  // Nearly dependent (1e-12 apart): the bound does not pass.
+  LeastSquares9 near;
+  Vec9 last;
+  for (int r = 0; r < 7; ++r) {
+    for (int k = 0; k < 9; ++k) last(k) = rng.uniform(-1, 1);
+    near.add_row(last);
+  }
+  last(0) += 1e-12;
+  near.add_row(last);
+  EXPECT_EQ(near.solve_minimal(f), Status::Degenerate);
+}

@@ -114,6 +114,21 @@ class LeastSquares9 {
   /// Returns Status::NumericalFailure if R or the result is not finite (f = 0, sv = 0 then).
   Status solve(Vec9& f, Vec9& singular_values) const;
 
+  /// The exactly determined case (8 rows folded, as a RANSAC minimal sample: 4 points for a
+  /// homography, 8 for F): the null vector of A by back-substitution in R, ~40 flops instead
+  /// of the 9x9 SVD (~60 k instructions). Folding 8 rows leaves exactly one row of R empty
+  /// (R(z,z) = 0, a row is only ever placed on an empty diagonal), so f(z) = 1, f(j > z) = 0
+  /// and the rows above z give the rest. Unit norm, sign as it comes.
+  /// Accepted only when a guaranteed bound passes solve()'s rank test: with B the 8x8
+  /// triangle of R without row and column z, sigma_7(A) >= sigma_min(B) >= 1 / ||B^-1||_F
+  /// (removing a column never raises a singular value) and sigma_0(A) <= ||R||_F, so
+  /// ||B^-1||_F ||R||_F < 1 / kDegeneracyTolerance implies sigma_7 > kDegeneracyTolerance
+  /// sigma_0. B^-1 costs 8 more back-substitutions (~300 flops).
+  /// Returns Degenerate when not exactly one row is empty or the bound does not pass (the
+  /// caller then decides with solve() and its singular values), NumericalFailure if not
+  /// finite. f = 0 on failure.
+  Status solve_minimal(Vec9& f) const;
+
  private:
   Mat9 R_;
 };

@@ -5,6 +5,7 @@ project(vmnav VERSION 0.1.0 LANGUAGES CXX)
 option(VMNAV_BUILD_TESTS "Build the test suite (host only)" ON)
 option(VMNAV_BUILD_SIM "Build the host simulation (sim_hal, vmnav-sim)" ON)
 option(VMNAV_REAL_FLOAT "Use float instead of double for vmnav::Real" OFF)
+option(VMNAV_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; preset fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -43,6 +44,16 @@ if(VMNAV_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# Benchmarks (issue 8, docs/benchmarks.md): host only (cross builds returned above), preset bench.
+option(VMNAV_BUILD_BENCH "Build vmnav-bench (bench/: Google Benchmark against ViSP 3.5 and OpenCV)" OFF)
+if(VMNAV_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(VMNAV_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Install + export: an outside project does find_package(vmnav) and links vmnav::core.

@@ -9,7 +9,9 @@ VMNAV_DEBS=(cmake make g++ libeigen3-dev libgtest-dev googletest nlohmann-json3-
   clang  # the golden-replay test builds the core with clang too
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm  # cortex-m7 image
   g++-aarch64-linux-gnu qemu-user  # aarch64 image (static), run under qemu-aarch64
-  clang-tidy cppcheck)  # static analysis of core/ and hal/
+  clang-tidy cppcheck  # static analysis of core/ and hal/
+  libclang-rt-14-dev  # clang's ASan/UBSan runtimes and libFuzzer (presets sanitize and fuzz)
+  llvm)  # llvm-symbolizer: file:line in sanitizer and libFuzzer stack traces
 vmnav_install_debs() {
   local missing=()
   for p in "${VMNAV_DEBS[@]}" "$@"; do

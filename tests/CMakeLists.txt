@@ -43,6 +43,7 @@ if(TARGET vmnav::sim)
     target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   endforeach()
   # Golden replay: gcc and clang at -O0 and -O2 reproduce the recorded outputs bit for bit.
+  # The sanitize preset excludes it by name: it rebuilds the core with plain gcc and clang.
   add_test(NAME replay_gcc_clang_O0_O2
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/cross_compiler_replay.sh $<TARGET_FILE:vmnav-sim>
                    $<TARGET_FILE:vmnav-replay> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)

@@ -1,5 +1,7 @@
 # An outside project: install vmnav into a scratch prefix, then configure and build a tiny
 # project that does find_package(vmnav) and links vmnav::core, and run it.
+# Label consumer: the sanitize preset excludes it (the outside project is built without the
+# sanitizer runtime and cannot link the instrumented library).
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
     -DVMNAV_BUILD_DIR=${CMAKE_BINARY_DIR}

@@ -46,6 +46,7 @@ endif()
 
 # vcan loopback tests: one ctest entry runs the whole binary where vcan0 exists (native, or
 # user-mode Linux through scripts/vcan_run.sh); exit 77 = skipped with the reason printed.
+# Label vcan: the sanitize preset excludes it (user-mode Linux cannot map ASan's shadow memory).
 if(TARGET vmnav::sim AND TARGET vmnav::hal_linux AND TARGET vmnav-fw)
   add_executable(test_hal_vcan test_hal_vcan.cpp)
   target_link_libraries(test_hal_vcan PRIVATE vmnav::hal_linux vmnav::sim vmnav_hal_test_support

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
 #include "vmnav/core/control/ground_regulation.hpp"
 #include "vmnav/core/control/ibvs.hpp"
 #include "vmnav/core/control/moments.hpp"
@@ -11,6 +14,7 @@
 #include "vmnav/core/geometry/decomposition.hpp"
 #include "vmnav/core/geometry/rotation.hpp"
 #include "vmnav/core/geometry/transfer.hpp"
+#include "vmnav/core/math/elementary.hpp"
 #include "vmnav/core/math/random.hpp"
 
 namespace vmnav {
@@ -22,7 +26,9 @@ bool params_valid(const NavigatorParams& p) {
                         p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max,
                         p.base_offset_m, p.final_k_bearing, p.final_h_approach,
                         p.skip_scale_margin, p.final_ibvs_distance_m, p.transition_time_s,
-                        p.outlier_threshold_px, p.max_frame_gap_s};
+                        p.outlier_threshold_px, p.max_frame_gap_s, p.final_pose_gain,
+                        p.final_pose_gate_m, p.final_pose_gate_rad, p.final_position_tolerance_m,
+                        p.final_heading_tolerance_rad};
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
@@ -36,6 +42,9 @@ bool params_valid(const NavigatorParams& p) {
          p.final_converged_ticks >= 1 && p.base_offset_m >= 0 && p.final_k_bearing > 0 &&
          p.final_h_approach > 0 && p.skip_scale_margin >= 0 &&
          p.final_ibvs_distance_m >= 0 && p.max_frame_gap_s >= 0 && p.frozen_frames_to_fault >= 0 &&
+         p.final_pose_gain > 0 && p.final_pose_gain <= 1 && p.final_pose_gate_m > 0 &&
+         p.final_pose_gate_rad > 0 && p.final_position_tolerance_m >= 0 &&
+         p.final_heading_tolerance_rad > 0 &&
          (p.final_servo == FinalServoKind::ImageBased ||
           (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw));
 }
@@ -77,8 +86,19 @@ control::GroundRegulationParams ground_params(const NavigatorParams& p) {
   q.h = p.final_h_approach;
   q.v_max = p.v_max;
   q.w_max = p.w_max;
+  // Within the position tolerance the law only turns in place (ground_regulation.hpp e_min).
+  q.e_min = p.final_position_tolerance_m > q.e_min ? p.final_position_tolerance_m : q.e_min;
   return q;
 }
+
+// Into (-pi, pi] for |a| < 3 pi (a difference of two headings, or one plus a small step).
+Real wrap_pi(Real a) {
+  if (a > math::kPi) a -= 2 * math::kPi;
+  if (a <= -math::kPi) a += 2 * math::kPi;
+  return a;
+}
+
+Real clamp_abs(Real a, Real c) { return a > c ? c : (a < -c ? -c : a); }
 
 // RMS over the n points of |s - s*| (normalized), the final servo's convergence measure.
 Real rms_error(const Vec2* s, const Vec2* s_star, Count n) {
@@ -213,6 +233,9 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   ctn_over_d_ = Vec3::Zero();
   ground_backward_ = false;
   ground_ibvs_ = false;
+  ground_filter_valid_ = false;
+  ground_pose_hat_[0] = ground_pose_hat_[1] = ground_pose_hat_[2] = 0;
+  ground_t_prev_ = 0;
   resuming_ = false;
   transition_ = false;
   ground_switch_pending_ = false;
@@ -441,6 +464,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
         if (betas_ok) {
           view.cHn = cSn.bHa;
           view.c_c = cSn.c_b;
+          view.pHn = pSn.bHa;
           view.general = true;
           view.has_geometry = true;
           view.ref_count = 4;
@@ -487,6 +511,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     if (first || margin < min_margin) min_margin = margin;
     first = false;
     view.x[view.n] = xc;
+    view.tracked[view.n] = t >= 0;
     view.x_next[view.n] = view.x_next[k];
     view.x_prev[view.n] = set_prev_[k];
     view.rho[view.n] = 1;
@@ -567,6 +592,92 @@ Status Navigator::estimate_motion(SetView& view, Vec3& thetau) {
       view.rho[k] = nm > static_cast<Real>(1e-6) ? 1 / nm : 1;
     }
   }
+  return Status::Ok;
+}
+
+// GroundRobot final servo: the pose of the current view relative to psi_N from every tracked
+// point of M_{N-1}, not only from the virtual plane of the 3 reference points. The depths
+// come from the key images, which do not change: psi_{N-1} <- psi_N (the same plane's
+// homography pHn, decomposed) triangulates each point's inverse depth w_k = d / Z_k in psi_N
+// (d: distance of psi_N to the reference plane, the scale of cHn's t / d). The current view
+// then sees X_c / Z_k = R m_k + (t / d) w_k (m_k = (x_next, 1)): a planar motion (yaw about
+// the camera's y axis, t in the x-z plane) fitted to the points by Gauss-Newton (fixed
+// iteration count) from cHn's decomposition, with Huber weights (outlier_threshold_px).
+// Statuses: Ok (cRn, ctn_over_d replaced); Degenerate (no parallax between the key images,
+// fewer than 6 usable points, singular normal equations): inputs kept.
+Status Navigator::refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_over_d) const {
+  if (!view.general || view.n < 6) return Status::Degenerate;
+  geometry::HomographyDecomposition pd;
+  if (select_candidate(view.pHn, view.x_next, view.x_prev, view.n, planar_motion_score, pd) != Status::Ok ||
+      pd.pure_rotation)
+    return Status::Degenerate;
+  Real w[kMaxPointsPerSet];
+  Count usable = 0;
+  for (Count k = 0; k < view.n; ++k) {
+    w[k] = -1;
+    if (!view.tracked[k]) continue;
+    // x_p ~ R_p m + t_p w: least squares in w of [x_p]x (R_p m + t_p w) = 0.
+    const Vec3 m(view.x_next[k].x(), view.x_next[k].y(), 1);
+    const Vec3 xp(view.x_prev[k].x(), view.x_prev[k].y(), 1);
+    const Vec3 a = xp.cross(pd.bRa * m);
+    const Vec3 b = xp.cross(pd.bta_over_d);
+    const Real bb = b.squaredNorm();
+    if (!(bb > static_cast<Real>(1e-12))) continue;
+    w[k] = -a.dot(b) / bb;
+    if (w[k] > 0) ++usable;
+  }
+  if (usable < 6) return Status::Degenerate;
+  Real phi = math::atan2(cRn(0, 2), cRn(2, 2));
+  Real tx = ctn_over_d.x();
+  Real tz = ctn_over_d.z();
+  const Real huber = params_.outlier_threshold_px / path_->K.fx;
+  for (int it = 0; it < 8; ++it) {
+    Real s = 0;
+    Real c = 1;
+    math::sincos(phi, s, c);
+    Mat3 A = Mat3::Zero();
+    Vec3 g = Vec3::Zero();
+    for (Count k = 0; k < view.n; ++k) {
+      if (!(w[k] > 0)) continue;
+      const Real mx = view.x_next[k].x();
+      const Real my = view.x_next[k].y();
+      // P = R(phi) m + (tx, 0, tz) w, R(phi) = [[c, 0, s], [0, 1, 0], [-s, 0, c]].
+      const Real X = c * mx + s + tx * w[k];
+      const Real Y = my;
+      const Real Z = -s * mx + c + tz * w[k];
+      if (!(Z > static_cast<Real>(1e-6))) continue;
+      const Real iz = 1 / Z;
+      const Real rx = X * iz - view.x[k].x();
+      const Real ry = Y * iz - view.x[k].y();
+      // d(X, Z)/d(phi, tx, tz); Y does not depend on them.
+      const Real dX[3] = {-s * mx + c, w[k], 0};
+      const Real dZ[3] = {-c * mx - s, 0, w[k]};
+      Real jx[3];
+      Real jy[3];
+      for (int q = 0; q < 3; ++q) {
+        jx[q] = (dX[q] - X * iz * dZ[q]) * iz;
+        jy[q] = -Y * iz * dZ[q] * iz;
+      }
+      const Real r = std::sqrt(rx * rx + ry * ry);
+      const Real wt = r > huber ? huber / r : 1;
+      for (int a = 0; a < 3; ++a) {
+        g(a) += wt * (jx[a] * rx + jy[a] * ry);
+        for (int b = 0; b < 3; ++b) A(a, b) += wt * (jx[a] * jx[b] + jy[a] * jy[b]);
+      }
+    }
+    const Real det = A.determinant();
+    if (!(std::fabs(det) > static_cast<Real>(1e-30)) || !is_finite(det)) return Status::Degenerate;
+    const Vec3 step = -(A.inverse() * g);
+    if (!all_finite(step)) return Status::Degenerate;
+    phi += step(0);
+    tx += step(1);
+    tz += step(2);
+  }
+  Real s = 0;
+  Real c = 1;
+  math::sincos(phi, s, c);
+  cRn << c, 0, s, 0, 1, 0, -s, 0, c;
+  ctn_over_d = Vec3(tx, 0, tz);
   return Status::Ok;
 }
 
@@ -699,13 +810,48 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   bool law_switched = false;
   if (final_servo_ && params_.final_servo == FinalServoKind::GroundRobot && !ground_ibvs_) {
     // 6'. Final servo of a (v, omega) base: the pose of the current view in psi_N's frame
-    // from cHn's decomposition (metric with d_plane), then the polar law.
+    // from cHn's decomposition (metric with d_plane), refitted on all the tracked points
+    // (refine_ground_pose; on Degenerate the decomposition's pose is used as is), filtered
+    // (NavigatorParams::final_pose_gain), then the polar law.
     if (ms != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
-    const Mat3 nRc = cRn_.transpose();
-    const Vec3 ntc = -(nRc * ctn_over_d_) * params_.d_plane;
-    control::PlanarPose pose;
-    const Status ps = control::planar_pose_from_camera(nRc, ntc, params_.base_offset_m, pose);
+    Mat3 cRn = cRn_;
+    Vec3 ctn_over_d = ctn_over_d_;
+    if (params_.final_pose_all_points) (void)refine_ground_pose(view_, cRn, ctn_over_d);
+    const Mat3 nRc = cRn.transpose();
+    const Vec3 ntc = -(nRc * ctn_over_d) * params_.d_plane;
+    control::PlanarPose meas;
+    const Status ps = control::planar_pose_from_camera(nRc, ntc, params_.base_offset_m, meas);
     if (ps != Status::Ok) return fault(FaultReason::GeometryFailure, ps);
+    control::PlanarPose pose = meas;
+    if (params_.final_pose_gain < 1) {
+      // Filter in G (fixed): predict with the last command, a unicycle over the tick
+      // (v_prev_ is the camera twist sent: v = v_z, omega = -w_y), then correct.
+      Real* h = ground_pose_hat_;
+      if (!ground_filter_valid_) {
+        h[0] = meas.x;
+        h[1] = meas.y;
+        h[2] = meas.heading;
+        ground_filter_valid_ = true;
+      } else {
+        const Real dt = t - ground_t_prev_;
+        Real sh = 0;
+        Real ch = 1;
+        math::sincos(h[2], sh, ch);
+        h[0] += v_prev_(2) * ch * dt;
+        h[1] += v_prev_(2) * sh * dt;
+        h[2] = wrap_pi(h[2] - v_prev_(4) * dt);
+        const Real g = params_.final_pose_gain;
+        const Real e_hat = std::sqrt(h[0] * h[0] + h[1] * h[1]);
+        const Real gate = e_hat > params_.final_pose_gate_m ? e_hat : params_.final_pose_gate_m;
+        h[0] += g * clamp_abs(meas.x - h[0], gate);
+        h[1] += g * clamp_abs(meas.y - h[1], gate);
+        h[2] = wrap_pi(h[2] + g * clamp_abs(wrap_pi(meas.heading - h[2]), params_.final_pose_gate_rad));
+      }
+      pose.x = h[0];
+      pose.y = h[1];
+      pose.heading = h[2];
+    }
+    ground_t_prev_ = t;
     control::GroundRegulationOutput go;
     const Status gs =
         control::compute_ground_regulation(pose, ground_backward_, ground_params(params_), go);
@@ -720,7 +866,12 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     out.status.final_error = rms_error(view_.x, view_.x_next, view_.n);
     out.status.final_distance = go.e;
     out.status.state = NavState::FinalServo;
-    converged_ticks_ = out.status.final_error < params_.final_threshold ? converged_ticks_ + 1 : 0;
+    // Converged: the image criterion, or (when enabled) the pose within both tolerances.
+    const bool pose_reached = params_.final_position_tolerance_m > 0 &&
+                              go.e < params_.final_position_tolerance_m &&
+                              std::fabs(pose.heading) < params_.final_heading_tolerance_rad;
+    converged_ticks_ =
+        (out.status.final_error < params_.final_threshold || pose_reached) ? converged_ticks_ + 1 : 0;
     if (converged_ticks_ >= params_.final_converged_ticks) {
       out.status.state = NavState::Converged;
       out.v = Vec6::Zero();

@@ -228,6 +228,12 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.robust_iterations = r.i32();
   q.max_frame_gap_s = r.real();
   q.frozen_frames_to_fault = r.i32();
+  q.final_pose_all_points = r.boolean();
+  q.final_pose_gain = r.real();
+  q.final_pose_gate_m = r.real();
+  q.final_pose_gate_rad = r.real();
+  q.final_position_tolerance_m = r.real();
+  q.final_heading_tolerance_rad = r.real();
   if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
       final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
     r.mark_bad();

@@ -62,6 +62,12 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_i32(b, q.robust_iterations);
   put_f64(b, q.max_frame_gap_s);
   put_i32(b, q.frozen_frames_to_fault);
+  put_u8(b, q.final_pose_all_points ? 1 : 0);
+  put_f64(b, q.final_pose_gain);
+  put_f64(b, q.final_pose_gate_m);
+  put_f64(b, q.final_pose_gate_rad);
+  put_f64(b, q.final_position_tolerance_m);
+  put_f64(b, q.final_heading_tolerance_rad);
   put_f64(b, path.K.fx);
   put_f64(b, path.K.fy);
   put_f64(b, path.K.cx);

@@ -249,6 +249,14 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.final_k_bearing = o.positive("final_k_bearing", n.final_k_bearing);
   n.final_h_approach = o.positive("final_h_approach", n.final_h_approach);
   n.final_ibvs_distance_m = o.num("final_ibvs_distance_m", n.final_ibvs_distance_m);
+  n.final_pose_all_points = o.boolean("final_pose_all_points", n.final_pose_all_points);
+  n.final_pose_gain = o.num("final_pose_gain", n.final_pose_gain);
+  n.final_pose_gate_m = o.positive("final_pose_gate_m", n.final_pose_gate_m);
+  n.final_pose_gate_rad = o.positive("final_pose_gate_rad", n.final_pose_gate_rad);
+  n.final_position_tolerance_m = o.num("final_position_tolerance_m", n.final_position_tolerance_m);
+  n.final_heading_tolerance_rad = o.positive("final_heading_tolerance_rad", n.final_heading_tolerance_rad);
+  if (!(n.final_pose_gain > 0 && n.final_pose_gain <= 1)) o.fail_key("final_pose_gain", "must be in (0, 1]");
+  if (!(n.final_position_tolerance_m >= 0)) o.fail_key("final_position_tolerance_m", "must be >= 0 (0: off)");
   n.v_max = o.positive("v_max", n.v_max);
   n.w_max = o.positive("w_max", n.w_max);
   n.dv_max = o.num("dv_max", n.dv_max);

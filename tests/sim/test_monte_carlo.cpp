@@ -4,9 +4,13 @@
 // frame. Success: converged, final error below 2 cm and 1 deg. Required: >= 95 % success.
 // Two settings follow from the noise (measured): the image error never falls to the noise-free
 // threshold (1e-5), so the final threshold is 1.5e-3 (1.2 px RMS at f = 800, above the 0.5 px
-// noise); and the ground robots' polar law, whose bearing angles come from a noisy pose, hands
-// over to eq. (7) at 5 cm instead of 2 mm (at 2 mm it turned in place near the goal until the
-// points left the image: exp3, 34 deg off).
+// noise); and the ground robots end on their metric pose instead of eq. (7): the image error
+// cannot tell 1-3 cm of lateral offset, compensated by a yaw, from the noise (1.2 px RMS), and
+// eq. (7) with (v_z, w_y) cannot remove that offset. So no hand-over to eq. (7)
+// (final_ibvs_distance_m = 0); within 1 cm (d_plane units) of the goal the robot turns in
+// place to the goal heading and stops there within 0.005 rad (final_position_tolerance_m,
+// final_heading_tolerance_rad), on the pose refitted on all the points and filtered (the
+// defaults final_pose_all_points, final_pose_gain).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -46,7 +50,11 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
     sc.sim.noise_px = 0.5;
     sc.sim.outlier_rate = 0.05;
     sc.nav.final_threshold = 1.5e-3;
-    if (sc.nav.final_servo == FinalServoKind::GroundRobot) sc.nav.final_ibvs_distance_m = 0.05;
+    if (sc.nav.final_servo == FinalServoKind::GroundRobot) {
+      sc.nav.final_ibvs_distance_m = 0;
+      sc.nav.final_position_tolerance_m = 0.01;
+      sc.nav.final_heading_tolerance_rad = 0.005;
+    }
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<Real> u(-1, 1);
     Vec3 dt(0.05 * u(rng), ground ? 0.0 : 0.05 * u(rng), 0.05 * u(rng));
@@ -81,11 +89,8 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
 INSTANTIATE_TEST_SUITE_P(Paper, MonteCarlo,
                          ::testing::Values("exp1_object_5dof.json", "exp2_object_5dof_other_start.json"));
 
-// The corridor runs do NOT meet the bound yet (issue 7 stays open): measured with 200 runs,
-// exp3 77 % success, median final error 11 mm -- the ground robot's final servo (polar law
-// from a noisy decomposition, then eq. 7 with two inputs) ends 1-3 cm off under 0.5 px noise.
-// Run them with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_Corridor, MonteCarlo,
+// The corridor (ground robots): the final servo ends on the filtered metric pose (above).
+INSTANTIATE_TEST_SUITE_P(Corridor, MonteCarlo,
                          ::testing::Values("exp3_corridor_2dof.json", "exp4_corridor_unicycle.json"));
 
 }  // namespace

@@ -50,6 +50,12 @@ const ParamField kParamFields[] = {
     {"reject_outliers", Kind::Bool, nullptr, nullptr, &NavigatorParams::reject_outliers},
     {"outlier_threshold_px", Kind::Real, &NavigatorParams::outlier_threshold_px, nullptr, nullptr},
     {"robust_iterations", Kind::Count, nullptr, &NavigatorParams::robust_iterations, nullptr},
+    {"final_pose_all_points", Kind::Bool, nullptr, nullptr, &NavigatorParams::final_pose_all_points},
+    {"final_pose_gain", Kind::Real, &NavigatorParams::final_pose_gain, nullptr, nullptr},
+    {"final_pose_gate_m", Kind::Real, &NavigatorParams::final_pose_gate_m, nullptr, nullptr},
+    {"final_pose_gate_rad", Kind::Real, &NavigatorParams::final_pose_gate_rad, nullptr, nullptr},
+    {"final_position_tolerance_m", Kind::Real, &NavigatorParams::final_position_tolerance_m, nullptr, nullptr},
+    {"final_heading_tolerance_rad", Kind::Real, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
 };
 
 const char* dof_name(DofSelection d) {

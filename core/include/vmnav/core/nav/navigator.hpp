@@ -72,6 +72,23 @@ struct NavigatorParams {
   Real final_h_approach{1};        ///< GroundRobot: approach-direction weight h [-]
   Real final_ibvs_distance_m{0.02};///< GroundRobot: eq. (7) takes over (latched) below this
                                    ///< base distance to psi_N (d_plane units) [m]; 0: never
+  // GroundRobot under image noise: the pose from cHn's decomposition (3 reference points)
+  // jitters by centimetres a tick near the goal, and the polar law's angles, atan2 of that
+  // vanishing vector, with it. So the pose is filtered in the goal frame G (fixed): predicted
+  // by the last command (unicycle kinematics), then corrected by gain * innovation, the
+  // innovation clamped (a gross error moves the estimate by at most gain * gate).
+  bool final_pose_all_points{true};   ///< refine the pose on every tracked point of M_{N-1}
+                                      ///< (navigator.cpp refine_ground_pose)
+  Real final_pose_gain{0.3};         ///< correction gain per tick, (0, 1]; 1: no filtering [-]
+  Real final_pose_gate_m{0.02};      ///< position innovation clamp: max(this, estimated
+                                     ///< distance) [m, d_plane units], > 0
+  Real final_pose_gate_rad{0.05};    ///< heading innovation clamp [rad], > 0
+  // Pose-based end of the ground servo: within final_position_tolerance_m of the goal the
+  // robot only turns in place to the goal heading (the polar law's e_min), and it has
+  // converged once the heading is within final_heading_tolerance_rad too (for
+  // final_converged_ticks ticks); the image criterion (final_threshold) still applies.
+  Real final_position_tolerance_m{0};     ///< [m, d_plane units], >= 0; 0: off
+  Real final_heading_tolerance_rad{0.005};///< [rad], > 0
 
   // Outlier rejection (issue 7): each tick the interest set's correspondences psi_{j+1} <->
   // current view go through RANSAC (homography, then fundamental matrix when the homography
@@ -230,11 +247,14 @@ class Navigator {
     Count ref_count{0};                ///< 4 (general) or 0
     Count ref_pos[4]{-1, -1, -1, -1};  ///< index of each reference point in x / x_next
     Real min_margin_px{0};             ///< min distance of the n points to the border [px]
+    bool tracked[kMaxPointsPerSet]{};  ///< x[k] measured (else transferred)
+    Mat3 pHn{Mat3::Zero()};            ///< general case: the same plane's homography psi_{j+1} -> psi_j
   };
 
   Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view, bool robust);
   Count reject_outliers(Count m, Count j);
   Status estimate_motion(SetView& view, Vec3& thetau);
+  Status refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_over_d) const;
   NavOutput fault(FaultReason reason, Status detail);
   Vec6 limit(const Vec6& v);
   Vec6 with_transition(const Vec6& v_law, bool switched, Real t);
@@ -265,6 +285,9 @@ class Navigator {
   Vec6 transition_offset_{Vec6::Zero()};
   Real transition_t0_{0};
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
+  bool ground_filter_valid_{false};  ///< GroundRobot: ground_pose_hat_ initialised
+  Real ground_pose_hat_[3]{0, 0, 0};  ///< GroundRobot: filtered base pose in G (x, y, heading)
+  Real ground_t_prev_{0};             ///< time of the last filter update [s]
   std::uint64_t frame_hash_{0};    ///< hash of the last frame's ids and coordinate bits
   bool has_frame_hash_{false};
   Count frozen_frames_{0};         ///< consecutive frames equal to the one before, while moving

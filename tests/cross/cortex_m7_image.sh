@@ -60,6 +60,9 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
   # The board's fixed-rate loop (hal::PeriodicExecutive on SysTick, 100 Hz, 50 ticks) ran clean.
   grep -q "executive at 100 Hz on SysTick: tick limit reached, 50 ticks, 0 overruns" "$work/m7-$e.txt" ||
     { echo "FAIL: the executive on the board did not run 50 ticks without overrun"; exit 1; }
+  # ... stepping the whole navigator (a fault tick would be cheap and prove nothing).
+  grep -Eq "executive at 100 Hz on SysTick: .*navigator state (navigating|final-servo)" "$work/m7-$e.txt" ||
+    { echo "FAIL: the navigator was not navigating in the board's loop"; exit 1; }
   grep "executive" "$work/m7-$e.txt" | sed "s/^vmnav-replay-m7: /$e: /" >> "$fig"
 done
 grep -q "tick source read across a 24-bit wrap: 0 backward steps" "$work/m7-exp1_object_5dof.txt" ||

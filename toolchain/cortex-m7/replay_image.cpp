@@ -121,7 +121,9 @@ void print_series(const char* name, const hal::TimingSeries& s) {
 // 100 Hz for 50 ticks on the SysTick clock; true when every tick ran on time.
 bool fixed_rate_loop() {
   // The recorded parameters are in the navigator: reload it on the same path (a fresh state).
-  const NavigatorParams params = g_ws.navigator.params();
+  // The loop hands out the same frame every tick on purpose: the stuck-source check is off.
+  NavigatorParams params = g_ws.navigator.params();
+  params.frozen_frames_to_fault = 0;
   if (g_ws.navigator.load(&g_ws.path, params) != Status::Ok) return false;
   NavigatorTask task;
   hal::PeriodicExecutive exec(g_clock);

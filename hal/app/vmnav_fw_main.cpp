@@ -50,6 +50,8 @@ Input:
                             the full navigator step at the configured rate
   --input-timeout-ticks N   ticks without a new frame before zero is forced (default 10);
                             in between the last command is held
+  --overrun-streak N        N overrun ticks in a row stop the navigator (fault OverrunStreak,
+                            then its resume rule; default 3; 0: off, e.g. under emulation)
 
 Timing:
   --rate HZ                 tick rate (default 25, i.e. 40 ms, the paper's dt)
@@ -110,6 +112,7 @@ struct Options {
   double rate_hz{25};
   std::uint64_t ticks{0};
   std::uint32_t input_timeout_ticks{10};
+  std::uint32_t overrun_streak{3};
   double send_budget_us{0};
   int rt_priority{0};
   bool mlock{false};
@@ -303,6 +306,8 @@ int main(int argc, char** argv) {
       o.ticks = u;
     } else if (a == "--input-timeout-ticks") {
       if (!parse_u32(v, o.input_timeout_ticks)) return usage_error("--input-timeout-ticks: a count");
+    } else if (a == "--overrun-streak") {
+      if (!parse_u32(v, o.overrun_streak)) return usage_error("--overrun-streak: a count");
     } else if (a == "--send-budget-us") {
       if (!parse_double(v, o.send_budget_us) || o.send_budget_us < 0) return usage_error("--send-budget-us: >= 0");
     } else if (a == "--rt-priority") {
@@ -405,6 +410,7 @@ int main(int argc, char** argv) {
   CanVelocitySink sink(*port, o.wire);
   NavigationTaskConfig nav_cfg;
   nav_cfg.input_timeout_ticks = o.input_timeout_ticks;
+  nav_cfg.overrun_streak_to_fault = o.overrun_streak;
   nav_cfg.send_budget = static_cast<Nanoseconds>(o.send_budget_us * 1e3);
   NavigationTask nav_task(g_navigator, *source, sink, nav_cfg);
 

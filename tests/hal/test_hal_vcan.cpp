@@ -642,11 +642,13 @@ TEST(VmnavFw, ClosedLoopExp1OverTheBusConverges) {
   REQUIRE_VCAN();
   const std::string sock = temp_path("loop") + ".sock";
   unlink(sock.c_str());
-  // A generous send budget: on a loaded machine (or under qemu-aarch64 in user-mode Linux, 3 ms
-  // a step) a tick overruns now and then, and a dropped answer would stall this lockstep loop;
-  // the deadline drop itself is tested above (WouldBlockAndPastDeadline...).
+  // A generous send budget and no overrun-streak fault: on a loaded machine (or under
+  // qemu-aarch64 in user-mode Linux, 3-10 ms a step at 200 Hz) ticks overrun, and a dropped
+  // answer or a stop would stall this lockstep loop; the deadline drop and the overrun streak
+  // are tested on their own (WouldBlockAndPastDeadline..., NavigationTask.AnOverrunStreak...).
   FwProcess fw({"--can", kIface, "--path", exp1_path_file(), "--features", "unix:" + sock, "--rate", "200",
-                "--input-timeout-ticks", "1000", "--send-budget-us", "2000000", "--quiet"},
+                "--input-timeout-ticks", "1000", "--send-budget-us", "2000000", "--overrun-streak", "0",
+                "--quiet"},
                temp_path("loop") + ".log");
   ASSERT_TRUE(wait_for_file(sock, 5000)) << fw.log();
   const auto& sc = test::exp1().scenario;

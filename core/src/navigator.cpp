@@ -244,6 +244,9 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   frozen_frames_ = 0;
   frozen_latched_ = false;
   view_ = SetView{};
+  for (KeyStructure& e : key_cache_) e = KeyStructure{};  // a new path: nothing cached
+  key_clock_ = 0;
+  for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
@@ -382,9 +385,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   const PathImage& next = path.images[j + 1];
   const PathImage& prev = path.images[j];
   const PointSet& set = path.sets[j];
-  const bool same_set = (view.set == j);
-  const Count old_refs[4] = {view.ref_ids[0], view.ref_ids[1], view.ref_ids[2], view.ref_ids[3]};
-  const Count old_ref_count = same_set ? view.ref_count : 0;
+  const PointId* const old_refs = set_ref_ids_[j];
+  const Count old_ref_count = set_ref_count_[j];
   view.set = j;
   view.set_size = set.count;
   view.n = view.n_tracked = view.n_transferred = view.n_inside = 0;
@@ -453,18 +455,15 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
           if (set.ids[q] == id) ref_set[r] = q;
       }
       AffineStructure cSn;
-      AffineStructure pSn;
-      Status s = estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
-      if (s == Status::Ok) s = estimate_affine_structure(view.x_next, set_prev_, set.count, ref_set, pSn);
+      const Status s = estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
       if (s == Status::Ok) {
-        bool betas_ok = true;
-        // eq. (3): parallax of every point of M_j, measured between psi_{j+1} and psi_j.
-        for (Count k = 0; k < set.count && betas_ok; ++k)
-          betas_ok = parallax(pSn, view.x_next[k], set_prev_[k], beta_[k]) == Status::Ok;
-        if (betas_ok) {
+        // pSn and the betas of eq. (3): key images only, cached per (set, references).
+        const KeyStructure& key = key_structure(j, ref_set, view.x_next, set_prev_);
+        if (key.status == Status::Ok) {
+          for (Count k = 0; k < set.count; ++k) beta_[k] = key.beta[k];
           view.cHn = cSn.bHa;
           view.c_c = cSn.c_b;
-          view.pHn = pSn.bHa;
+          view.pHn = key.pHn;
           view.general = true;
           view.has_geometry = true;
           view.ref_count = 4;
@@ -472,6 +471,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       }
     }
   }
+  set_ref_count_[j] = view.ref_count;
+  for (Count r = 0; r < 4; ++r) set_ref_ids_[j][r] = view.ref_ids[r];
   if (!view.has_geometry && m >= 4) {  // planar case: beta = 0
     AffineStructure cSn;
     if (estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok) {
@@ -519,6 +520,34 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   }
   view.min_margin_px = min_margin;
   return view.n > 0 ? Status::Ok : Status::TooFewPoints;
+}
+
+const Navigator::KeyStructure& Navigator::key_structure(Count j, const Count ref_set[4], const Vec2* x_next,
+                                                        const Vec2* x_prev) {
+  const PointSet& set = path_->sets[j];
+  ++key_clock_;
+  Count slot = 0;
+  for (Count q = 0; q < kKeyStructureSlots; ++q) {
+    KeyStructure& e = key_cache_[q];
+    bool hit = e.set == j;
+    for (Count r = 0; r < 4 && hit; ++r) hit = e.ref_ids[r] == set.ids[ref_set[r]];
+    if (hit) {
+      e.last_used = key_clock_;
+      return e;
+    }
+    if (e.last_used < key_cache_[slot].last_used) slot = q;  // least recently used (empty: 0)
+  }
+  KeyStructure& e = key_cache_[slot];
+  e.set = j;
+  for (Count r = 0; r < 4; ++r) e.ref_ids[r] = set.ids[ref_set[r]];
+  e.last_used = key_clock_;
+  AffineStructure pSn;
+  e.status = estimate_affine_structure(x_next, x_prev, set.count, ref_set, pSn);
+  e.pHn = pSn.bHa;
+  // eq. (3): parallax of every point of M_j, measured between psi_{j+1} and psi_j.
+  for (Count k = 0; k < set.count && e.status == Status::Ok; ++k)
+    e.status = parallax(pSn, x_next[k], x_prev[k], e.beta[k]);
+  return e;
 }
 
 // Rotation and depth ratios between the current view and psi_{i+1}, from the Euclidean
@@ -755,7 +784,6 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     const Count last_candidate =
         (i + params_.selection_lookahead < last_set) ? i + params_.selection_lookahead : last_set;
     for (Count j = last_candidate; j > i; --j) {
-      candidate_.set = -1;
       if (compute_set_view(frame, j, candidate_, false) != Status::Ok) continue;
       const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
       if (static_cast<Real>(candidate_.n_inside) >= needed &&
@@ -767,7 +795,6 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
       }
     }
     if (i == interest_set_ && advance_pending_ && i < last_set) {
-      candidate_.set = -1;
       if (compute_set_view(frame, i + 1, candidate_, false) == Status::Ok &&
           candidate_.n_inside >= params_.min_visible_points)
         i = i + 1;
@@ -777,6 +804,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
       out.status.set_changed = true;
       interest_set_ = i;
       view_.set = -1;  // set changed: fresh reference points, no normal prior
+      set_ref_count_[i] = 0;
       has_normal_prior_ = false;
     }
     if (i == last_set) final_servo_ = true;  // 6. M_{N-1} in view: classical servo to psi_N

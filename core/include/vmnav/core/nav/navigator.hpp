@@ -203,7 +203,8 @@ struct NavOutput {
 class Navigator {
  public:
   /// Validates params and path (validate_image_path) and resets the state. The path must
-  /// outlive the navigator (it is not copied). On failure the navigator stays Unloaded.
+  /// outlive the navigator and must not change while loaded (it is not copied; the structure
+  /// of its key images is cached per set). On failure the navigator stays Unloaded.
   /// Returns InvalidArgument (bad parameter or null path) or the path's validation status.
   Status load(const ImagePath* path, const NavigatorParams& params);
 
@@ -251,7 +252,26 @@ class Navigator {
     Mat3 pHn{Mat3::Zero()};            ///< general case: the same plane's homography psi_{j+1} -> psi_j
   };
 
+  /// The structure of the key images of M_j for one choice of reference points: the affine
+  /// structure psi_{j+1} -> psi_j (its plane homography pHn) and the parallax beta of every
+  /// point of the set (eq. 3). Both images are key images, so it is constant while the path
+  /// is loaded: computed once per (set, reference points), not every tick.
+  struct KeyStructure {
+    Count set{-1};                         ///< -1: empty slot
+    PointId ref_ids[4]{-1, -1, -1, -1};    ///< the reference points it was computed for
+    Status status{Status::Degenerate};     ///< Ok: pHn and every beta valid
+    Mat3 pHn{Mat3::Zero()};
+    Real beta[kMaxPointsPerSet]{};         ///< eq. (3), index-aligned with the set's ids
+    std::uint64_t last_used{0};            ///< for the replacement (least recently used)
+  };
+  /// Slots of the cache: the interest set and the look-ahead sets of one tick
+  /// (selection_lookahead 3 by default). More look-ahead sets work, recomputing.
+  static constexpr Count kKeyStructureSlots = 4;
+
   Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view, bool robust);
+  /// The cached KeyStructure of M_j for these reference points (indices in the set's ids),
+  /// computed on a miss from x_next (psi_{j+1}) and x_prev (psi_j), set order.
+  const KeyStructure& key_structure(Count j, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev);
   Count reject_outliers(Count m, Count j);
   Status estimate_motion(SetView& view, Vec3& thetau);
   Status refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_over_d) const;
@@ -307,6 +327,12 @@ class Navigator {
   Vec2 sub_c_[kMaxPointsPerSet];
   PointId sub_id_[kMaxPointsPerSet]{};
   Real beta_[kMaxPointsPerSet]{};
+  KeyStructure key_cache_[kKeyStructureSlots]{};
+  std::uint64_t key_clock_{0};
+  /// Sticky reference points of each set (the virtual plane stays the same while its 4
+  /// points stay tracked), for the interest set and the look-ahead sets alike.
+  PointId set_ref_ids_[kMaxPathImages][4]{};
+  Count set_ref_count_[kMaxPathImages]{};  ///< 4, or 0: choose new ones
   PointId sorted_ids_[kMaxTrackedPoints]{};  ///< the frame's ids, ascending (binary search)
   Count sorted_idx_[kMaxTrackedPoints]{};    ///< ... and their index in the frame
   Count sorted_count_{0};

@@ -232,4 +232,136 @@ Status LeastSquares9::solve_minimal(Vec9& f) const {
   return Status::Ok;
 }
 
+namespace {
+
+// Lower bound of sigma_min(A'), A' = R (upper triangular) without column c: A' is upper
+// Hessenberg from column c on; Givens rotations of rows (k, k+1) make it triangular (R',
+// 8x8 in its first 8 rows), then 1 / ||R'^-1||_F <= sigma_min(R') = sigma_min(A').
+// Returns 0 when R' is singular or the result is not finite (no bound).
+Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
+  Eigen::Matrix<Real, 9, 8> A;
+  for (int j = 0, k = 0; j < 9; ++j) {
+    if (j == c) continue;
+    A.col(k++) = R.col(j);
+  }
+  for (int k = c; k < 8; ++k) {  // zero A(k+1, k) against A(k, k)
+    const Real a = A(k, k);
+    const Real b = A(k + 1, k);
+    if (b == 0) continue;
+    const Real rho = std::sqrt(a * a + b * b);
+    const Real co = a / rho;
+    const Real si = b / rho;
+    for (int j = k; j < 8; ++j) {
+      const Real top = A(k, j);
+      const Real bottom = A(k + 1, j);
+      A(k, j) = co * top + si * bottom;
+      A(k + 1, j) = co * bottom - si * top;
+    }
+  }
+  // ||R'^-1||_F^2, column by column: R' x = e_col by back-substitution.
+  Real inv_norm2 = 0;
+  for (int col = 0; col < 8; ++col) {
+    Real x[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = col; i >= 0; --i) {
+      Real s = (i == col) ? 1 : 0;
+      for (int j = i + 1; j <= col; ++j) s -= A(i, j) * x[j];
+      if (!(A(i, i) != 0)) return 0;
+      x[i] = s / A(i, i);
+    }
+    for (int i = 0; i <= col; ++i) inv_norm2 += x[i] * x[i];
+  }
+  if (!is_finite(inv_norm2) || !(inv_norm2 > 0)) return 0;
+  const Real bound = 1 / std::sqrt(inv_norm2);
+  return is_finite(bound) ? bound : 0;
+}
+
+}  // namespace
+
+Status LeastSquares9::solve_certified(Vec9& f) const {
+  f.setZero();
+  if (!all_finite(R_)) return Status::NumericalFailure;
+  Real inv_d[9];
+  for (int k = 0; k < 9; ++k) {
+    if (!(R_(k, k) != 0)) return Status::Degenerate;  // R singular: the SVD decides
+    inv_d[k] = 1 / R_(k, k);
+  }
+  const Real r_norm = std::sqrt(R_.squaredNorm());  // ||R||_F >= sigma_0
+  // Start: R^-1 e_8 (one step of inverse iteration on R from e_8).
+  Vec9 x = Vec9::Zero();
+  x(8) = inv_d[8];
+  for (int i = 7; i >= 0; --i) {
+    Real s = 0;
+    for (int j = i + 1; j < 9; ++j) s -= R_(i, j) * x(j);
+    x(i) = s * inv_d[i];
+  }
+  Real gap_bound2 = -1;  // g, once computed
+  int extra = -1;        // iterations still to run after the angle bound passed (-1: not yet)
+  for (int it = 0; it < kCertifiedMaxIterations; ++it) {
+    const Real xn = std::sqrt(x.squaredNorm());
+    if (!is_finite(xn) || !(xn > 0)) return Status::Degenerate;
+    x /= xn;
+    if (extra == 0) {
+      f = x;
+      return Status::Ok;
+    }
+    if (extra < 0 && it >= 2) {
+      if (gap_bound2 < 0) {
+        int c = 0;
+        for (int k = 1; k < 9; ++k)
+          if (std::abs(x(k)) > std::abs(x(c))) c = k;
+        const Real lb = sigma_min_lower_bound_without_column(R_, c);
+        if (!(lb > kDegeneracyTolerance * r_norm)) return Status::Degenerate;  // rank not certified
+        gap_bound2 = lb * lb;
+      }
+      // mu and the residual r = R^T R x - mu x.
+      Vec9 Rx = Vec9::Zero();
+      for (int i = 0; i < 9; ++i) {
+        Real s = 0;
+        for (int j = i; j < 9; ++j) s += R_(i, j) * x(j);
+        Rx(i) = s;
+      }
+      const Real mu = Rx.squaredNorm();
+      Real r2 = 0;
+      for (int j = 0; j < 9; ++j) {
+        Real s = 0;
+        for (int i = 0; i <= j; ++i) s += R_(i, j) * Rx(i);
+        const Real rj = s - mu * x(j);
+        r2 += rj * rj;
+      }
+      const Real q = mu / gap_bound2;
+      if (!is_finite(q) || !is_finite(r2)) return Status::NumericalFailure;
+      if (q > static_cast<Real>(0.25)) return Status::Degenerate;  // slow: near a double root
+      const Real sin_bound = std::sqrt(r2) / (gap_bound2 - mu);
+      if (sin_bound < static_cast<Real>(1e-3)) {
+        // tan <= sin / sqrt(1 - sin^2) < 1.000001 sin; k more steps contract it by q^k.
+        Real tan_k = static_cast<Real>(1.000001) * sin_bound;
+        extra = 0;
+        while (tan_k > static_cast<Real>(1e-17) && extra < kCertifiedMaxIterations) {
+          tan_k *= q;
+          extra += 1;
+        }
+        if (it + extra >= kCertifiedMaxIterations) return Status::Degenerate;
+        if (extra == 0) {
+          f = x;
+          return Status::Ok;
+        }
+      }
+    }
+    // x <- (R^T R)^-1 x: R^T y = x (forward), R z = y (back).
+    Vec9 y;
+    for (int i = 0; i < 9; ++i) {
+      Real s = x(i);
+      for (int j = 0; j < i; ++j) s -= R_(j, i) * y(j);
+      y(i) = s * inv_d[i];
+    }
+    for (int i = 8; i >= 0; --i) {
+      Real s = y(i);
+      for (int j = i + 1; j < 9; ++j) s -= R_(i, j) * x(j);
+      x(i) = s * inv_d[i];
+    }
+    if (extra > 0) extra -= 1;
+  }
+  return Status::Degenerate;
+}
+
 }  // namespace vmnav

@@ -55,10 +55,7 @@ bool normalize_epipole(Vec3& v) {
 
 namespace {
 
-// with_singular_values false (estimate_fundamental_8pt): a minimal sample (n = 8) may be
-// solved by back-substitution (LeastSquares9::solve_minimal), which gives no singular values.
-Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, bool with_singular_values,
-                       ConditionedFundamental& out) {
+Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFundamental& out) {
   out = ConditionedFundamental{};
   Status s = validate_correspondences(xa, xb, n, 8);
   if (s != Status::Ok) return s;
@@ -88,7 +85,10 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, bool with_singul
     ls.add_row(r);
   }
   Vec9 f, sv = Vec9::Zero();
-  if (with_singular_values || n != 8 || ls.solve_minimal(f) != Status::Ok) {
+  // The minimal sample (RANSAC's): back-substitution, more points: inverse iteration, each
+  // when its certificate passes (it implies the rank test below), else the SVD decides.
+  const Status fast = (n == 8) ? ls.solve_minimal(f) : ls.solve_certified(f);
+  if (fast != Status::Ok) {
     s = ls.solve(f, sv);
     if (s != Status::Ok) return s;
     // F unique (up to scale) only if the design matrix has rank 8: planar scenes and pure
@@ -113,7 +113,6 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, bool with_singul
   out.F_hat = F2;
   out.ca = ca;
   out.cb = cb;
-  out.singular_values = sv;
   return Status::Ok;
 }
 
@@ -121,13 +120,13 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, bool with_singul
 
 Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Count n,
                                             ConditionedFundamental& out) {
-  return fundamental_8pt(xa, xb, n, true, out);
+  return fundamental_8pt(xa, xb, n, out);
 }
 
 Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bFa) {
   bFa.setZero();
   ConditionedFundamental cf;
-  const Status s = fundamental_8pt(xa, xb, n, false, cf);
+  const Status s = fundamental_8pt(xa, xb, n, cf);
   if (s != Status::Ok) return s;
   // De-conditioning: x_hat_b^T F_hat x_hat_a = x_b^T (Tb^T F_hat Ta) x_a.
   Mat3 F = cf.cb.T().transpose().lazyProduct(cf.F_hat).eval().lazyProduct(cf.ca.T()).eval();

@@ -98,9 +98,10 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
     ls.add_row(r2);
   }
   Vec9 h, sv;
-  // The minimal sample (RANSAC's): back-substitution when its rank bound passes (that bound
-  // implies the test below), else the SVD decides.
-  if (n != 4 || ls.solve_minimal(h) != Status::Ok) {
+  // The minimal sample (RANSAC's): back-substitution, more points: inverse iteration, each
+  // when its certificate passes (it implies the rank test below), else the SVD decides.
+  const Status fast = (n == 4) ? ls.solve_minimal(h) : ls.solve_certified(h);
+  if (fast != Status::Ok) {
     s = ls.solve(h, sv);
     if (s != Status::Ok) return s;
     // Rank test: a unique solution needs rank 8, i.e. sigma_7 clearly above zero.

@@ -247,6 +247,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   for (KeyStructure& e : key_cache_) e = KeyStructure{};  // a new path: nothing cached
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
+  fundamental_won_set_ = -1;
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
@@ -288,21 +289,28 @@ Count Navigator::reject_outliers(Count m, Count j) {
   // Seeded by the tick and the set: the same inputs draw the same samples on every target.
   math::Pcg32 rng(math::mix64(0x766D6E61764F5554ull ^ (static_cast<std::uint64_t>(last_.status.tick) << 8) ^
                               static_cast<std::uint64_t>(j)));
-  geometry::RobustFit fit =
-      geometry::ransac_fit(geometry::RobustModel::Homography, corr_a_, corr_c_, m, rp, rng, scratch);
-  if (fit.inliers * 10 < m * 9) {  // not one plane: the general case, x_c^T cFn x_n = 0
-    const Count h_inliers = fit.inliers;
-    const Mat3 cHn = fit.M;
-    const geometry::RobustFit f =
-        geometry::ransac_fit(geometry::RobustModel::Fundamental, corr_a_, corr_c_, m, rp, rng, scratch);
-    if (f.inliers > h_inliers) {
-      fit = f;
-    } else if (h_inliers > 0) {  // F's run overwrote the flags: the homography's again
-      geometry::score_model(geometry::RobustModel::Homography, cHn, corr_a_, corr_c_, m, rp.threshold,
-                            robust_ws_.best_inlier);
-      fit.inliers = h_inliers;
+  // The model that explains >= 90 % of the points is taken alone; else both run and the one
+  // with more inliers wins. The homography runs first, unless the fundamental matrix won for
+  // this set last tick (a scene with parallax stays one): in a scene of two planes the
+  // homography's inlier ratio is ~1/2, which costs RANSAC ~70 samples for nothing.
+  using geometry::RobustModel;
+  const RobustModel first = (fundamental_won_set_ == j) ? RobustModel::Fundamental : RobustModel::Homography;
+  const RobustModel second = (first == RobustModel::Homography) ? RobustModel::Fundamental : RobustModel::Homography;
+  geometry::RobustFit fit = geometry::ransac_fit(first, corr_a_, corr_c_, m, rp, rng, scratch);
+  RobustModel won = first;
+  if (fit.inliers * 10 < m * 9) {  // e.g. not one plane: the general case, x_c^T cFn x_n = 0
+    const geometry::RobustFit other = geometry::ransac_fit(second, corr_a_, corr_c_, m, rp, rng, scratch);
+    // Ties go to the homography (the simpler model), as when it ran first.
+    const bool other_wins = (second == RobustModel::Fundamental) ? other.inliers > fit.inliers
+                                                                  : other.inliers >= fit.inliers;
+    if (other_wins && other.inliers > 0) {
+      fit = other;
+      won = second;
+    } else if (fit.inliers > 0) {  // the second run overwrote the flags: the first's again
+      geometry::score_model(first, fit.M, corr_a_, corr_c_, m, rp.threshold, robust_ws_.best_inlier);
     }
   }
+  fundamental_won_set_ = (won == RobustModel::Fundamental && fit.inliers > 0) ? j : -1;
   if (fit.inliers < 8 || fit.inliers * 10 < m * 6) return m;
   Count kept = 0;
   for (Count q = 0; q < m; ++q) {

@@ -489,3 +489,99 @@ TEST(LeastSquares9, MinimalSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
   near.add_row(last);
   EXPECT_EQ(near.solve_minimal(f), Status::Degenerate);
 }
+
+// LeastSquares9::solve_certified (every overdetermined fit): the SVD's null vector (up to
+// sign) whenever it accepts; it accepts the systems of the estimators (a clear null direction
+// plus noise, exact or not) and refuses what it cannot certify: a double null space, a
+// nearly double smallest singular value, a zero diagonal entry, non-finite rows.
+TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
+  Rng rng(4242);
+  const double noise_levels[] = {0, 1e-9, 1e-6, 1e-3, 1e-2, 3e-2};
+  int accepted = 0, cases = 0;
+  for (int c = 0; c < 600; ++c) {
+    // Rows orthogonal to a random null vector h, plus noise: a DLT-like system.
+    Vec9 h;
+    for (int k = 0; k < 9; ++k) h(k) = rng.uniform(-1, 1);
+    h.normalize();
+    const double noise = noise_levels[c % 6];
+    const int rows = 9 + (c % 7) * 17;  // 9 .. 111 rows
+    LeastSquares9 ls;
+    for (int r = 0; r < rows; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      row -= row.dot(h) * h;
+      for (int k = 0; k < 9; ++k) row(k) += noise * rng.uniform(-1, 1);
+      ls.add_row(row);
+    }
+    Vec9 f_svd, sv, f;
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok);
+    ++cases;
+    const Status s = ls.solve_certified(f);
+    if (s != Status::Ok) {
+      EXPECT_EQ(s, Status::Degenerate);
+      EXPECT_TRUE(f.isZero(0));
+      // Refused: only when the smallest two singular values are not well apart.
+      EXPECT_GT(sv(8) / sv(7), 0.05) << c;
+      continue;
+    }
+    ++accepted;
+    EXPECT_GT(sv(7), kDegeneracyTolerance * sv(0)) << c;  // what it accepts passes the rank test
+    const Real d = std::min((f - f_svd).norm(), (f + f_svd).norm());
+    EXPECT_LT(d, 1e-13 * (sv(0) / sv(7)) + 1e-14) << c << " noise " << noise;
+    EXPECT_NEAR(f.norm(), 1, 1e-14);
+  }
+  EXPECT_GT(accepted, cases * 9 / 10);
+
+  Vec9 f;
+  // A double null space (rows orthogonal to two vectors): sigma_7 = 0, refused.
+  {
+    Vec9 h1, h2;
+    for (int k = 0; k < 9; ++k) h1(k) = rng.uniform(-1, 1);
+    for (int k = 0; k < 9; ++k) h2(k) = rng.uniform(-1, 1);
+    h1.normalize();
+    h2 -= h2.dot(h1) * h1;
+    h2.normalize();
+    LeastSquares9 ls;
+    for (int r = 0; r < 30; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      row -= row.dot(h1) * h1 + row.dot(h2) * h2;
+      ls.add_row(row);
+    }
+    EXPECT_EQ(ls.solve_certified(f), Status::Degenerate);
+    EXPECT_TRUE(f.isZero(0));
+  }
+  // Random rows: no clear null direction (sigma_8 / sigma_7 near 1): refused, or the SVD's.
+  for (int c = 0; c < 50; ++c) {
+    LeastSquares9 ls;
+    for (int r = 0; r < 12; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      ls.add_row(row);
+    }
+    Vec9 f_svd, sv;
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok);
+    if (ls.solve_certified(f) == Status::Ok) {
+      EXPECT_LT(std::min((f - f_svd).norm(), (f + f_svd).norm()), 1e-12) << c;
+    }
+  }
+  // Fewer than 9 rows: a zero diagonal entry.
+  {
+    LeastSquares9 ls;
+    for (int r = 0; r < 8; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      ls.add_row(row);
+    }
+    EXPECT_EQ(ls.solve_certified(f), Status::Degenerate);
+  }
+  // Not finite.
+  {
+    LeastSquares9 ls;
+    Vec9 row = Vec9::Ones();
+    row(3) = std::numeric_limits<Real>::quiet_NaN();
+    ls.add_row(row);
+    EXPECT_EQ(ls.solve_certified(f), Status::NumericalFailure);
+    EXPECT_TRUE(f.isZero(0));
+  }
+}

@@ -129,6 +129,26 @@ class LeastSquares9 {
   /// finite. f = 0 on failure.
   Status solve_minimal(Vec9& f) const;
 
+  /// The overdetermined case (the refits, every tick's estimates): the same null vector as
+  /// solve() by inverse iteration on R^T R (two triangular solves an iteration, ~250 flops,
+  /// instead of the ~60 k instructions of the SVD), accepted only when certified:
+  ///   - gap: sigma_7(A) >= sigma_min(A'), A' = R without the column c where |f(c)| is
+  ///     largest (singular values interlace when a column is removed), and
+  ///     sigma_min(A') >= 1 / ||R'^-1||_F with R' the re-triangularized A' (8 Givens rotations
+  ///     at most, 8 back-substitutions); so lambda_8 of R^T R >= g = 1 / ||R'^-1||_F^2.
+  ///   - angle: for the unit iterate f with mu = ||R f||^2 and r = R^T R f - mu f,
+  ///     sin angle(f, v_8) <= ||r|| / (g - mu) (Davis-Kahan); the iteration then contracts
+  ///     the tangent by q = mu / g (>= (sigma_8 / sigma_7)^2) each step, so it runs until the
+  ///     tangent bound times q^k is below 1e-17 (bounded: kCertifiedMaxIterations).
+  ///   - rank: 1 / ||R'^-1||_F > kDegeneracyTolerance ||R||_F (>= sigma_0) implies solve()'s
+  ///     rank test sigma_7 > kDegeneracyTolerance sigma_0.
+  /// Unit norm, sign as it comes. Returns Ok; Degenerate when a zero diagonal entry of R,
+  /// the rank bound, a slow contraction (q > 1/4) or the iteration bound leaves it
+  /// uncertified (the caller then decides with solve()); NumericalFailure if not finite.
+  /// f = 0 unless Ok.
+  Status solve_certified(Vec9& f) const;
+  static constexpr int kCertifiedMaxIterations = 32;
+
  private:
   Mat9 R_;
 };

@@ -30,7 +30,6 @@ struct ConditionedFundamental {
   Mat3 F_hat{Mat3::Zero()};     ///< rank 2, ||F_hat||_F = 1, sign as bFa's convention.
   Conditioning ca;              ///< Hartley conditioning of the points of a.
   Conditioning cb;              ///< Hartley conditioning of the points of b.
-  Vec9 singular_values{Vec9::Zero()};  ///< of the conditioned design matrix, descending.
 };
 
 /// Normalized 8-point algorithm (Hartley 1997): conditioning, homogeneous least squares of the

@@ -18,11 +18,16 @@ Status interval_term(Real s, Real lower, Real upper, Real k, Real tol, IntervalT
   IntervalTerm t;
   t.u1 = s - upper;
   t.u2 = lower - s;
-  // eq. (11)/(20)/(25): V = g(u1) + g(u2); eq. (13): e = dV/ds = g'(u1) - g'(u2)
-  t.value = smooth_step_g(t.u1, k) + smooth_step_g(t.u2, k);
-  t.gradient = smooth_step_dg(t.u1, k) - smooth_step_dg(t.u2, k);
+  // h(u) once per side (one atan), then g and g' from it as smooth_step_g / _dg compute them.
+  const Real h1 = smooth_step_h(t.u1, k);
+  const Real h2 = smooth_step_h(t.u2, k);
+  // eq. (11)/(20)/(25): V = g(u1) + g(u2), g(u) = 1/2 u^2 h(u)
+  t.value = static_cast<Real>(0.5) * t.u1 * t.u1 * h1 + static_cast<Real>(0.5) * t.u2 * t.u2 * h2;
+  // eq. (13): e = dV/ds = g'(u1) - g'(u2), g'(u) = u h(u) + 1/2 u^2 h'(u)
+  t.gradient = (t.u1 * h1 + static_cast<Real>(0.5) * t.u1 * t.u1 * smooth_step_dh(t.u1, k)) -
+               (t.u2 * h2 + static_cast<Real>(0.5) * t.u2 * t.u2 * smooth_step_dh(t.u2, k));
   // METHOD.md 6.2: row activation weight
-  t.weight = smooth_step_h(t.u1, k) + smooth_step_h(t.u2, k);
+  t.weight = h1 + h2;
   const Real slack = tol * (upper - lower);
   t.satisfied = t.u1 <= slack && t.u2 <= slack;
   if (!is_finite(t.value) || !is_finite(t.gradient) || !is_finite(t.weight)) {

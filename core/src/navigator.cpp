@@ -421,10 +421,11 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // M_j in psi_{j+1} (view.x_next, full, index-aligned with set.ids) and in psi_j; the
   // tracked subset (sub_*) is where the reference points are chosen.
   Count ns = 0;
+  KeyStructure& key = key_slot(j);
   for (Count k = 0; k < set.count; ++k) {
     const PointId id = set.ids[k];
-    view.x_next[k] = path.K.to_normalized(next.points[next.find(id)].xp());
-    set_prev_[k] = path.K.to_normalized(prev.points[prev.find(id)].xp());
+    view.x_next[k] = path.K.to_normalized(next.points[key.next_idx[k]].xp());
+    set_prev_[k] = path.K.to_normalized(prev.points[key.prev_idx[k]].xp());
     beta_[k] = 0;
     const Count t = find_tracked(id);
     if (t < 0) continue;
@@ -466,8 +467,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       const Status s = estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
       if (s == Status::Ok) {
         // pSn and the betas of eq. (3): key images only, cached per (set, references).
-        const KeyStructure& key = key_structure(j, ref_set, view.x_next, set_prev_);
-        if (key.status == Status::Ok) {
+        if (key_structure(key, ref_set, view.x_next, set_prev_) == Status::Ok) {
           for (Count k = 0; k < set.count; ++k) beta_[k] = key.beta[k];
           view.cHn = cSn.bHa;
           view.c_c = cSn.c_b;
@@ -530,32 +530,46 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   return view.n > 0 ? Status::Ok : Status::TooFewPoints;
 }
 
-const Navigator::KeyStructure& Navigator::key_structure(Count j, const Count ref_set[4], const Vec2* x_next,
-                                                        const Vec2* x_prev) {
-  const PointSet& set = path_->sets[j];
+Navigator::KeyStructure& Navigator::key_slot(Count j) {
   ++key_clock_;
   Count slot = 0;
   for (Count q = 0; q < kKeyStructureSlots; ++q) {
     KeyStructure& e = key_cache_[q];
-    bool hit = e.set == j;
-    for (Count r = 0; r < 4 && hit; ++r) hit = e.ref_ids[r] == set.ids[ref_set[r]];
-    if (hit) {
+    if (e.set == j) {
       e.last_used = key_clock_;
       return e;
     }
     if (e.last_used < key_cache_[slot].last_used) slot = q;  // least recently used (empty: 0)
   }
   KeyStructure& e = key_cache_[slot];
+  const PointSet& set = path_->sets[j];
+  const PathImage& next = path_->images[j + 1];
+  const PathImage& prev = path_->images[j];
   e.set = j;
-  for (Count r = 0; r < 4; ++r) e.ref_ids[r] = set.ids[ref_set[r]];
+  e.has_refs = false;
   e.last_used = key_clock_;
+  // validate_image_path: every id of M_j is in both images.
+  for (Count k = 0; k < set.count; ++k) {
+    e.next_idx[k] = static_cast<std::int16_t>(next.find(set.ids[k]));
+    e.prev_idx[k] = static_cast<std::int16_t>(prev.find(set.ids[k]));
+  }
+  return e;
+}
+
+Status Navigator::key_structure(KeyStructure& e, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev) {
+  const PointSet& set = path_->sets[e.set];
+  bool same = e.has_refs;
+  for (Count r = 0; r < 4 && same; ++r) same = e.ref_ids[r] == set.ids[ref_set[r]];
+  if (same) return e.status;
+  for (Count r = 0; r < 4; ++r) e.ref_ids[r] = set.ids[ref_set[r]];
+  e.has_refs = true;
   AffineStructure pSn;
   e.status = estimate_affine_structure(x_next, x_prev, set.count, ref_set, pSn);
   e.pHn = pSn.bHa;
   // eq. (3): parallax of every point of M_j, measured between psi_{j+1} and psi_j.
   for (Count k = 0; k < set.count && e.status == Status::Ok; ++k)
     e.status = parallax(pSn, x_next[k], x_prev[k], e.beta[k]);
-  return e;
+  return e.status;
 }
 
 // Rotation and depth ratios between the current view and psi_{i+1}, from the Euclidean

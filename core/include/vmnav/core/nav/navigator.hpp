@@ -252,26 +252,34 @@ class Navigator {
     Mat3 pHn{Mat3::Zero()};            ///< general case: the same plane's homography psi_{j+1} -> psi_j
   };
 
-  /// The structure of the key images of M_j for one choice of reference points: the affine
-  /// structure psi_{j+1} -> psi_j (its plane homography pHn) and the parallax beta of every
-  /// point of the set (eq. 3). Both images are key images, so it is constant while the path
-  /// is loaded: computed once per (set, reference points), not every tick.
+  /// What the key images of M_j give, constant while the path is loaded, so computed once per
+  /// set (and per choice of reference points) instead of every tick: where each point of the
+  /// set is in psi_{j+1} and psi_j, and for the reference points ref_ids the affine structure
+  /// psi_{j+1} -> psi_j (its plane homography pHn) with the parallax beta of every point of
+  /// the set (eq. 3).
   struct KeyStructure {
-    Count set{-1};                         ///< -1: empty slot
-    PointId ref_ids[4]{-1, -1, -1, -1};    ///< the reference points it was computed for
-    Status status{Status::Degenerate};     ///< Ok: pHn and every beta valid
+    Count set{-1};                          ///< -1: empty slot
+    std::int16_t next_idx[kMaxPointsPerSet]{};  ///< index of the set's k-th point in psi_{j+1}
+    std::int16_t prev_idx[kMaxPointsPerSet]{};  ///< ... in psi_j
+    PointId ref_ids[4]{-1, -1, -1, -1};     ///< the reference points of pHn and beta
+    bool has_refs{false};                   ///< pHn, beta and status computed for ref_ids
+    Status status{Status::Degenerate};      ///< Ok: pHn and every beta valid
     Mat3 pHn{Mat3::Zero()};
-    Real beta[kMaxPointsPerSet]{};         ///< eq. (3), index-aligned with the set's ids
-    std::uint64_t last_used{0};            ///< for the replacement (least recently used)
+    Real beta[kMaxPointsPerSet]{};          ///< eq. (3), index-aligned with the set's ids
+    std::uint64_t last_used{0};             ///< for the replacement (least recently used)
   };
+  static_assert(kMaxPointsPerImage <= 32767, "KeyStructure indexes points with int16");
   /// Slots of the cache: the interest set and the look-ahead sets of one tick
   /// (selection_lookahead 3 by default). More look-ahead sets work, recomputing.
   static constexpr Count kKeyStructureSlots = 4;
 
   Status compute_set_view(const TrackedFrame& frame, Count j, SetView& view, bool robust);
-  /// The cached KeyStructure of M_j for these reference points (indices in the set's ids),
-  /// computed on a miss from x_next (psi_{j+1}) and x_prev (psi_j), set order.
-  const KeyStructure& key_structure(Count j, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev);
+  /// The cache slot of M_j (its point indices filled on a miss).
+  KeyStructure& key_slot(Count j);
+  /// pHn and the betas of `key` for these reference points (indices in the set's ids),
+  /// computed when they differ from the cached ones, from x_next (psi_{j+1}) and x_prev
+  /// (psi_j) in set order. Returns their status.
+  Status key_structure(KeyStructure& key, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev);
   Count reject_outliers(Count m, Count j);
   Status estimate_motion(SetView& view, Vec3& thetau);
   Status refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_over_d) const;

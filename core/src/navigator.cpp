@@ -289,25 +289,33 @@ Count Navigator::reject_outliers(Count m, Count j) {
   // Seeded by the tick and the set: the same inputs draw the same samples on every target.
   math::Pcg32 rng(math::mix64(0x766D6E61764F5554ull ^ (static_cast<std::uint64_t>(last_.status.tick) << 8) ^
                               static_cast<std::uint64_t>(j)));
-  // The model that explains >= 90 % of the points is taken alone; else both run and the one
-  // with more inliers wins. The homography runs first, unless the fundamental matrix won for
-  // this set last tick (a scene with parallax stays one): in a scene of two planes the
-  // homography's inlier ratio is ~1/2, which costs RANSAC ~70 samples for nothing.
+  // The homography first: taken alone when it explains >= 90 % of the points (one plane, or
+  // too little parallax to tell: near a key pose); else the fundamental matrix too, and the
+  // model with more inliers wins (ties: the homography). Where F won for this set last tick,
+  // the homography only gets kHomographyProbeSamples samples: enough to find a plane that
+  // explains >= 90 % (all-inlier sample missed with probability (1 - 0.9^4)^10 ~ 2e-5), while
+  // in a scene of two planes (ratio ~1/2) the full run costs ~70 samples for nothing.
+  // (Running F first instead let F's weaker test keep the outliers near the goal: the
+  // Monte Carlo's median final error went from 2.3 to 5.1 mm.)
   using geometry::RobustModel;
-  const RobustModel first = (fundamental_won_set_ == j) ? RobustModel::Fundamental : RobustModel::Homography;
-  const RobustModel second = (first == RobustModel::Homography) ? RobustModel::Fundamental : RobustModel::Homography;
-  geometry::RobustFit fit = geometry::ransac_fit(first, corr_a_, corr_c_, m, rp, rng, scratch);
-  RobustModel won = first;
-  if (fit.inliers * 10 < m * 9) {  // e.g. not one plane: the general case, x_c^T cFn x_n = 0
-    const geometry::RobustFit other = geometry::ransac_fit(second, corr_a_, corr_c_, m, rp, rng, scratch);
-    // Ties go to the homography (the simpler model), as when it ran first.
-    const bool other_wins = (second == RobustModel::Fundamental) ? other.inliers > fit.inliers
-                                                                  : other.inliers >= fit.inliers;
-    if (other_wins && other.inliers > 0) {
-      fit = other;
-      won = second;
-    } else if (fit.inliers > 0) {  // the second run overwrote the flags: the first's again
-      geometry::score_model(first, fit.M, corr_a_, corr_c_, m, rp.threshold, robust_ws_.best_inlier);
+  geometry::RobustParams rp_h = rp;
+  if (fundamental_won_set_ == j && rp_h.max_iterations > kHomographyProbeSamples) {
+    rp_h.max_iterations = kHomographyProbeSamples;
+    if (rp_h.min_iterations > rp_h.max_iterations) rp_h.min_iterations = rp_h.max_iterations;
+    rp_h.refit_min_inliers = (3 * m + 3) / 4;  // a refit takes >= 75 % to the 90 % test, not ~1/2
+  }
+  geometry::RobustFit fit = geometry::ransac_fit(RobustModel::Homography, corr_a_, corr_c_, m, rp_h, rng, scratch);
+  RobustModel won = RobustModel::Homography;
+  if (fit.inliers * 10 < m * 9) {  // not one plane: the general case, x_c^T cFn x_n = 0
+    const Count h_inliers = fit.inliers;
+    const Mat3 cHn = fit.M;
+    const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp, rng, scratch);
+    if (f.inliers > h_inliers) {
+      fit = f;
+      won = RobustModel::Fundamental;
+    } else if (h_inliers > 0) {  // F's run overwrote the flags: the homography's again
+      geometry::score_model(RobustModel::Homography, cHn, corr_a_, corr_c_, m, rp.threshold, robust_ws_.best_inlier);
+      fit.inliers = h_inliers;
     }
   }
   fundamental_won_set_ = (won == RobustModel::Fundamental && fit.inliers > 0) ? j : -1;

@@ -94,7 +94,7 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
       break;
   }
   // Least-squares refit on the inliers (the minimal sample's model is noisier).
-  for (Count round = 0; round < 2 && fit.inliers >= s; ++round) {
+  for (Count round = 0; round < 2 && fit.inliers >= s && fit.inliers >= p.refit_min_inliers; ++round) {
     Count m = 0;
     for (Count i = 0; i < n; ++i)
       if (ws.best_inlier[i]) {

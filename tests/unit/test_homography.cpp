@@ -11,6 +11,8 @@
 #include "synthetic.hpp"
 #include "vmnav/core/geometry/conditioning.hpp"
 #include "vmnav/core/geometry/homography.hpp"
+#include "vmnav/core/geometry/robust.hpp"
+#include "vmnav/core/math/random.hpp"
 
 using namespace vmnav;
 using namespace vmnav::test;
@@ -584,4 +586,57 @@ TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
     EXPECT_EQ(ls.solve_certified(f), Status::NumericalFailure);
     EXPECT_TRUE(f.isZero(0));
   }
+}
+
+// RANSAC of a homography with 25 % wrong tracks: the wrong ones are flagged, the refit on the
+// inliers changes the model; RobustParams::refit_min_inliers above the best sample's count
+// skips the refit (the same samples are drawn: the model is the best sample's, with no more
+// inliers than after the refit).
+TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
+  Rng rng(77);
+  int scenes = 0;
+  for (int c = 0; c < 20 && scenes < 10; ++c) {
+    PlanarScene sc;
+    if (!make_planar_scene(rng, 40, 0, sc)) continue;
+    ++scenes;
+    std::vector<Vec2> xb = sc.xb;
+    for (int i = 0; i < 40; ++i) {
+      if (i % 4 == 3) {
+        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // a wrong track
+      } else {
+        const Real du = rng.gauss(2e-4);
+        const Real dv = rng.gauss(2e-4);
+        xb[i] += Vec2(du, dv);
+      }
+    }
+    geometry::RobustWorkspace<64> ws;
+    geometry::RobustScratch scratch = ws.scratch();
+    geometry::RobustParams p;
+    p.threshold = 2e-3;
+    math::Pcg32 rng_a(1234 + c);
+    const geometry::RobustFit fit =
+        geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), xb.data(), 40, p, rng_a, scratch);
+    int wrong_kept = 0, right_lost = 0;
+    for (int i = 0; i < 40; ++i) {
+      const Real true_err = transfer_error(fit.M, sc.xa[i], sc.xb[i]);
+      if (i % 4 == 3 && ws.best_inlier[i] && (xb[i] - sc.xb[i]).norm() > 1e-2) ++wrong_kept;
+      if (i % 4 != 3 && !ws.best_inlier[i]) ++right_lost;
+      if (i % 4 != 3) {
+        EXPECT_LT(true_err, 2e-3) << c << " " << i;
+      }
+    }
+    EXPECT_EQ(wrong_kept, 0) << c;
+    EXPECT_LE(right_lost, 1) << c;
+    geometry::RobustParams no_refit = p;
+    no_refit.refit_min_inliers = 41;
+    math::Pcg32 rng_b(1234 + c);
+    const geometry::RobustFit sample =
+        geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), xb.data(), 40, no_refit, rng_b, scratch);
+    EXPECT_EQ(sample.iterations, fit.iterations);
+    EXPECT_LE(sample.inliers, fit.inliers);
+    Mat3 a = fit.M / fit.M.norm(), b = sample.M / sample.M.norm();
+    if (a.cwiseProduct(b).sum() < 0) b = -b;
+    EXPECT_GT((a - b).norm(), 1e-12) << c << ": the refit did not change the model";
+  }
+  EXPECT_GE(scenes, 5);
 }

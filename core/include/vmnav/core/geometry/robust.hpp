@@ -22,6 +22,9 @@ struct RobustParams {
   Real confidence{Real(0.999)}; ///< adaptive stop: P(an all-inlier sample was drawn), in (0, 1)
   Real threshold{2};            ///< inlier: transfer error (H) / Sampson distance (F) below this,
                                 ///< in the units of the coordinates
+  Count refit_min_inliers{0};   ///< least-squares refit only when the best sample has at least
+                                ///< this many inliers (0: always; a probe that is only asked
+                                ///< "does one model explain most points?" skips a hopeless refit)
 };
 
 /// Caller-owned working arrays of `capacity` entries each (a RobustWorkspace<N>, or the memory
@@ -61,7 +64,7 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
 /// Yates), at most max_iterations, stopping early once min_iterations ran and
 /// (1 - w^s)^k <= 1 - confidence (w the best inlier share, s the sample size, k the iterations);
 /// then the best model is refit on its inliers (least squares), twice at most, keeping a refit
-/// only when it has at least as many inliers. Degenerate samples count against the budget.
+/// only when it has at least as many inliers (no refit below params.refit_min_inliers). Degenerate samples count against the budget.
 /// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
 /// sample size or above ws.capacity.
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,

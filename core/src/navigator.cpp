@@ -247,7 +247,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   for (KeyStructure& e : key_cache_) e = KeyStructure{};  // a new path: nothing cached
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
-  fundamental_won_set_ = -1;
+  homography_probe_set_ = -1;
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
@@ -291,23 +291,24 @@ Count Navigator::reject_outliers(Count m, Count j) {
                               static_cast<std::uint64_t>(j)));
   // The homography first: taken alone when it explains >= 90 % of the points (one plane, or
   // too little parallax to tell: near a key pose); else the fundamental matrix too, and the
-  // model with more inliers wins (ties: the homography). Where F won for this set last tick,
-  // the homography only gets kHomographyProbeSamples samples: enough to find a plane that
-  // explains >= 90 % (all-inlier sample missed with probability (1 - 0.9^4)^10 ~ 2e-5), while
-  // in a scene of two planes (ratio ~1/2) the full run costs ~70 samples for nothing.
-  // (Running F first instead let F's weaker test keep the outliers near the goal: the
-  // Monte Carlo's median final error went from 2.3 to 5.1 mm.)
+  // model with more inliers wins (ties: the homography). Where F won for this set last tick
+  // and the homography explained < 60 % of the points, it only gets kHomographyProbeSamples
+  // samples: enough to find a plane that explains >= 90 % (an all-inlier sample missed with
+  // probability (1 - 0.9^4)^10 ~ 2e-5), while in a scene of two planes (ratio ~1/2) the full
+  // run costs ~70 samples for nothing. (Running F first instead let F's weaker test keep the
+  // outliers near the goal: exp1's Monte Carlo median final error went from 2.3 to 5.1 mm;
+  // probing whenever F won cost exp3's Monte Carlo 98.7 -> 97.2 % over 600 runs.)
   using geometry::RobustModel;
   geometry::RobustParams rp_h = rp;
-  if (fundamental_won_set_ == j && rp_h.max_iterations > kHomographyProbeSamples) {
+  if (homography_probe_set_ == j && rp_h.max_iterations > kHomographyProbeSamples) {
     rp_h.max_iterations = kHomographyProbeSamples;
     if (rp_h.min_iterations > rp_h.max_iterations) rp_h.min_iterations = rp_h.max_iterations;
     rp_h.refit_min_inliers = (3 * m + 3) / 4;  // a refit takes >= 75 % to the 90 % test, not ~1/2
   }
   geometry::RobustFit fit = geometry::ransac_fit(RobustModel::Homography, corr_a_, corr_c_, m, rp_h, rng, scratch);
   RobustModel won = RobustModel::Homography;
+  const Count h_inliers = fit.inliers;
   if (fit.inliers * 10 < m * 9) {  // not one plane: the general case, x_c^T cFn x_n = 0
-    const Count h_inliers = fit.inliers;
     const Mat3 cHn = fit.M;
     const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp, rng, scratch);
     if (f.inliers > h_inliers) {
@@ -318,7 +319,8 @@ Count Navigator::reject_outliers(Count m, Count j) {
       fit.inliers = h_inliers;
     }
   }
-  fundamental_won_set_ = (won == RobustModel::Fundamental && fit.inliers > 0) ? j : -1;
+  // Probe next tick only in a clear case: F won and the homography explained < 60 %.
+  homography_probe_set_ = (won == RobustModel::Fundamental && fit.inliers > 0 && h_inliers * 10 < m * 6) ? j : -1;
   if (fit.inliers < 8 || fit.inliers * 10 < m * 6) return m;
   Count kept = 0;
   for (Count q = 0; q < m; ++q) {

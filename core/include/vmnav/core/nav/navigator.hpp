@@ -341,8 +341,8 @@ class Navigator {
   /// points stay tracked), for the interest set and the look-ahead sets alike.
   PointId set_ref_ids_[kMaxPathImages][4]{};
   Count set_ref_count_[kMaxPathImages]{};  ///< 4, or 0: choose new ones
-  Count fundamental_won_set_{-1};  ///< the set whose last RANSAC chose F, or -1
-  /// RANSAC samples of the homography on a set where F won last tick (reject_outliers).
+  Count homography_probe_set_{-1};  ///< the set whose last RANSAC chose F over a homography of < 60 %, or -1
+  /// RANSAC samples of the homography on that set (reject_outliers).
   static constexpr Count kHomographyProbeSamples = 10;
   PointId sorted_ids_[kMaxTrackedPoints]{};  ///< the frame's ids, ascending (binary search)
   Count sorted_idx_[kMaxTrackedPoints]{};    ///< ... and their index in the frame

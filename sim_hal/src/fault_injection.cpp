@@ -157,10 +157,16 @@ void FaultyCanPort::set_time(Real t) {
   }
 }
 
+std::uint32_t FaultyCanPort::slot_of(std::uint32_t id) const {
+  for (std::uint32_t k = 0; k < 3; ++k)
+    if (ids_[k] == id) return k;
+  return 3;
+}
+
 hal::CanSendResult FaultyCanPort::send(const hal::CanFrame& frame, hal::Nanoseconds deadline) {
   const FailureWindow* w = active_window(windows_, t_);
   const FailureType type = w != nullptr ? w->type : FailureType::Ok;
-  const std::uint32_t slot = frame.id - wire::kDefaultLinearId;  // 0, 1, 2 for our three ids
+  const std::uint32_t slot = slot_of(frame.id);
   const bool ours = slot < 3;
   hal::CanFrame f = frame;
   switch (type) {
@@ -188,7 +194,7 @@ hal::CanSendResult FaultyCanPort::send(const hal::CanFrame& frame, hal::Nanoseco
       break;
     case FailureType::Wrong:
       if (ours) {
-        f.id = wire::kDefaultLinearId + (slot + 1) % 3;
+        f.id = ids_[(slot + 1) % 3];
         ++counters_.can_frames_altered;
       }
       break;

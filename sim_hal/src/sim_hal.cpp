@@ -76,7 +76,7 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
   wire::WireConfig wc;
   // The camera and the bus behind their failure injectors (pass-through without windows).
   source_ = std::make_unique<FaultyFeatureSource>(camera_, faults_.feature_source, faults_.seed, injection_);
-  port_ = std::make_unique<FaultyCanPort>(bus_, faults_.can_port, faults_.seed ^ 0xC0FFEEull, injection_);
+  port_ = std::make_unique<FaultyCanPort>(bus_, faults_.can_port, faults_.seed ^ 0xC0FFEEull, injection_, wc);
   sink_ = std::make_unique<hal::CanVelocitySink>(*port_, wc);
   hal::NavigationTaskConfig tc;
   task_ = std::make_unique<hal::NavigationTask>(*nav_, *source_, *sink_, tc);

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <string>
 
+#include "vmnav/sim/fault_injection.hpp"
 #include "vmnav/sim/runner.hpp"
 #include "vmnav/sim/sim_hal.hpp"
 
@@ -148,3 +149,64 @@ INSTANTIATE_TEST_SUITE_P(Exp1, Faults, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
 }  // namespace
+
+namespace {
+
+// The simulated bus behind FaultyCanPort: records what reaches it.
+class RecordingPort final : public hal::CanPort {
+ public:
+  std::vector<hal::CanFrame> sent;
+  hal::CanSendResult send(const hal::CanFrame& frame, hal::Nanoseconds) override {
+    sent.push_back(frame);
+    return hal::CanSendResult::Ok;
+  }
+  hal::CanReceiveResult receive(hal::CanFrame&, hal::Nanoseconds&) override { return hal::CanReceiveResult::Empty; }
+  hal::CanBusState bus_state() const override { return hal::CanBusState::ErrorActive; }
+  const hal::CanPortCounters& counters() const override { return counters_; }
+
+ private:
+  hal::CanPortCounters counters_{};
+};
+
+hal::CanFrame frame_with(std::uint32_t id, std::uint8_t value) {
+  hal::CanFrame f;
+  f.id = id;
+  f.length = 8;
+  for (std::uint8_t& b : f.data) b = value;
+  return f;
+}
+
+}  // namespace
+
+// FaultyCanPort acts on the wire format's ids it is given, not only on the default ones:
+// Stuck repeats the last frame of each id, Wrong sends each under the next id, and a frame
+// of any other id passes unchanged.
+TEST(FaultyCanPort, ActsOnTheConfiguredWireIds) {
+  wire::WireConfig ids;
+  ids.linear_id = 0x300;
+  ids.angular_id = 0x301;
+  ids.status_id = 0x302;
+  const std::vector<FailureWindow> windows = {{FailureType::Stuck, 1.0, 1.0}, {FailureType::Wrong, 2.0, 1.0}};
+  RecordingPort bus;
+  InjectionCounters counters;
+  FaultyCanPort port(bus, windows, 1, counters, ids);
+  port.set_time(0.5);
+  for (std::uint32_t k = 0; k < 3; ++k) port.send(frame_with(0x300 + k, static_cast<std::uint8_t>(k + 1)), 0);
+  port.set_time(1.5);  // stuck: the frames of 0.5 s again, whatever is sent now
+  for (std::uint32_t k = 0; k < 3; ++k) port.send(frame_with(0x300 + k, 0x77), 0);
+  port.send(frame_with(0x123, 0x55), 0);  // not one of ours: passes
+  ASSERT_EQ(bus.sent.size(), 7u);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(bus.sent[3 + k].id, 0x300 + k);
+    EXPECT_EQ(bus.sent[3 + k].data[0], k + 1) << "stuck frame of id " << k;
+  }
+  EXPECT_EQ(bus.sent[6].id, 0x123u);
+  EXPECT_EQ(bus.sent[6].data[0], 0x55);
+  port.set_time(2.5);  // wrong: linear -> angular -> status -> linear
+  for (std::uint32_t k = 0; k < 3; ++k) port.send(frame_with(0x300 + k, 0x11), 0);
+  ASSERT_EQ(bus.sent.size(), 10u);
+  EXPECT_EQ(bus.sent[7].id, 0x301u);
+  EXPECT_EQ(bus.sent[8].id, 0x302u);
+  EXPECT_EQ(bus.sent[9].id, 0x300u);
+  EXPECT_EQ(counters.can_frames_altered, 6u);
+}

@@ -533,5 +533,34 @@ TEST_F(NavigatorTest, SameInputsGiveBitIdenticalOutputs) {
       ASSERT_EQ(std::memcmp(&a.velocities[k][c], &b.velocities[k][c], sizeof(Real)), 0) << k;
 }
 
+// The navigator caches what the key images give per set (point indices, pSn, the betas of
+// eq. 3, sticky reference points): load() of another path must forget all of it. A navigator
+// that first ran on another path then gives bit for bit what a fresh one gives.
+TEST_F(NavigatorTest, ReloadingForgetsWhatTheLastPathCached) {
+  const std::vector<Pose> other_keys = {camera_at(Vec3(0.05, 0, 0)), camera_at(Vec3(-0.1, 0.02, 0.5), -0.05),
+                                        camera_at(Vec3(-0.15, 0.0, 1.1), -0.1), camera_at(Vec3(-0.2, 0.0, 1.6), -0.1)};
+  const std::unique_ptr<ImagePath> other = world.make_path(other_keys);
+  ASSERT_EQ(nav->load(other.get(), params), Status::Ok);
+  Pose pose = other_keys[0];
+  int navigating = 0;
+  for (int k = 0; k < 100; ++k) {
+    world.render(pose, *frame);
+    const NavOutput out = nav->step(*frame, 0.04 * k);
+    navigating += out.status.state == NavState::Navigating ? 1 : 0;
+    pose = integrate(pose, out.v, 0.04);
+  }
+  ASSERT_GT(navigating, 50);
+  const RunResult fresh = run_loop(world, *path, params, keys[0], 300);
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  pose = keys[0];
+  for (size_t k = 0; k < fresh.velocities.size(); ++k) {
+    world.render(pose, *frame);
+    const NavOutput out = nav->step(*frame, 0.04 * static_cast<Real>(k));
+    for (int c = 0; c < 6; ++c)
+      ASSERT_EQ(std::memcmp(&out.v[c], &fresh.velocities[k][c], sizeof(Real)), 0) << "tick " << k;
+    pose = integrate(pose, out.v, 0.04);
+  }
+}
+
 }  // namespace
 }  // namespace vmnav

@@ -17,6 +17,7 @@
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/hal/can_port.hpp"
 #include "vmnav/hal/feature_source.hpp"
+#include "vmnav/wire/wire_format.hpp"
 
 namespace vmnav::sim {
 
@@ -112,12 +113,14 @@ class FaultyFeatureSource final : public hal::FeatureSource {
 };
 
 /// A hal::CanPort in front of another one (the simulated bus), failing as the plan's can_port
-/// windows say. set_time() before each tick.
+/// windows say. `ids` are the wire format's three ids (linear, angular, status): Stuck repeats
+/// the last frame of each, Wrong sends each under the next one's id. set_time() before each tick.
 class FaultyCanPort final : public hal::CanPort {
  public:
   FaultyCanPort(hal::CanPort& inner, const std::vector<FailureWindow>& windows, std::uint64_t seed,
-                InjectionCounters& counters)
-      : inner_(inner), windows_(windows), rng_(seed), counters_(counters) {}
+                InjectionCounters& counters, const wire::WireConfig& ids = wire::WireConfig{})
+      : inner_(inner), windows_(windows), rng_(seed), counters_(counters),
+        ids_{ids.linear_id, ids.angular_id, ids.status_id} {}
   void set_time(Real t);
   hal::CanSendResult send(const hal::CanFrame& frame, hal::Nanoseconds deadline) override;
   hal::CanReceiveResult receive(hal::CanFrame& frame, hal::Nanoseconds& rx_time) override;
@@ -135,6 +138,9 @@ class FaultyCanPort final : public hal::CanPort {
   std::mt19937_64 rng_;
   InjectionCounters& counters_;
   Real t_{0};
+  /// 0, 1, 2 for the linear, angular and status ids; 3 for any other frame.
+  std::uint32_t slot_of(std::uint32_t id) const;
+  std::uint32_t ids_[3];
   hal::CanFrame stuck_[3]{};          ///< the last frame of each of the three ids before Stuck
   bool has_stuck_[3]{false, false, false};
   Real last_slow_send_{-1e300};

@@ -244,7 +244,9 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   frozen_frames_ = 0;
   frozen_latched_ = false;
   view_ = SetView{};
-  for (KeyStructure& e : key_cache_) e = KeyStructure{};  // a new path: nothing cached
+  // A new path: nothing cached. KeyStructure{} is a value on the stack (~620 B, counted in the
+  // M7 stack high-water), assigned into the member array: no heap, no exception, bounded loop.
+  for (KeyStructure& e : key_cache_) e = KeyStructure{};
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;

@@ -340,7 +340,9 @@ class Navigator {
   /// Sticky reference points of each set (the virtual plane stays the same while its 4
   /// points stay tracked), for the interest set and the look-ahead sets alike.
   PointId set_ref_ids_[kMaxPathImages][4]{};
-  Count set_ref_count_[kMaxPathImages]{};  ///< 4, or 0: choose new ones
+  /// 4, or 0: choose new ones. A fixed-size member array, zero-initialized with the Navigator
+  /// (wherever the caller places it: static storage on the firmware), not an allocation.
+  Count set_ref_count_[kMaxPathImages]{};
   Count homography_probe_set_{-1};  ///< the set whose last RANSAC chose F over a homography of < 60 %, or -1
   /// RANSAC samples of the homography on that set (reject_outliers).
   static constexpr Count kHomographyProbeSamples = 10;

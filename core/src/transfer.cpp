@@ -2,6 +2,7 @@
 #include "vmnav/core/geometry/transfer.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "vmnav/core/geometry/conditioning.hpp"
@@ -61,23 +62,50 @@ Status conditioned_plane(const ConditionedFundamental& cf, const Vec2* xa, const
   return plane_homography_from_fundamental(cf.F_hat, c_hat_b, pa, pb, H_hat);
 }
 
-// Exhaustive largest triangle in a (conditioned-frame area). Returns twice the area.
-Real largest_triangle_exhaustive(const Vec2* xa, Count n, Count tri[3]) {
-  Real best = -1;
-  for (Count i = 0; i < n; ++i) {
-    for (Count j = i + 1; j < n; ++j) {
-      for (Count k = j + 1; k < n; ++k) {
-        const Real a = std::abs(twice_signed_area(xa[i], xa[j], xa[k]));
-        if (a > best) {
-          best = a;
-          tri[0] = i;
-          tri[1] = j;
-          tri[2] = k;
-        }
-      }
+// Triangle search over at most this many hull points exhaustively (C(24, 3) = 2024 triplets);
+// above it (points in convex position, e.g. a ring of targets) the O(n)-a-round greedy search.
+constexpr Count kMaxHullExhaustive = 24;
+static_assert(kMaxCorrespondences <= 32767, "hull indices are int16");
+
+// A superset of the vertices of the convex hull of xa[0..n) (Andrew's monotone chain), as
+// indices in increasing order; returns their number. A point is dropped only when it is inside
+// by more than a relative 1e-12 (area units of the bounding box): near-collinear hull points stay,
+// so the triangle search over the result finds the exhaustive search's triangle (the largest
+// triangle of a point set has its vertices on the hull: the area is convex in each vertex).
+// O(n^2) (insertion sort, n <= kMaxCorrespondences), no heap.
+Count convex_hull_superset(const Vec2* xa, Count n, std::int16_t hull[kMaxCorrespondences]) {
+  std::int16_t order[kMaxCorrespondences];
+  Real x_min = xa[0].x(), x_max = xa[0].x(), y_min = xa[0].y(), y_max = xa[0].y();
+  for (Count i = 0; i < n; ++i) {  // sorted by (x, y); equal points keep their index order
+    Count pos = i;
+    while (pos > 0 && (xa[order[pos - 1]].x() > xa[i].x() ||
+                       (xa[order[pos - 1]].x() == xa[i].x() && xa[order[pos - 1]].y() > xa[i].y()))) {
+      order[pos] = order[pos - 1];
+      --pos;
     }
+    order[pos] = static_cast<std::int16_t>(i);
+    if (xa[i].x() < x_min) x_min = xa[i].x();
+    if (xa[i].x() > x_max) x_max = xa[i].x();
+    if (xa[i].y() < y_min) y_min = xa[i].y();
+    if (xa[i].y() > y_max) y_max = xa[i].y();
   }
-  return best;
+  const Real extent = (x_max - x_min > y_max - y_min) ? x_max - x_min : y_max - y_min;
+  const Real tolerance = static_cast<Real>(1e-12) * extent * extent;
+  bool on_hull[kMaxCorrespondences] = {};
+  std::int16_t chain[kMaxCorrespondences];
+  for (int side = 0; side < 2; ++side) {  // lower chain left to right, upper right to left
+    Count size = 0;
+    for (Count q = 0; q < n; ++q) {
+      const std::int16_t i = order[side == 0 ? q : n - 1 - q];
+      while (size >= 2 && twice_signed_area(xa[chain[size - 2]], xa[chain[size - 1]], xa[i]) < -tolerance) --size;
+      chain[size++] = i;
+    }
+    for (Count q = 0; q < size; ++q) on_hull[chain[q]] = true;
+  }
+  Count h = 0;
+  for (Count i = 0; i < n; ++i)
+    if (on_hull[i]) hull[h++] = static_cast<std::int16_t>(i);
+  return h;
 }
 
 // Farthest-point seed, then single-vertex swaps (each round O(n)), bounded rounds.
@@ -128,6 +156,31 @@ Real largest_triangle_greedy(const Vec2* xa, Count n, const Vec2& centroid, Coun
       }
     }
     if (!improved) break;
+  }
+  return best;
+}
+
+// The largest triangle of xa (twice its area): the exhaustive search over the hull's points,
+// in increasing index order with the same area expression, so the same triangle as the
+// exhaustive search over all n points (first of the largest in (i, j, k) order) at O(n^2 + h^3)
+// instead of O(n^3); above kMaxHullExhaustive hull points, the greedy search (a local maximum).
+Real largest_triangle(const Vec2* xa, Count n, const Vec2& centroid, Count tri[3]) {
+  std::int16_t hull[kMaxCorrespondences];
+  const Count h = convex_hull_superset(xa, n, hull);
+  if (h > kMaxHullExhaustive) return largest_triangle_greedy(xa, n, centroid, tri);
+  Real best = -1;
+  for (Count a = 0; a < h; ++a) {
+    for (Count b = a + 1; b < h; ++b) {
+      for (Count c = b + 1; c < h; ++c) {
+        const Real area = std::abs(twice_signed_area(xa[hull[a]], xa[hull[b]], xa[hull[c]]));
+        if (area > best) {
+          best = area;
+          tri[0] = hull[a];
+          tri[1] = hull[b];
+          tri[2] = hull[c];
+        }
+      }
+    }
   }
   return best;
 }
@@ -317,8 +370,7 @@ Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count re
   // 3 points spanning the largest triangle in a (areas compared on the raw points: the
   // conditioning is a similarity, it scales every area by the same s^2).
   Count tri[3] = {0, 1, 2};
-  const Real area2 = (n <= kMaxPointsPerSet) ? largest_triangle_exhaustive(xa, n, tri)
-                                             : largest_triangle_greedy(xa, n, cf.ca.centroid, tri);
+  const Real area2 = largest_triangle(xa, n, cf.ca.centroid, tri);
   if (!(area2 * cf.ca.scale * cf.ca.scale > kDegeneracyTolerance)) return Status::Degenerate;
 
   Mat3 H_hat;

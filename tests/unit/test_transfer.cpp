@@ -203,12 +203,47 @@ TEST(Transfer, LargeSetUsesBoundedTriangleSearch) {
   EXPECT_LT(worst, 1e-9);
 }
 
-TEST(Transfer, ReferenceChoiceIsLargestTriangle) {
+// The first largest triangle in (i, j, k) order: what an exhaustive O(n^3) search finds.
+Real first_largest_triangle(const std::vector<Vec2>& x, Count tri[3]) {
+  const int n = static_cast<int>(x.size());
+  Real best = -1;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) {
+        const Real a = std::abs(twice_signed_area(x[i], x[j], x[k]));
+        if (a > best) {
+          best = a;
+          tri[0] = i;
+          tri[1] = j;
+          tri[2] = k;
+        }
+      }
+  return best;
+}
+
+// Camera a at the world origin looking down +z, b looking at the scene from 3-6 m: the
+// points X_k = (u_k z_k, v_k z_k, z_k) project in a to (u_k, v_k) (z_k a power of 2: exactly).
+bool views_of_image_points(Rng& rng, const std::vector<Vec2>& uv, ThreeViews& s) {
+  s = ThreeViews{};
+  s.b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+  s.c = s.b;
+  const Vec3 centre(0, 0, 4);
+  for (const Vec2& p : uv) {
+    const Real z = (rng.uniform(0, 1) < 0.5) ? 2 : 8;
+    s.X.push_back(Vec3(p.x() * z, p.y() * z, z) - centre);
+  }
+  s.a.ctw = centre;
+  return project_views(s);
+}
+
+TEST(Transfer, ReferenceChoiceIsTheExhaustiveSearchsLargestTriangle) {
+  // The triangle is searched over a's convex hull only (O(n^2 + h^3)): the same indices as
+  // the exhaustive search over all n points, up to kMaxPointsPerSet points.
   Rng rng(404);
   int done = 0;
   while (done < kCases) {
     ThreeViews s;
-    const int n = rng.integer(8, 30);
+    const int n = rng.integer(8, kMaxPointsPerSet);
     if (!make_scene(rng, n, false, s)) continue;
     Count ref[4];
     ASSERT_EQ(choose_reference_points(s.xa.data(), s.xb.data(), n, ref), Status::Ok);
@@ -217,13 +252,67 @@ TEST(Transfer, ReferenceChoiceIsLargestTriangle) {
       EXPECT_LT(ref[i], n);
       for (int j = 0; j < i; ++j) EXPECT_NE(ref[i], ref[j]);
     }
-    Real best = 0;
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j)
-        for (int k = j + 1; k < n; ++k)
-          best = std::max(best, std::abs(twice_signed_area(s.xa[i], s.xa[j], s.xa[k])));
-    EXPECT_NEAR(std::abs(twice_signed_area(s.xa[ref[0]], s.xa[ref[1]], s.xa[ref[2]])), best, 1e-15);
+    Count tri[3];
+    const Real best = first_largest_triangle(s.xa, tri);
+    EXPECT_EQ(std::abs(twice_signed_area(s.xa[ref[0]], s.xa[ref[1]], s.xa[ref[2]])), best);
+    EXPECT_EQ(ref[0], tri[0]);
+    EXPECT_EQ(ref[1], tri[1]);
+    EXPECT_EQ(ref[2], tri[2]);
     ++done;
+  }
+}
+
+TEST(Transfer, ReferenceChoiceOnAGridIsTheFirstOfTheTiedLargestTriangles) {
+  // A 5 x 5 to 7 x 7 grid in a: many equal largest triangles, with collinear points along the
+  // hull's edges (16-24 of them: the exhaustive search over the hull). The hull keeps collinear
+  // points, so the tie goes the exhaustive search's way (checked to fail when they are dropped).
+  Rng rng(405);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Vec2> uv;
+    const int side = 5 + trial % 3;
+    for (int r = 0; r < side; ++r)
+      for (int c = 0; c < side; ++c) uv.push_back(Vec2(0.0625 * (c - 3), 0.0625 * (r - 3)));
+    // Shuffled: a point inside an edge often comes first among the tied triangles' vertices.
+    for (int k = static_cast<int>(uv.size()) - 1; k > 0; --k) std::swap(uv[k], uv[rng.integer(0, k)]);
+    ThreeViews s;
+    ASSERT_TRUE(views_of_image_points(rng, uv, s));
+    const Count n = static_cast<Count>(uv.size());
+    Count ref[4];
+    ASSERT_EQ(choose_reference_points(s.xa.data(), s.xb.data(), n, ref), Status::Ok) << trial;
+    Count tri[3];
+    first_largest_triangle(s.xa, tri);
+    EXPECT_EQ(ref[0], tri[0]) << trial;
+    EXPECT_EQ(ref[1], tri[1]) << trial;
+    EXPECT_EQ(ref[2], tri[2]) << trial;
+  }
+}
+
+TEST(Transfer, ReferenceChoiceOfPointsInConvexPositionIsALocalMaximum) {
+  // 25-64 points on an ellipse in a: all on the hull, over the exhaustive search's bound (24
+  // hull points), so the greedy search: no single-vertex swap enlarges its triangle, and it is
+  // within 10 % of the largest.
+  Rng rng(406);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = rng.integer(25, kMaxPointsPerSet);
+    std::vector<Vec2> uv;
+    const Real phase = rng.uniform(0, 1);
+    for (int k = 0; k < n; ++k) {
+      const Real t = 2 * M_PI * (k + phase * rng.uniform(0.2, 0.8)) / n;
+      uv.push_back(Vec2(0.3 * std::cos(t), 0.2 * std::sin(t)));
+    }
+    ThreeViews s;
+    ASSERT_TRUE(views_of_image_points(rng, uv, s));
+    Count ref[4];
+    ASSERT_EQ(choose_reference_points(s.xa.data(), s.xb.data(), n, ref), Status::Ok) << trial;
+    const Real area = std::abs(twice_signed_area(s.xa[ref[0]], s.xa[ref[1]], s.xa[ref[2]]));
+    for (int v = 0; v < 3; ++v)
+      for (int i = 0; i < n; ++i) {
+        Count t[3] = {ref[0], ref[1], ref[2]};
+        t[v] = i;
+        EXPECT_LE(std::abs(twice_signed_area(s.xa[t[0]], s.xa[t[1]], s.xa[t[2]])), area) << trial;
+      }
+    Count tri[3];
+    EXPECT_GE(area, 0.9 * first_largest_triangle(s.xa, tri)) << trial;
   }
 }
 

@@ -122,9 +122,12 @@ Status parallax(const AffineStructure& bSa, const Vec2& xa, const Vec2& xb, Real
 Status transfer_point(const AffineStructure& cSa, const Vec2& xa, Real beta, Vec2& xc);
 
 /// Chooses the 4 reference points for estimate_affine_structure():
-///   ref[0..2]: the 3 points spanning the largest triangle in a (exhaustive O(n^3) search for
-///              n <= kMaxPointsPerSet; above that, a farthest-point seed refined by single-vertex
-///              swaps until no swap enlarges it, at most 8 rounds, O(n) each: a local maximum);
+///   ref[0..2]: the 3 points spanning the largest triangle in a: the exhaustive search over
+///              the points of a's convex hull (the largest triangle's vertices are on it), the
+///              first largest in index order, as an exhaustive search over all n points would
+///              find it, in O(n^2 + h^3) for h hull points; when h > 24 (points in convex
+///              position), a farthest-point seed refined by single-vertex swaps until no swap
+///              enlarges it, at most 8 rounds, O(n) each: a local maximum;
 ///   ref[3]:    the other point with the largest parallax w.r.t. the plane of ref[0..2]: the
 ///              largest displacement |x_hat_bj - (H_hat x_hat_aj)| in the conditioned
 ///              coordinates of b, with H_hat the plane's homography from the 8-point F.

@@ -128,6 +128,11 @@ Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& b
   ConditionedFundamental cf;
   const Status s = fundamental_8pt(xa, xb, n, cf);
   if (s != Status::Ok) return s;
+  return decondition_fundamental(cf, bFa);
+}
+
+Status decondition_fundamental(const ConditionedFundamental& cf, Mat3& bFa) {
+  bFa.setZero();
   // De-conditioning: x_hat_b^T F_hat x_hat_a = x_b^T (Tb^T F_hat Ta) x_a.
   Mat3 F = cf.cb.T().transpose().lazyProduct(cf.F_hat).eval().lazyProduct(cf.ca.T()).eval();
   if (!all_finite(F)) return Status::NumericalFailure;

@@ -126,6 +126,82 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
   return Status::Ok;
 }
 
+namespace {
+
+// adj(P) for P = [p0 p1 p2] (columns): P adj(P) = det(P) I. Row i of adj(P) is p_j x p_k
+// ((i, j, k) cyclic), so adj(P) x = (det[x p1 p2], det[p0 x p2], det[p0 p1 x]).
+Mat3 adjugate_of_columns(const Vec3 p[3]) {
+  Mat3 A;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 r = cross3(p[(i + 1) % 3], p[(i + 2) % 3]);
+    A(i, 0) = r.x();
+    A(i, 1) = r.y();
+    A(i, 2) = r.z();
+  }
+  return A;
+}
+
+}  // namespace
+
+Status estimate_homography_4pt(const Vec2 xa[4], const Vec2 xb[4], Mat3& bHa) {
+  bHa.setZero();
+  Status s = validate_correspondences(xa, xb, 4, 4);
+  if (s != Status::Ok) return s;
+  Conditioning ca, cb;
+  s = hartley_conditioning(xa, 4, ca);
+  if (s != Status::Ok) return s;
+  s = hartley_conditioning(xb, 4, cb);
+  if (s != Status::Ok) return s;
+  // The projective basis of each view: P = [p0 p1 p2] maps e_i to p_i, and
+  // mu = adj(P) p3 = (twice the signed areas of the triples with p3 in place of p_i) gives
+  // P diag(mu) (1, 1, 1)^T = det(P) p3. The triple areas are the DLT's minimal-case test: no
+  // three of the four points collinear (in conditioned coordinates), in a nor in b.
+  Vec3 pa[3], pb[3];
+  for (int i = 0; i < 3; ++i) {
+    pa[i] = homogeneous(ca.apply(xa[i]));
+    pb[i] = homogeneous(cb.apply(xb[i]));
+  }
+  const Vec3 pa3 = homogeneous(ca.apply(xa[3]));
+  const Vec3 pb3 = homogeneous(cb.apply(xb[3]));
+  const Mat3 adj_a = adjugate_of_columns(pa);
+  const Mat3 adj_b = adjugate_of_columns(pb);
+  const Vec3 mu_a = adj_a * pa3;
+  const Vec3 mu_b = adj_b * pb3;
+  const Real det_a = adj_a.row(0).dot(pa[0].transpose());
+  const Real det_b = adj_b.row(0).dot(pb[0].transpose());
+  if (std::abs(det_a) <= kDegeneracyTolerance || std::abs(det_b) <= kDegeneracyTolerance) return Status::Degenerate;
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(mu_a(i)) <= kDegeneracyTolerance || std::abs(mu_b(i)) <= kDegeneracyTolerance) {
+      return Status::Degenerate;
+    }
+  }
+  // A = P_a diag(mu_a) and B = P_b diag(mu_b) map the basis (e_0, e_1, e_2, (1, 1, 1)) onto
+  // each view's points (up to scale), so H_hat = B A^-1 ~ P_b diag(mu_b / mu_a) adj(P_a).
+  Mat3 Hn;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      Real h = 0;
+      for (int i = 0; i < 3; ++i) h += pb[i](r) * (mu_b(i) / mu_a(i)) * adj_a(i, c);
+      Hn(r, c) = h;
+    }
+  }
+  const Real hn = std::sqrt(Hn.cwiseAbs2().sum());
+  if (!(hn > 0) || !is_finite(hn)) return Status::NumericalFailure;
+  Hn /= hn;
+  // Singular H (rank < 3), as the DLT tests it (||Hn||_F = 1).
+  const Real det = Hn(0, 0) * (Hn(1, 1) * Hn(2, 2) - Hn(1, 2) * Hn(2, 1)) -
+                   Hn(0, 1) * (Hn(1, 0) * Hn(2, 2) - Hn(1, 2) * Hn(2, 0)) +
+                   Hn(0, 2) * (Hn(1, 0) * Hn(2, 1) - Hn(1, 1) * Hn(2, 0));
+  if (std::abs(det) <= kDegeneracyTolerance * kDegeneracyTolerance) return Status::Degenerate;
+  Mat3 H = cb.T_inv().lazyProduct(Hn).eval().lazyProduct(ca.T()).eval();
+  if (!all_finite(H)) return Status::NumericalFailure;
+  s = normalize_homography(ca.centroid, H);
+  if (s != Status::Ok) return s;
+  if (!all_finite(H)) return Status::NumericalFailure;
+  bHa = H;
+  return Status::Ok;
+}
+
 Status transfer_homography(const Mat3& bHa, const Vec2& xa, Vec2& xb) {
   xb.setZero();
   if (!all_finite(bHa) || !all_finite(xa)) return Status::NonFiniteInput;

@@ -281,6 +281,7 @@ Count Navigator::find_tracked(PointId id) const {
 // called wrong. Returns the inlier count (the compacted m).
 Count Navigator::reject_outliers(Count m, Count j) {
   rejected_count_ = 0;
+  has_inlier_cf_ = false;
   if (!params_.reject_outliers || m < 8) return m;
   geometry::RobustParams rp;
   rp.max_iterations = params_.robust_iterations;
@@ -336,6 +337,11 @@ Count Navigator::reject_outliers(Count m, Count j) {
     corr_id_[kept] = corr_id_[q];
     corr_t_[kept] = corr_t_[q];
     ++kept;
+  }
+  // corr_*[0, kept) are now the inliers in index order: the points F was refit on, if so.
+  if (won == RobustModel::Fundamental && fit.cf_is_of_the_inliers) {
+    inlier_cf_ = fit.cf;
+    has_inlier_cf_ = true;
   }
   return kept;
 }
@@ -418,6 +424,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // Correspondences psi_{j+1} <-> current view, over every tracked point of psi_{j+1}.
   for (Count k = 0; k < frame.count; ++k) rejected_[k] = 0;
   rejected_count_ = 0;
+  has_inlier_cf_ = false;
   Count m = 0;
   for (Count k = 0; k < next.count; ++k) {
     const Count t = find_tracked(next.points[k].id);
@@ -476,7 +483,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
           if (set.ids[q] == id) ref_set[r] = q;
       }
       AffineStructure cSn;
-      const Status s = estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
+      const Status s = has_inlier_cf_ ? estimate_affine_structure(inlier_cf_, corr_a_, corr_c_, m, ref_corr, cSn)
+                                      : estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
       if (s == Status::Ok) {
         // pSn and the betas of eq. (3): key images only, cached per (set, references).
         if (key_structure(key, ref_set, view.x_next, set_prev_) == Status::Ok) {

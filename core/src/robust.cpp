@@ -9,8 +9,11 @@ namespace vmnav::geometry {
 namespace {
 
 Status estimate(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, Mat3& M) {
-  return kind == RobustModel::Homography ? estimate_homography_dlt(xa, xb, n, M)
-                                         : estimate_fundamental_8pt(xa, xb, n, M);
+  if (kind == RobustModel::Homography) {
+    // The minimal sample in closed form; refits (n > 4) by the DLT.
+    return n == 4 ? estimate_homography_4pt(xa, xb, M) : estimate_homography_dlt(xa, xb, n, M);
+  }
+  return estimate_fundamental_8pt(xa, xb, n, M);
 }
 
 /// (1 - w^s)^k <= 1 - confidence: the chance that no all-inlier sample was drawn in k
@@ -103,13 +106,26 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
         ++m;
       }
     Mat3 M;
-    if (estimate(kind, ws.fit_a, ws.fit_b, m, M) != Status::Ok) break;
+    ConditionedFundamental cf;
+    if (kind == RobustModel::Fundamental) {
+      if (estimate_fundamental_8pt_conditioned(ws.fit_a, ws.fit_b, m, cf) != Status::Ok ||
+          decondition_fundamental(cf, M) != Status::Ok)
+        break;
+    } else if (estimate(kind, ws.fit_a, ws.fit_b, m, M) != Status::Ok) {
+      break;
+    }
     const Count c = score_model(kind, M, xa, xb, n, p.threshold, ws.inlier);
     if (c < fit.inliers) break;
     const bool grew = c > fit.inliers;
     fit.inliers = c;
     fit.M = M;
-    for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
+    bool same_points = kind == RobustModel::Fundamental;
+    for (Count i = 0; i < n; ++i) {
+      same_points = same_points && ws.best_inlier[i] == ws.inlier[i];
+      ws.best_inlier[i] = ws.inlier[i];
+    }
+    fit.cf = cf;
+    fit.cf_is_of_the_inliers = same_points;
     if (!grew) break;
   }
   return fit;

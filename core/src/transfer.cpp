@@ -250,6 +250,13 @@ Status plane_homography_from_fundamental(const Mat3& bFa, const Vec3& c_b, const
   return Status::Ok;
 }
 
+namespace {
+// The affine structure from the conditioned F (eq. 1 with beta_0 = 1), shared by both
+// estimate_affine_structure() overloads.
+Status affine_structure_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, const Count ref[4],
+                           AffineStructure& out);
+}  // namespace
+
 Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const Count ref[4],
                                  AffineStructure& out) {
   out = AffineStructure{};
@@ -261,9 +268,27 @@ Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const 
   ConditionedFundamental cf;
   s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
   if (s != Status::Ok) return s;
+  return affine_structure_of(cf, xa, xb, ref, out);
+}
+
+Status estimate_affine_structure(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
+                                 const Count ref[4], AffineStructure& out) {
+  out = AffineStructure{};
+  if (ref == nullptr) return Status::InvalidArgument;
+  const Status s = validate_correspondences(xa, xb, n, 8);
+  if (s != Status::Ok) return s;
+  if (!refs_valid(ref, n)) return Status::InvalidArgument;
+  if (!all_finite(cf.F_hat) || !(cf.F_hat.cwiseAbs().maxCoeff() > 0)) return Status::InvalidArgument;
+  return affine_structure_of(cf, xa, xb, ref, out);
+}
+
+namespace {
+
+Status affine_structure_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, const Count ref[4],
+                           AffineStructure& out) {
   Mat3 H_hat;
   Vec3 c_hat;
-  s = conditioned_plane(cf, xa, xb, ref, H_hat, c_hat);
+  Status s = conditioned_plane(cf, xa, xb, ref, H_hat, c_hat);
   if (s != Status::Ok) return s;
 
   // eq. (1) with beta_0 = 1: scale H so that x_b0 ~ lambda H x_a0 + c_b:
@@ -301,6 +326,8 @@ Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const 
   out.planar = false;
   return Status::Ok;
 }
+
+}  // namespace
 
 Status estimate_planar_structure(const Vec2* xa, const Vec2* xb, Count n, AffineStructure& out) {
   out = AffineStructure{};

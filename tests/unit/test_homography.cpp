@@ -388,6 +388,63 @@ TEST(HomographyDegenerate, CollinearPoints) {
   }
 }
 
+TEST(Homography, FourPointClosedFormIsTheMinimalDlt) {
+  // RANSAC's minimal sample: estimate_homography_4pt gives the DLT's H (same convention) to
+  // rounding, maps the 4 points exactly, and refuses what the DLT refuses for n = 4.
+  Rng rng(207);
+  int done = 0, compared = 0;
+  Real worst_diff = 0, worst_map = 0;
+  while (done < kCases) {
+    PlanarScene s;
+    if (!make_planar_scene(rng, 4, 0, s)) continue;
+    ++done;
+    Mat3 H4, Hd;
+    const Status s4 = estimate_homography_4pt(s.xa.data(), s.xb.data(), H4);
+    const Status sd = estimate_homography_dlt(s.xa.data(), s.xb.data(), 4, Hd);
+    ASSERT_EQ(s4, sd) << done;
+    if (s4 != Status::Ok) continue;
+    ++compared;
+    worst_diff = std::max(worst_diff, (H4 - Hd).cwiseAbs().maxCoeff());
+    for (int i = 0; i < 4; ++i) worst_map = std::max(worst_map, transfer_error(H4, s.xa[i], s.xb[i]));
+  }
+  EXPECT_GE(compared, kCases * 9 / 10);
+  EXPECT_LT(worst_diff, 1e-9);
+  EXPECT_LT(worst_map, 1e-12);
+  std::printf("[4pt] %d samples compared: max |H_4pt - H_dlt| %.2e, max transfer error %.2e\n", compared,
+              worst_diff, worst_map);
+
+  // Three of the four collinear (in a, then in b), a duplicated point, NaN, huge, null.
+  for (int c = 0; c < 200; ++c) {
+    const Vec2 p = rng.uniform_vec2(-1, 1, -1, 1);
+    const Vec2 dir = rng.uniform_vec2(-1, 1, -1, 1).normalized();
+    Vec2 a[4] = {p, p + 0.7 * dir, p + 1.3 * dir, p + 0.5 * Vec2(-dir.y(), dir.x())};
+    const int k = rng.integer(0, 3);
+    std::swap(a[k], a[3]);
+    Vec2 b[4];
+    for (int i = 0; i < 4; ++i) b[i] = Vec2(2 * a[i].x() - a[i].y() + 0.3, a[i].x() + a[i].y());
+    Mat3 H = Mat3::Identity();
+    EXPECT_EQ(estimate_homography_4pt(a, b, H), Status::Degenerate) << c;
+    expect_zero(H);
+    EXPECT_EQ(estimate_homography_4pt(b, a, H), Status::Degenerate) << c;
+    expect_zero(H);
+    Vec2 g[4] = {Vec2(-0.5, -0.4), Vec2(0.6, -0.3), Vec2(0.5, 0.5), Vec2(-0.4, 0.6)};
+    Vec2 d[4] = {g[0], g[1], g[2], g[2]};
+    EXPECT_EQ(estimate_homography_4pt(g, d, H), Status::Degenerate) << c;
+    expect_zero(H);
+  }
+  Vec2 g[4] = {Vec2(-0.5, -0.4), Vec2(0.6, -0.3), Vec2(0.5, 0.5), Vec2(-0.4, 0.6)};
+  Vec2 bad[4] = {g[0], g[1], Vec2(std::nan(""), 0), g[3]};
+  Mat3 H = Mat3::Identity();
+  EXPECT_EQ(estimate_homography_4pt(g, bad, H), Status::NonFiniteInput);
+  expect_zero(H);
+  bad[2] = Vec2(1e300, 0);
+  EXPECT_EQ(estimate_homography_4pt(g, bad, H), Status::InvalidArgument);
+  expect_zero(H);
+  EXPECT_EQ(estimate_homography_4pt(nullptr, g, H), Status::InvalidArgument);
+  EXPECT_EQ(estimate_homography_4pt(g, g, H), Status::Ok);  // the identity
+  EXPECT_LT((H - Mat3::Identity() / std::sqrt(3.0)).cwiseAbs().maxCoeff(), 1e-14);
+}
+
 TEST(HomographyDegenerate, TransferToInfinity) {
   Mat3 H;
   H << 1, 0, 0, 0, 1, 0, 1, 0, 0;  // w = x: the line x = 0 maps to infinity
@@ -639,4 +696,71 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
     EXPECT_GT((a - b).norm(), 1e-12) << c << ": the refit did not change the model";
   }
   EXPECT_GE(scenes, 5);
+}
+
+TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
+  // RobustFit::cf, when cf_is_of_the_inliers, is estimate_fundamental_8pt_conditioned() of
+  // the flagged correspondences bit for bit (the navigator's affine structure takes it instead
+  // of fitting the same points again), and fit.M is its de-conditioned F.
+  Rng rng(78);
+  int scenes = 0, reusable = 0;
+  for (int c = 0; c < 40 && scenes < 20; ++c) {
+    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const std::vector<Vec3> X = random_points_in_box(rng, 48, 1.0);
+    std::vector<Vec2> xa(48), xb(48);
+    bool ok = true;
+    for (int i = 0; i < 48; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
+    if (!ok) continue;
+    ++scenes;
+    for (int i = 0; i < 48; ++i) {
+      if (i % 6 == 5) {
+        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // a wrong track
+      } else {
+        const Real du = rng.gauss(2e-4);
+        const Real dv = rng.gauss(2e-4);
+        xb[i] += Vec2(du, dv);
+      }
+    }
+    geometry::RobustWorkspace<64> ws;
+    geometry::RobustScratch scratch = ws.scratch();
+    geometry::RobustParams p;
+    p.threshold = 2e-3;
+    math::Pcg32 r(99 + c);
+    const geometry::RobustFit fit =
+        geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p, r, scratch);
+    ASSERT_GE(fit.inliers, 30) << c;
+    if (!fit.cf_is_of_the_inliers) continue;
+    ++reusable;
+    std::vector<Vec2> ia, ib;
+    for (int i = 0; i < 48; ++i)
+      if (ws.best_inlier[i]) {
+        ia.push_back(xa[i]);
+        ib.push_back(xb[i]);
+      }
+    ConditionedFundamental cf;
+    ASSERT_EQ(estimate_fundamental_8pt_conditioned(ia.data(), ib.data(), static_cast<Count>(ia.size()), cf),
+              Status::Ok);
+    EXPECT_TRUE((cf.F_hat.array() == fit.cf.F_hat.array()).all()) << c;
+    EXPECT_EQ(cf.ca.scale, fit.cf.ca.scale);
+    EXPECT_EQ(cf.cb.centroid, fit.cf.cb.centroid);
+    Mat3 F;
+    ASSERT_EQ(decondition_fundamental(fit.cf, F), Status::Ok);
+    EXPECT_TRUE((F.array() == fit.M.array()).all()) << c;
+  }
+  EXPECT_GE(scenes, 10);
+  EXPECT_GE(reusable, scenes * 3 / 4);  // the usual case: the refit kept its own points
+  // A homography fit has no conditioned F.
+  PlanarScene sc;
+  while (!make_planar_scene(rng, 20, 0, sc)) {
+  }
+  geometry::RobustWorkspace<64> ws;
+  geometry::RobustScratch scratch = ws.scratch();
+  geometry::RobustParams p;
+  p.threshold = 2e-3;
+  math::Pcg32 r(5);
+  const geometry::RobustFit h =
+      geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), sc.xb.data(), 20, p, r, scratch);
+  EXPECT_EQ(h.inliers, 20);
+  EXPECT_FALSE(h.cf_is_of_the_inliers);
 }

@@ -262,6 +262,38 @@ TEST(Transfer, ReferenceChoiceIsTheExhaustiveSearchsLargestTriangle) {
   }
 }
 
+TEST(Transfer, AffineStructureFromAGivenEightPointEstimateIsTheSameBitForBit) {
+  // The overload taking the conditioned F (RANSAC's refit on the inliers) skips the fit only.
+  Rng rng(407);
+  int done = 0;
+  while (done < 200) {
+    ThreeViews s;
+    const int n = rng.integer(8, kMaxPointsPerSet);
+    if (!make_scene(rng, n, false, s)) continue;
+    add_noise(rng, 1e-3, s.xb);
+    Count ref[4];
+    if (choose_reference_points(s.xa.data(), s.xb.data(), n, ref) != Status::Ok) continue;
+    ++done;
+    AffineStructure fitted, given;
+    const Status sf = estimate_affine_structure(s.xa.data(), s.xb.data(), n, ref, fitted);
+    ConditionedFundamental cf;
+    ASSERT_EQ(estimate_fundamental_8pt_conditioned(s.xa.data(), s.xb.data(), n, cf), Status::Ok);
+    ASSERT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), n, ref, given), sf);
+    EXPECT_TRUE((fitted.bHa.array() == given.bHa.array()).all()) << done;
+    EXPECT_TRUE((fitted.c_b.array() == given.c_b.array()).all()) << done;
+    // A zero or non-finite F, bad references, too few points: refused, out zero.
+    ConditionedFundamental zero;
+    EXPECT_EQ(estimate_affine_structure(zero, s.xa.data(), s.xb.data(), n, ref, given), Status::InvalidArgument);
+    EXPECT_EQ(given.bHa.cwiseAbs().maxCoeff(), 0);
+    ConditionedFundamental nan = cf;
+    nan.F_hat(1, 1) = std::numeric_limits<Real>::quiet_NaN();
+    EXPECT_EQ(estimate_affine_structure(nan, s.xa.data(), s.xb.data(), n, ref, given), Status::InvalidArgument);
+    const Count same[4] = {ref[0], ref[0], ref[2], ref[3]};
+    EXPECT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), n, same, given), Status::InvalidArgument);
+    EXPECT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), 7, ref, given), Status::TooFewPoints);
+  }
+}
+
 TEST(Transfer, ReferenceChoiceOnAGridIsTheFirstOfTheTiedLargestTriangles) {
   // A 5 x 5 to 7 x 7 grid in a: many equal largest triangles, with collinear points along the
   // hull's edges (16-24 of them: the exhaustive search over the hull). The hull keeps collinear

@@ -62,6 +62,11 @@ Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& b
 Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Count n,
                                             ConditionedFundamental& out);
 
+/// bFa = Tb^T F_hat Ta with bFa's convention: what estimate_fundamental_8pt() returns for
+/// the points cf was estimated on, bit for bit.
+/// Returns Status::Ok, or Status::NumericalFailure (non-finite or zero; then bFa = 0).
+Status decondition_fundamental(const ConditionedFundamental& cf, Mat3& bFa);
+
 /// Both epipoles of a (rank-2) fundamental matrix: bFa c_a = 0, c_b^T bFa = 0, from the SVD of
 /// bFa (right/left singular vectors of the smallest singular value). Scale and sign: see the
 /// file comment (unit norm, z >= 0). If bFa has full rank (not enforced), the vectors of the

@@ -45,6 +45,15 @@ namespace vmnav {
 /// On failure bHa = 0.
 Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bHa);
 
+/// The homography of exactly 4 correspondences in closed form (RANSAC's minimal sample): in
+/// Hartley-conditioned coordinates, the projective bases P_a diag(mu_a), P_b diag(mu_b) of the
+/// two views (mu = adj(P) p_3) give H_hat ~ P_b diag(mu_b / mu_a) adj(P_a); then the DLT's
+/// de-conditioning and output convention. ~10x fewer instructions than
+/// estimate_homography_dlt(xa, xb, 4, ...) (no 8x9 system), the same H to rounding, the
+/// same degeneracy tests (three of the four points collinear in a or in b, a singular H).
+/// Returns the statuses of estimate_homography_dlt() for n = 4; on failure bHa = 0.
+Status estimate_homography_4pt(const Vec2 xa[4], const Vec2 xb[4], Mat3& bHa);
+
 /// x_b = dehomogenized bHa (xa, 1).
 /// Returns:
 ///   - Status::Ok              xb finite.

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 
+#include "vmnav/core/geometry/fundamental.hpp"
 #include "vmnav/core/math/random.hpp"
 #include "vmnav/core/types.hpp"
 
@@ -53,6 +54,13 @@ struct RobustFit {
   Mat3 M{Mat3::Zero()};  ///< bHa or bFa; zero when no sample gave a model
   Count inliers{0};
   Count iterations{0};
+  /// Fundamental matrix only: M's least-squares refit left in its conditioned frames
+  /// (estimate_fundamental_8pt_conditioned() of the refit's points), and whether those points
+  /// are exactly the ones flagged in ws.best_inlier (then cf is that function's result on the
+  /// flagged correspondences in index order, bit for bit, and a caller needing it, e.g.
+  /// estimate_affine_structure() on the inliers, can take it instead of fitting again).
+  ConditionedFundamental cf{};
+  bool cf_is_of_the_inliers{false};
 };
 
 /// Marks in `inlier` which of the n correspondences xa[i] <-> xb[i] fit M within `threshold`

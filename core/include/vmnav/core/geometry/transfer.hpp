@@ -31,6 +31,7 @@
 #pragma once
 
 #include "vmnav/core/config.hpp"
+#include "vmnav/core/geometry/fundamental.hpp"
 #include "vmnav/core/status.hpp"
 #include "vmnav/core/types.hpp"
 
@@ -90,6 +91,14 @@ Status plane_homography_from_fundamental(const Mat3& bFa, const Vec3& c_b, const
 /// On failure out = AffineStructure{} (zero bHa and c_b, planar = false).
 Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const Count ref[4],
                                  AffineStructure& out);
+
+/// The same with the 8-point estimate given: cf must be estimate_fundamental_8pt_conditioned()
+/// of these n correspondences (e.g. RANSAC's refit on exactly its inliers:
+/// geometry::RobustFit::cf), then the result equals the overload above bit for bit, without
+/// the fit (~70 k instructions at 64 points). The same statuses, and Status::InvalidArgument
+/// for an F_hat that is zero or not finite.
+Status estimate_affine_structure(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
+                                 const Count ref[4], AffineStructure& out);
 
 /// Planar case: out.bHa = estimate_homography_dlt(xa, xb, n), out.c_b = 0, out.planar = true.
 /// Same statuses as estimate_homography_dlt() (n >= 4); on failure out = AffineStructure{}.

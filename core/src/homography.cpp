@@ -36,6 +36,23 @@ Status normalize_homography(const Vec2& centroid_a, Mat3& H) {
   return Status::Ok;
 }
 
+// The DLT's and the closed form's last steps on H_hat (||Hn||_F = 1, conditioned frames):
+// refuse a singular H (rank < 3: maps the plane onto a line or a point), de-condition
+// bHa = Tb^-1 Hn Ta, then the output convention.
+Status decondition_homography(const Mat3& Hn, const Conditioning& ca, const Conditioning& cb, Mat3& bHa) {
+  const Real det = Hn(0, 0) * (Hn(1, 1) * Hn(2, 2) - Hn(1, 2) * Hn(2, 1)) -
+                   Hn(0, 1) * (Hn(1, 0) * Hn(2, 2) - Hn(1, 2) * Hn(2, 0)) +
+                   Hn(0, 2) * (Hn(1, 0) * Hn(2, 1) - Hn(1, 1) * Hn(2, 0));
+  if (std::abs(det) <= kDegeneracyTolerance * kDegeneracyTolerance) return Status::Degenerate;
+  Mat3 H = cb.T_inv().lazyProduct(Hn).eval().lazyProduct(ca.T()).eval();
+  if (!all_finite(H)) return Status::NumericalFailure;
+  const Status s = normalize_homography(ca.centroid, H);
+  if (s != Status::Ok) return s;
+  if (!all_finite(H)) return Status::NumericalFailure;
+  bHa = H;
+  return Status::Ok;
+}
+
 }  // namespace
 
 Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bHa) {
@@ -110,20 +127,7 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
 
   Mat3 Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
-  // Singular H (rank < 3): maps the plane onto a line or a point. ||Hn||_F = 1 here.
-  const Real det = Hn(0, 0) * (Hn(1, 1) * Hn(2, 2) - Hn(1, 2) * Hn(2, 1)) -
-                   Hn(0, 1) * (Hn(1, 0) * Hn(2, 2) - Hn(1, 2) * Hn(2, 0)) +
-                   Hn(0, 2) * (Hn(1, 0) * Hn(2, 1) - Hn(1, 1) * Hn(2, 0));
-  if (std::abs(det) <= kDegeneracyTolerance * kDegeneracyTolerance) return Status::Degenerate;
-
-  // De-conditioning: bHa = Tb^-1 Hn Ta.
-  Mat3 H = cb.T_inv().lazyProduct(Hn).eval().lazyProduct(ca.T()).eval();
-  if (!all_finite(H)) return Status::NumericalFailure;
-  s = normalize_homography(ca.centroid, H);
-  if (s != Status::Ok) return s;
-  if (!all_finite(H)) return Status::NumericalFailure;
-  bHa = H;
-  return Status::Ok;
+  return decondition_homography(Hn, ca, cb, bHa);
 }
 
 namespace {
@@ -188,18 +192,7 @@ Status estimate_homography_4pt(const Vec2 xa[4], const Vec2 xb[4], Mat3& bHa) {
   const Real hn = std::sqrt(Hn.cwiseAbs2().sum());
   if (!(hn > 0) || !is_finite(hn)) return Status::NumericalFailure;
   Hn /= hn;
-  // Singular H (rank < 3), as the DLT tests it (||Hn||_F = 1).
-  const Real det = Hn(0, 0) * (Hn(1, 1) * Hn(2, 2) - Hn(1, 2) * Hn(2, 1)) -
-                   Hn(0, 1) * (Hn(1, 0) * Hn(2, 2) - Hn(1, 2) * Hn(2, 0)) +
-                   Hn(0, 2) * (Hn(1, 0) * Hn(2, 1) - Hn(1, 1) * Hn(2, 0));
-  if (std::abs(det) <= kDegeneracyTolerance * kDegeneracyTolerance) return Status::Degenerate;
-  Mat3 H = cb.T_inv().lazyProduct(Hn).eval().lazyProduct(ca.T()).eval();
-  if (!all_finite(H)) return Status::NumericalFailure;
-  s = normalize_homography(ca.centroid, H);
-  if (s != Status::Ok) return s;
-  if (!all_finite(H)) return Status::NumericalFailure;
-  bHa = H;
-  return Status::Ok;
+  return decondition_homography(Hn, ca, cb, bHa);
 }
 
 Status transfer_homography(const Mat3& bHa, const Vec2& xa, Vec2& xb) {

@@ -649,6 +649,20 @@ TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
 // inliers changes the model; RobustParams::refit_min_inliers above the best sample's count
 // skips the refit (the same samples are drawn: the model is the best sample's, with no more
 // inliers than after the refit).
+// Every `period`-th point (index period-1, 2 period-1, ...) a wrong track, uniform in
+// [-0.5, 0.5]^2; the others with 2e-4 of Gaussian noise a coordinate.
+void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb) {
+  for (size_t i = 0; i < xb.size(); ++i) {
+    if (static_cast<int>(i) % period == period - 1) {
+      xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
+    } else {
+      const Real du = rng.gauss(2e-4);
+      const Real dv = rng.gauss(2e-4);
+      xb[i] += Vec2(du, dv);
+    }
+  }
+}
+
 TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
   Rng rng(77);
   int scenes = 0;
@@ -657,15 +671,7 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
     if (!make_planar_scene(rng, 40, 0, sc)) continue;
     ++scenes;
     std::vector<Vec2> xb = sc.xb;
-    for (int i = 0; i < 40; ++i) {
-      if (i % 4 == 3) {
-        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // a wrong track
-      } else {
-        const Real du = rng.gauss(2e-4);
-        const Real dv = rng.gauss(2e-4);
-        xb[i] += Vec2(du, dv);
-      }
-    }
+    corrupt_tracks(rng, 4, xb);
     geometry::RobustWorkspace<64> ws;
     geometry::RobustScratch scratch = ws.scratch();
     geometry::RobustParams p;
@@ -713,15 +719,7 @@ TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
     for (int i = 0; i < 48; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
     if (!ok) continue;
     ++scenes;
-    for (int i = 0; i < 48; ++i) {
-      if (i % 6 == 5) {
-        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // a wrong track
-      } else {
-        const Real du = rng.gauss(2e-4);
-        const Real dv = rng.gauss(2e-4);
-        xb[i] += Vec2(du, dv);
-      }
-    }
+    corrupt_tracks(rng, 6, xb);
     geometry::RobustWorkspace<64> ws;
     geometry::RobustScratch scratch = ws.scratch();
     geometry::RobustParams p;

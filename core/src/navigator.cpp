@@ -567,6 +567,7 @@ Navigator::KeyStructure& Navigator::key_slot(Count j) {
   const PathImage& prev = path_->images[j];
   e.set = j;
   e.has_refs = false;
+  e.has_pFn = false;
   e.last_used = key_clock_;
   // validate_image_path: every id of M_j is in both images.
   for (Count k = 0; k < set.count; ++k) {
@@ -583,8 +584,13 @@ Status Navigator::key_structure(KeyStructure& e, const Count ref_set[4], const V
   if (same) return e.status;
   for (Count r = 0; r < 4; ++r) e.ref_ids[r] = set.ids[ref_set[r]];
   e.has_refs = true;
+  if (!e.has_pFn) {
+    e.pFn_status = estimate_fundamental_8pt_conditioned(x_next, x_prev, set.count, e.pFn);
+    e.has_pFn = true;
+  }
   AffineStructure pSn;
-  e.status = estimate_affine_structure(x_next, x_prev, set.count, ref_set, pSn);
+  e.status = e.pFn_status == Status::Ok ? estimate_affine_structure(e.pFn, x_next, x_prev, set.count, ref_set, pSn)
+                                        : e.pFn_status;
   e.pHn = pSn.bHa;
   // eq. (3): parallax of every point of M_j, measured between psi_{j+1} and psi_j.
   for (Count k = 0; k < set.count && e.status == Status::Ok; ++k)

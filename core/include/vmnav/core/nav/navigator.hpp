@@ -263,6 +263,11 @@ class Navigator {
     std::int16_t prev_idx[kMaxPointsPerSet]{};  ///< ... in psi_j
     PointId ref_ids[4]{-1, -1, -1, -1};     ///< the reference points of pHn and beta
     bool has_refs{false};                   ///< pHn, beta and status computed for ref_ids
+    /// The 8-point estimate psi_{j+1} -> psi_j on the set's points: it does not depend on the
+    /// reference points, so new ones (a set change) only redo the plane, X0 and the betas.
+    ConditionedFundamental pFn{};
+    Status pFn_status{Status::Degenerate};
+    bool has_pFn{false};
     Status status{Status::Degenerate};      ///< Ok: pHn and every beta valid
     Mat3 pHn{Mat3::Zero()};
     Real beta[kMaxPointsPerSet]{};          ///< eq. (3), index-aligned with the set's ids

@@ -29,13 +29,16 @@ bool confident(Real w, Count s, Count k, Real confidence) {
   return fail <= 1 - confidence;
 }
 
-}  // namespace
-
-Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
-                  std::uint8_t* inlier) {
+// score_model(), stopping as soon as the count cannot exceed must_beat any more (then the
+// count returned is <= must_beat and the flags after that point are not written): RANSAC
+// replaces its best model only by one with more inliers, so a hopeless sample is not scored
+// to the end. must_beat < 0: every point scored.
+Count score_model_to_beat(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
+                          std::uint8_t* inlier, Count must_beat) {
   const Real thr2 = threshold * threshold;
   Count count = 0;
   for (Count i = 0; i < n; ++i) {
+    if (count + (n - i) <= must_beat) return count;
     const Vec3 ha = homogeneous(xa[i]);
     bool in = false;
     if (kind == RobustModel::Homography) {
@@ -65,6 +68,13 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
   return count;
 }
 
+}  // namespace
+
+Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
+                  std::uint8_t* inlier) {
+  return score_model_to_beat(kind, M, xa, xb, n, threshold, inlier, -1);
+}
+
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
                      math::Pcg32& rng, RobustScratch& ws) {
   RobustFit fit;
@@ -85,7 +95,7 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
     }
     Mat3 M;
     if (estimate(kind, sa, sb, s, M) == Status::Ok) {
-      const Count c = score_model(kind, M, xa, xb, n, p.threshold, ws.inlier);
+      const Count c = score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.inlier, fit.inliers);
       if (c > fit.inliers) {
         fit.inliers = c;
         fit.M = M;

@@ -16,7 +16,9 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -235,29 +237,70 @@ double now_ns() {
   return ts.tv_sec * 1e9 + ts.tv_nsec;
 }
 
+// As the executive runs it: SCHED_FIFO 80 and locked memory when permitted.
+class RealTime {
+ public:
+  RealTime() {
+    sched_param sp{};
+    sp.sched_priority = 80;
+    old_policy_ = sched_getscheduler(0);
+    sched_getparam(0, &old_sp_);
+    fifo_ = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
+    mlockall(MCL_CURRENT | MCL_FUTURE);
+  }
+  ~RealTime() {
+    if (fifo_) sched_setscheduler(0, old_policy_, &old_sp_);
+    munlockall();
+  }
+  bool fifo() const { return fifo_; }
+  void yield_now_and_then(int i) const {  // let the kernel's threads run: no RT throttling
+    if (fifo_ && i % 100 == 99) sched_yield();
+  }
+
+ private:
+  int old_policy_{0};
+  sched_param old_sp_{};
+  bool fifo_{false};
+};
+
+TickStats stats_of(int n, std::vector<double>& t, bool fifo) {
+  std::sort(t.begin(), t.end());
+  auto q = [&](double p) { return t[std::min<size_t>(t.size() - 1, static_cast<size_t>(p * t.size()))]; };
+  return {n, t.front(), q(0.5), q(0.99), q(0.999), t.back(), fifo};
+}
+
+// The steady tick: the same work every tick (the scene keeps M_0 with every point tracked).
 TickStats worst_tick(const Inputs& in, int steps) {
   OursStep s(in.nav, true, true);
   for (int i = 0; i < 100; ++i) s.run();
-  // As the executive runs it: SCHED_FIFO 80 and locked memory when permitted.
-  sched_param sp{};
-  sp.sched_priority = 80;
-  int old_policy = sched_getscheduler(0);
-  sched_param old_sp{};
-  sched_getparam(0, &old_sp);
-  const bool fifo = sched_setscheduler(0, SCHED_FIFO, &sp) == 0;
-  mlockall(MCL_CURRENT | MCL_FUTURE);
   std::vector<double> t(steps);
+  const RealTime rt;
   for (int i = 0; i < steps; ++i) {
     const double t0 = now_ns();
     benchmark::DoNotOptimize(s.run());
     t[i] = (now_ns() - t0) / 1e3;
-    if (fifo && i % 100 == 99) sched_yield();
+    rt.yield_now_and_then(i);
   }
-  if (fifo) sched_setscheduler(0, old_policy, &old_sp);
-  munlockall();
-  std::sort(t.begin(), t.end());
-  auto q = [&](double p) { return t[std::min<size_t>(t.size() - 1, static_cast<size_t>(p * t.size()))]; };
-  return {in.n, t.front(), q(0.5), q(0.99), q(0.999), t.back(), fifo};
+  return stats_of(in.n, t, rt.fifo());
+}
+
+// The first tick after load(): every structure computed (the reference points and the key
+// images' structure of the interest set and of the look-ahead set, RANSAC without its
+// homography probe): an upper bound of a set change's tick. load() is not timed.
+TickStats first_tick(const Inputs& in, int reps) {
+  auto nav = std::make_unique<Navigator>();
+  const NavigatorParams p;
+  std::vector<double> t(reps);
+  const RealTime rt;
+  for (int i = 0; i < reps; ++i) {
+    if (nav->load(in.nav.path.get(), p) != Status::Ok) throw std::runtime_error("Navigator::load");
+    const double t0 = now_ns();
+    const NavOutput o = nav->step(*in.nav.frames[0], 0.001 * (i + 1));
+    t[i] = (now_ns() - t0) / 1e3;
+    if (o.status.state != NavState::Navigating) throw std::runtime_error("first tick: not navigating");
+    rt.yield_now_and_then(i);
+  }
+  return stats_of(in.n, t, rt.fifo());
 }
 
 // ---- CAN bus load ---------------------------------------------------------------------------
@@ -401,7 +444,9 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
 
   std::vector<TickStats> ticks;
-  for (int n : kPointCounts) ticks.push_back(worst_tick(*inputs[n], n == 64 ? 20000 : 20000));
+  for (int n : kPointCounts) ticks.push_back(worst_tick(*inputs[n], 20000));
+  std::vector<TickStats> firsts;
+  for (int n : kPointCounts) firsts.push_back(first_tick(*inputs[n], 2000));
 
   // ---- tables ----
   struct CaseDef {
@@ -449,20 +494,28 @@ int main(int argc, char** argv) {
   }
   md << "\n(x): how many times faster ours is (other / ours); below 1x ours is slower. '-': no such case.\n";
   std::ostringstream tk;
-  tk << "| n | min [us] | median [us] | p99 [us] | p99.9 [us] | max [us] | max / 1 ms | SCHED_FIFO |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+  tk << "| tick | n | min [us] | median [us] | p99 [us] | p99.9 [us] | max [us] | max / 1 ms | SCHED_FIFO |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream dat(out_dir + "/tick_cost.dat");
-  dat << "# n ours_step_us ours_step_norobust_us visp_step_us ours_final_servo_us visp_final_servo_us ours_worst_tick_us\n";
-  for (size_t i = 0; i < ticks.size(); ++i) {
-    const TickStats& t = ticks[i];
-    tk << "| " << t.n << " | " << fmt(t.min_us, "%.1f") << " | " << fmt(t.median_us, "%.1f") << " | "
+  dat << "# n ours_step_us ours_step_norobust_us visp_step_us ours_final_servo_us visp_final_servo_us "
+         "ours_worst_tick_us ours_first_tick_median_us\n";
+  auto tick_row = [&](const char* kind, const TickStats& t) {
+    tk << "| " << kind << " | " << t.n << " | " << fmt(t.min_us, "%.1f") << " | " << fmt(t.median_us, "%.1f") << " | "
        << fmt(t.p99_us, "%.1f") << " | " << fmt(t.p999_us, "%.1f") << " | " << fmt(t.max_us, "%.1f") << " | "
        << fmt(t.max_us / 1000.0 * 100, "%.1f") << " % | " << (t.fifo ? "yes" : "no") << " |\n";
+  };
+  for (size_t i = 0; i < ticks.size(); ++i) {
+    const TickStats& t = ticks[i];
+    tick_row("steady (20000)", t);
     dat << t.n << " " << g_rows[key("step", "ours", t.n)].ns / 1e3 << " "
         << g_rows[key("step_norobust", "ours", t.n)].ns / 1e3 << " " << g_rows[key("step", "visp", t.n)].ns / 1e3 << " "
         << g_rows[key("final_servo", "ours", t.n)].ns / 1e3 << " " << g_rows[key("final_servo", "visp", t.n)].ns / 1e3
-        << " " << t.max_us << "\n";
+        << " " << t.max_us << " " << firsts[i].median_us << "\n";
     csv << "worst_tick," << t.n << "," << t.max_us * 1e3 << ",,,,,,,\n";
+  }
+  for (const TickStats& t : firsts) {
+    tick_row("first after load (2000)", t);
+    csv << "first_tick_max," << t.n << "," << t.max_us * 1e3 << ",,,,,,,\n";
   }
   std::ostringstream bus;
   const BusLoad f = frame_bits(8);
@@ -481,8 +534,8 @@ int main(int argc, char** argv) {
 
   std::ofstream(out_dir + "/results.csv") << csv.str();
   std::ofstream(out_dir + "/results.md") << "## Cost per call (CPU time, same run)\n\n"
-                                         << md.str() << "\n## The tick, call by call (ours, default params, "
-                                         << "20000 steps)\n\n"
+                                         << md.str() << "\n## The tick, call by call (ours, default params; steady: "
+                                         << "20000 steps; first after load: 2000 loads, load() not timed)\n\n"
                                          << tk.str() << "\n## CAN bus load of the wire format\n\n"
                                          << bus.str() << "\n## Agreement\n\n"
                                          << ag.str();

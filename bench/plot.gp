@@ -15,4 +15,5 @@ plot dat using 1:2 with linespoints lw 2 title "navigator step, ours (RANSAC on)
      dat using 1:4 with linespoints lw 2 title "navigator step, ViSP", \
      dat using 1:5 with linespoints lw 2 title "final servo, ours", \
      dat using 1:6 with linespoints lw 2 title "final servo, ViSP vpServo", \
-     dat using 1:7 with points pt 7 ps 1.5 title "worst tick, ours (RANSAC on)"
+     dat using 1:7 with points pt 7 ps 1.5 title "worst steady tick, ours (RANSAC on)", \
+     dat using 1:8 with linespoints lw 2 dt 3 title "first tick after load, ours (median: the bound of a set change)"

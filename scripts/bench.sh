@@ -37,26 +37,28 @@ build/bench/bin/vmnav-bench --out "$out" --benchmark_min_time="$min_time" --benc
 
 echo "== callgrind: instructions per navigator step (host, Release)"
 steps=100
+first_steps=20
 {
   echo
-  echo "## Instructions per step (callgrind, host x86-64, $steps steps after 10 warm-up)"
+  echo "## Instructions per step (callgrind, host x86-64, $steps steps after 10 warm-up; first tick: $first_steps loads)"
   echo
-  echo "| n | ours, default (RANSAC on) | ours, RANSAC off |"
-  echo "|---|---|---|"
+  echo "| n | ours, default (RANSAC on) | ours, RANSAC off | first tick after load (the bound of a set change) |"
+  echo "|---|---|---|---|"
 } >> "$md"
-echo "n,ir_per_step_default,ir_per_step_norobust" > "$out/callgrind.csv"
+echo "n,ir_per_step_default,ir_per_step_norobust,ir_first_tick" > "$out/callgrind.csv"
 for n in 4 16 64; do
   row="$n"
-  for mode in robust norobust; do
+  for mode in robust norobust first; do
     f="$out/callgrind.$n.$mode.out"
+    k=$steps; [ "$mode" = first ] && k=$first_steps
     valgrind --tool=callgrind --instr-atstart=no --callgrind-out-file="$f" \
-      build/bench/bin/vmnav-bench-steps "$n" "$steps" "$mode" > /dev/null 2>&1
+      build/bench/bin/vmnav-bench-steps "$n" "$k" "$mode" > /dev/null 2>&1
     ir=$(sed -n "s/^totals: *//p" "$f" | head -n 1)
-    row="$row,$((ir / steps))"
+    row="$row,$((ir / k))"
   done
   echo "$row" | tee -a "$out/callgrind.csv"
-  IFS=, read -r a b c <<< "$row"
-  echo "| $a | $b | $c |" >> "$md"
+  IFS=, read -r a b c d <<< "$row"
+  echo "| $a | $b | $c | $d |" >> "$md"
 done
 
 echo "== Cortex-M7 image (instructions per tick of the replay, from ctest -R cross_m7)"

@@ -281,7 +281,7 @@ Count Navigator::find_tracked(PointId id) const {
 // called wrong. Returns the inlier count (the compacted m).
 Count Navigator::reject_outliers(Count m, Count j) {
   rejected_count_ = 0;
-  has_inlier_cf_ = false;
+  has_corr_cf_ = false;
   if (!params_.reject_outliers || m < 8) return m;
   geometry::RobustParams rp;
   rp.max_iterations = params_.robust_iterations;
@@ -340,8 +340,8 @@ Count Navigator::reject_outliers(Count m, Count j) {
   }
   // corr_*[0, kept) are now the inliers in index order: the points F was refit on, if so.
   if (won == RobustModel::Fundamental && fit.cf_is_of_the_inliers) {
-    inlier_cf_ = fit.cf;
-    has_inlier_cf_ = true;
+    corr_cf_ = fit.cf;
+    has_corr_cf_ = true;
   }
   return kept;
 }
@@ -424,7 +424,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // Correspondences psi_{j+1} <-> current view, over every tracked point of psi_{j+1}.
   for (Count k = 0; k < frame.count; ++k) rejected_[k] = 0;
   rejected_count_ = 0;
-  has_inlier_cf_ = false;
+  has_corr_cf_ = false;
   Count m = 0;
   for (Count k = 0; k < next.count; ++k) {
     const Count t = find_tracked(next.points[k].id);
@@ -457,7 +457,12 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // Geometry current <- psi_{j+1}. General case, eq. (1)-(4): the same 4 reference points
   // (tracked, in M_j) define the structure of psi_{j+1} w.r.t. the current view and w.r.t.
   // psi_j, so the parallax beta measured between psi_{j+1} and psi_j (eq. 3) transfers.
-  if (m >= 8 && ns >= 8) {
+  // The 8-point estimate current <- psi_{j+1} on every correspondence, once: RANSAC's refit
+  // when it was fit on exactly the kept ones, else fitted here; the reference choice (the set's
+  // tracked points are a subset of the correspondences) and eq. (1)-(2) both use it.
+  if (m >= 8 && ns >= 8 && !has_corr_cf_)
+    has_corr_cf_ = estimate_fundamental_8pt_conditioned(corr_a_, corr_c_, m, corr_cf_) == Status::Ok;
+  if (m >= 8 && ns >= 8 && has_corr_cf_) {
     Count ref_sub[4] = {-1, -1, -1, -1};
     bool have_refs = false;
     if (old_ref_count == 4) {  // sticky references: the virtual plane stays the same
@@ -469,7 +474,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
         have_refs = ref_sub[r] >= 0;
       }
     }
-    if (!have_refs) have_refs = choose_reference_points(sub_a_, sub_c_, ns, ref_sub) == Status::Ok;
+    if (!have_refs) have_refs = choose_reference_points(corr_cf_, sub_a_, sub_c_, ns, ref_sub) == Status::Ok;
     if (have_refs) {
       Count ref_corr[4];
       Count ref_set[4];
@@ -483,8 +488,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
           if (set.ids[q] == id) ref_set[r] = q;
       }
       AffineStructure cSn;
-      const Status s = has_inlier_cf_ ? estimate_affine_structure(inlier_cf_, corr_a_, corr_c_, m, ref_corr, cSn)
-                                      : estimate_affine_structure(corr_a_, corr_c_, m, ref_corr, cSn);
+      const Status s = estimate_affine_structure(corr_cf_, corr_a_, corr_c_, m, ref_corr, cSn);
       if (s == Status::Ok) {
         // pSn and the betas of eq. (3): key images only, cached per (set, references).
         if (key_structure(key, ref_set, view.x_next, set_prev_) == Status::Ok) {

@@ -382,18 +382,11 @@ Status transfer_point(const AffineStructure& cSa, const Vec2& xa, Real beta, Vec
   return Status::Ok;
 }
 
-Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
-                               Real min_offplane) {
-  if (ref == nullptr) return Status::InvalidArgument;
-  for (int i = 0; i < 4; ++i) ref[i] = 0;
-  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
-  Status s = validate_correspondences(xa, xb, n, 8);
-  if (s != Status::Ok) return s;
+namespace {
 
-  ConditionedFundamental cf;
-  s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
-  if (s != Status::Ok) return s;
-
+// The triangle, the plane and X0 given the conditioned F (both choose_reference_points()).
+Status reference_points_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
+                           Real min_offplane) {
   // 3 points spanning the largest triangle in a (areas compared on the raw points: the
   // conditioning is a similarity, it scales every area by the same s^2).
   Count tri[3] = {0, 1, 2};
@@ -402,7 +395,7 @@ Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count re
 
   Mat3 H_hat;
   Vec3 c_hat;
-  s = conditioned_plane(cf, xa, xb, tri, H_hat, c_hat);
+  const Status s = conditioned_plane(cf, xa, xb, tri, H_hat, c_hat);
   if (s != Status::Ok) return s;
 
   // X0: the largest displacement |x_hat_b - H_hat x_hat_a| (conditioned b units).
@@ -429,6 +422,32 @@ Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count re
   ref[2] = tri[2];
   ref[3] = best;
   return Status::Ok;
+}
+
+}  // namespace
+
+Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
+                               Real min_offplane) {
+  if (ref == nullptr) return Status::InvalidArgument;
+  for (int i = 0; i < 4; ++i) ref[i] = 0;
+  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
+  Status s = validate_correspondences(xa, xb, n, 8);
+  if (s != Status::Ok) return s;
+  ConditionedFundamental cf;
+  s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
+  if (s != Status::Ok) return s;
+  return reference_points_of(cf, xa, xb, n, ref, min_offplane);
+}
+
+Status choose_reference_points(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
+                               Count ref[4], Real min_offplane) {
+  if (ref == nullptr) return Status::InvalidArgument;
+  for (int i = 0; i < 4; ++i) ref[i] = 0;
+  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
+  const Status s = validate_correspondences(xa, xb, n, 8);
+  if (s != Status::Ok) return s;
+  if (!all_finite(cf.F_hat) || !(cf.F_hat.cwiseAbs().maxCoeff() > 0)) return Status::InvalidArgument;
+  return reference_points_of(cf, xa, xb, n, ref, min_offplane);
 }
 
 }  // namespace vmnav

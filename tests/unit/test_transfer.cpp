@@ -262,8 +262,10 @@ TEST(Transfer, ReferenceChoiceIsTheExhaustiveSearchsLargestTriangle) {
   }
 }
 
-TEST(Transfer, AffineStructureFromAGivenEightPointEstimateIsTheSameBitForBit) {
-  // The overload taking the conditioned F (RANSAC's refit on the inliers) skips the fit only.
+TEST(Transfer, ReferencesAndAffineStructureFromAGivenEightPointEstimate) {
+  // The overloads taking the conditioned F (RANSAC's refit on the inliers, the navigator's F
+  // on every correspondence) skip the fit only: bit for bit the same on the same points; on a
+  // subset of the points F was fit on, references and a structure that still transfer.
   Rng rng(407);
   int done = 0;
   while (done < 200) {
@@ -291,6 +293,33 @@ TEST(Transfer, AffineStructureFromAGivenEightPointEstimateIsTheSameBitForBit) {
     const Count same[4] = {ref[0], ref[0], ref[2], ref[3]};
     EXPECT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), n, same, given), Status::InvalidArgument);
     EXPECT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), 7, ref, given), Status::TooFewPoints);
+    Count ref_given[4];
+    ASSERT_EQ(choose_reference_points(cf, s.xa.data(), s.xb.data(), n, ref_given), Status::Ok);
+    for (int r = 0; r < 4; ++r) EXPECT_EQ(ref_given[r], ref[r]) << done;
+    EXPECT_EQ(choose_reference_points(zero, s.xa.data(), s.xb.data(), n, ref_given), Status::InvalidArgument);
+    EXPECT_EQ(choose_reference_points(nan, s.xa.data(), s.xb.data(), n, ref_given), Status::InvalidArgument);
+    EXPECT_EQ(choose_reference_points(cf, s.xa.data(), s.xb.data(), n, nullptr), Status::InvalidArgument);
+    EXPECT_EQ(choose_reference_points(cf, s.xa.data(), s.xb.data(), n, ref_given, -1), Status::InvalidArgument);
+    // The first 8 + n / 3 points with the F of all n: the triangle is the subset's largest, X0
+    // one of its points, and the structure (same F) still transfers the others through eq. (4)
+    // up to the noise.
+    const Count k = 8 + n / 3;
+    if (k >= n) continue;
+    ASSERT_EQ(choose_reference_points(cf, s.xa.data(), s.xb.data(), k, ref_given), Status::Ok) << done;
+    std::vector<Vec2> sub_a(s.xa.begin(), s.xa.begin() + k);
+    Count tri[3];
+    first_largest_triangle(sub_a, tri);
+    for (int r = 0; r < 3; ++r) EXPECT_EQ(ref_given[r], tri[r]) << done;
+    EXPECT_LT(ref_given[3], k);
+    AffineStructure sub;
+    ASSERT_EQ(estimate_affine_structure(cf, s.xa.data(), s.xb.data(), n, ref_given, sub), Status::Ok) << done;
+    for (Count j = 0; j < n; ++j) {
+      Real beta = 0;
+      Vec2 xb;
+      if (parallax(sub, s.xa[j], s.xb[j], beta) != Status::Ok) continue;
+      ASSERT_EQ(transfer_point(sub, s.xa[j], beta, xb), Status::Ok);
+      EXPECT_LT((xb - s.xb[j]).norm(), 1e-2) << done << " " << j;
+    }
   }
 }
 

@@ -157,4 +157,13 @@ Status transfer_point(const AffineStructure& cSa, const Vec2& xa, Real beta, Vec
 Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
                                Real min_offplane = kDefaultMinOffPlane);
 
+/// The same with the epipolar geometry of the two views given: cf, an 8-point estimate
+/// (estimate_fundamental_8pt_conditioned()) of these views on these points or on a superset
+/// of them (the navigator's: on every correspondence of psi_{j+1} with the current view, of
+/// which the set's points are a subset). X0's displacement and min_offplane are then in the
+/// units of cf.cb's conditioned coordinates. Without the fit (~70 k instructions at 64
+/// points). The same statuses, and Status::InvalidArgument for an F_hat zero or not finite.
+Status choose_reference_points(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
+                               Count ref[4], Real min_offplane = kDefaultMinOffPlane);
+
 }  // namespace vmnav

@@ -335,10 +335,11 @@ class Navigator {
   std::uint8_t rejected_[kMaxTrackedPoints]{};  ///< frame points rejected as outliers (this view)
   Count rejected_count_{0};
   geometry::RobustWorkspace<kMaxPointsPerImage> robust_ws_;
-  /// RANSAC's F refit on exactly the correspondences it kept (reject_outliers, this view): the
-  /// affine structure takes it instead of fitting the same points again.
-  ConditionedFundamental inlier_cf_{};
-  bool has_inlier_cf_{false};
+  /// The 8-point estimate on corr_*[0, m) of this view: RANSAC's refit on exactly the kept
+  /// correspondences (reject_outliers), or fitted once in compute_set_view; the reference
+  /// choice and the affine structure share it.
+  ConditionedFundamental corr_cf_{};
+  bool has_corr_cf_{false};
   Vec2 set_prev_[kMaxPointsPerSet];   ///< M_j in psi_j
   Vec2 sub_a_[kMaxPointsPerSet];
   Vec2 sub_c_[kMaxPointsPerSet];

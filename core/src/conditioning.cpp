@@ -159,6 +159,31 @@ Count count_distinct_points(const Vec2* x, Count n, Real tol, Count stop_at) {
   return distinct;
 }
 
+namespace {
+
+// ||T^-1||_F^2 of the upper-triangular T restricted to the rows and columns [0, size) other
+// than `skip` (-1: none), column by column: T x = e_c by back-substitution. 0 when a diagonal
+// entry is 0 (T singular: no finite norm). Both bounds on a smallest singular value use it.
+template <class Matrix>
+Real triangular_inverse_norm2(const Matrix& T, int size, int skip) {
+  Real sum = 0;
+  for (int c = 0; c < size; ++c) {
+    if (c == skip) continue;
+    Real x[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = c; i >= 0; --i) {
+      if (i == skip) continue;
+      if (!(T(i, i) != 0)) return 0;
+      Real s = (i == c) ? 1 : 0;
+      for (int j = i + 1; j <= c; ++j) s -= T(i, j) * x[j];
+      x[i] = s / T(i, i);
+    }
+    for (int i = 0; i <= c; ++i) sum += x[i] * x[i];
+  }
+  return sum;
+}
+
+}  // namespace
+
 void LeastSquares9::add_row(const Vec9& row) {
   Vec9 r = row;
   for (int k = 0; k < 9; ++k) {
@@ -202,21 +227,11 @@ Status LeastSquares9::solve_minimal(Vec9& f) const {
     empty = k;
   }
   if (empty < 0) return Status::Degenerate;  // more than 8 rows folded: not minimal
-  // ||B^-1||_F column by column: B x = e_c by back-substitution over the rows/cols != z.
-  Real inv_norm2 = 0;
-  for (int c = 0; c < 9; ++c) {
-    if (c == empty) continue;
-    Vec9 x = Vec9::Zero();
-    for (int i = c; i >= 0; --i) {
-      if (i == empty) continue;
-      Real s = (i == c) ? 1 : 0;
-      for (int j = i + 1; j <= c; ++j) s -= R_(i, j) * x(j);
-      x(i) = s / R_(i, i);
-    }
-    inv_norm2 += x.squaredNorm();
-  }
+  // ||B^-1||_F over the rows/cols != z (their diagonal entries are not 0: checked above).
+  const Real inv_norm2 = triangular_inverse_norm2(R_, 9, empty);
   const Real r_norm2 = R_.squaredNorm();
-  if (!is_finite(inv_norm2) || !(inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1))
+  if (!is_finite(inv_norm2) || !(inv_norm2 > 0) ||
+      !(inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1))
     return Status::Degenerate;
   // The null vector: f(z) = 1, f(j > z) = 0, rows above z by back-substitution.
   Vec9 v = Vec9::Zero();
@@ -258,18 +273,7 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
       A(k + 1, j) = co * bottom - si * top;
     }
   }
-  // ||R'^-1||_F^2, column by column: R' x = e_col by back-substitution.
-  Real inv_norm2 = 0;
-  for (int col = 0; col < 8; ++col) {
-    Real x[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int i = col; i >= 0; --i) {
-      Real s = (i == col) ? 1 : 0;
-      for (int j = i + 1; j <= col; ++j) s -= A(i, j) * x[j];
-      if (!(A(i, i) != 0)) return 0;
-      x[i] = s / A(i, i);
-    }
-    for (int i = 0; i <= col; ++i) inv_norm2 += x[i] * x[i];
-  }
+  const Real inv_norm2 = triangular_inverse_norm2(A, 8, -1);  // ||R'^-1||_F^2 (0: R' singular)
   if (!is_finite(inv_norm2) || !(inv_norm2 > 0)) return 0;
   const Real bound = 1 / std::sqrt(inv_norm2);
   return is_finite(bound) ? bound : 0;

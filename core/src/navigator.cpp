@@ -243,10 +243,19 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   has_frame_hash_ = false;
   frozen_frames_ = 0;
   frozen_latched_ = false;
-  view_ = SetView{};
-  // A new path: nothing cached. KeyStructure{} is a value on the stack (~620 B, counted in the
-  // M7 stack high-water), assigned into the member array: no heap, no exception, bounded loop.
-  for (KeyStructure& e : key_cache_) e = KeyStructure{};
+  // compute_set_view() writes every field of a view before step() reads it: marking it empty
+  // is enough (assigning SetView{} made a 3.6 kB temporary on the stack).
+  view_.set = -1;
+  view_.n = 0;
+  view_.has_geometry = false;
+  // A new path: nothing cached. An empty slot (set -1) is refilled before it is read, and
+  // has_refs / has_pFn false make its structure recomputed.
+  for (KeyStructure& e : key_cache_) {
+    e.set = -1;
+    e.has_refs = false;
+    e.has_pFn = false;
+    e.last_used = 0;
+  }
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;
@@ -445,7 +454,6 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     const PointId id = set.ids[k];
     view.x_next[k] = path.K.to_normalized(next.points[key.next_idx[k]].xp());
     set_prev_[k] = path.K.to_normalized(prev.points[key.prev_idx[k]].xp());
-    beta_[k] = 0;
     const Count t = find_tracked(id);
     if (t < 0) continue;
     sub_a_[ns] = view.x_next[k];
@@ -492,7 +500,6 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       if (s == Status::Ok) {
         // pSn and the betas of eq. (3): key images only, cached per (set, references).
         if (key_structure(key, ref_set, view.x_next, set_prev_) == Status::Ok) {
-          for (Count k = 0; k < set.count; ++k) beta_[k] = key.beta[k];
           view.cHn = cSn.bHa;
           view.c_c = cSn.c_b;
           view.pHn = key.pHn;
@@ -511,7 +518,6 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       view.cHn = cSn.bHa;
       view.c_c = Vec3::Zero();
       view.has_geometry = true;
-      for (Count k = 0; k < set.count; ++k) beta_[k] = 0;
     }
   }
 
@@ -532,7 +538,10 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       cSn.c_b = view.c_c;
       cSn.planar = !view.general;
       // eq. (4): x_c ~ cHn x_n + beta c_c, for a point the camera does not see.
-      if (transfer_point(cSn, view.x_next[k], beta_[k], xc) != Status::Ok) continue;
+      // beta_k of eq. (3) from the key images' cache (valid for these references when
+      // general), 0 in the planar case.
+      const Real beta = view.general ? key.beta[k] : static_cast<Real>(0);
+      if (transfer_point(cSn, view.x_next[k], beta, xc) != Status::Ok) continue;
       ++view.n_transferred;
     } else {
       continue;
@@ -797,10 +806,12 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   }
   // A stuck source repeats the same frame: while the robot is commanded to move, the image
   // must change. Compared by a 64-bit hash of every id and coordinate bit pattern.
-  const std::uint64_t hash = frame_hash(frame);
-  const bool same = has_frame_hash_ && hash == frame_hash_;
+  // (Not hashed when the check is off: frozen_frames_to_fault = 0, the same frame on purpose.)
+  const bool check_frozen = params_.frozen_frames_to_fault > 0;
+  const std::uint64_t hash = check_frozen ? frame_hash(frame) : 0;
+  const bool same = check_frozen && has_frame_hash_ && hash == frame_hash_;
   frame_hash_ = hash;
-  has_frame_hash_ = true;
+  has_frame_hash_ = check_frozen;
   if (!same) {
     frozen_frames_ = 0;
     frozen_latched_ = false;  // the image moves again: the resume rule takes over

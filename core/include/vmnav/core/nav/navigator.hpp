@@ -344,7 +344,6 @@ class Navigator {
   Vec2 sub_a_[kMaxPointsPerSet];
   Vec2 sub_c_[kMaxPointsPerSet];
   PointId sub_id_[kMaxPointsPerSet]{};
-  Real beta_[kMaxPointsPerSet]{};
   KeyStructure key_cache_[kKeyStructureSlots]{};
   std::uint64_t key_clock_{0};
   /// Sticky reference points of each set (the virtual plane stays the same while its 4

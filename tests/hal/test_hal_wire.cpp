@@ -235,6 +235,19 @@ TEST(WireFormat, EveryNavStateAndFaultReasonRoundTrips) {
   beyond.data[0] = frame_crc(beyond.id, beyond.data);
   StatusFrame s;
   EXPECT_EQ(decode_status_frame(beyond, kDefaultStatusId, s), DecodeResult::InvalidValue);
+  // The interest set: -1 (none) .. 127 as encoded (clamped), anything below -1 refused.
+  for (int set : {-1000, -2, -1, 0, 5, 127, 128, 1000}) {
+    r.interest_set = set;
+    ASSERT_EQ(encode_tick(WireConfig{}, Vec6::Zero(), r, 1, OutputGuard::None, f), WireStatus::Ok);
+    ASSERT_EQ(decode_status_frame(f.status, kDefaultStatusId, s), DecodeResult::Ok) << set;
+    EXPECT_EQ(s.interest_set, set < -1 ? -1 : (set > 127 ? 127 : set)) << set;
+  }
+  for (int raw = -128; raw <= -2; ++raw) {
+    CanFrame below = f.status;
+    below.data[4] = static_cast<std::uint8_t>(static_cast<std::int8_t>(raw));
+    below.data[0] = frame_crc(below.id, below.data);
+    EXPECT_EQ(decode_status_frame(below, kDefaultStatusId, s), DecodeResult::InvalidValue) << raw;
+  }
 }
 
 TEST(WireFormat, DecoderRejectsWrongIdLengthCrcAndReservedValues) {

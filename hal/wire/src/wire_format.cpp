@@ -240,7 +240,8 @@ DecodeResult decode_status_frame(const CanFrame& frame, std::uint32_t expected_i
   s.overrun_count = static_cast<std::uint16_t>(frame.data[6] | (frame.data[7] << 8));
   if (s.state > static_cast<std::uint8_t>(NavState::Fault) ||
       s.guard > static_cast<std::uint8_t>(OutputGuard::Stopped) ||
-      s.fault > static_cast<std::uint8_t>(kLastFaultReason))
+      s.fault > static_cast<std::uint8_t>(kLastFaultReason) ||
+      s.interest_set < -1)  // the encoder clamps to -1..127: below -1 is never sent
     return DecodeResult::InvalidValue;
   out = s;
   return DecodeResult::Ok;

@@ -158,7 +158,7 @@ enum class DecodeResult : std::uint8_t {
   WrongId,       ///< the frame's id is not the expected one (not an error for a bus listener)
   WrongLength,   ///< DLC is not 8
   BadCrc,        ///< byte 0 does not match CRC-8/AUTOSAR of id + bytes 1..7
-  InvalidValue,  ///< a reserved raw value (-32768) or an out-of-range enum field
+  InvalidValue,  ///< a reserved raw value (-32768), an out-of-range enum field, an interest set < -1
 };
 
 const char* to_string(DecodeResult r);

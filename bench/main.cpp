@@ -498,7 +498,7 @@ int main(int argc, char** argv) {
      << "|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream dat(out_dir + "/tick_cost.dat");
   dat << "# n ours_step_us ours_step_norobust_us visp_step_us ours_final_servo_us visp_final_servo_us "
-         "ours_worst_tick_us ours_first_tick_median_us\n";
+         "ours_steady_tick_p999_us ours_first_tick_p999_us\n";
   auto tick_row = [&](const char* kind, const TickStats& t) {
     tk << "| " << kind << " | " << t.n << " | " << fmt(t.min_us, "%.1f") << " | " << fmt(t.median_us, "%.1f") << " | "
        << fmt(t.p99_us, "%.1f") << " | " << fmt(t.p999_us, "%.1f") << " | " << fmt(t.max_us, "%.1f") << " | "
@@ -510,7 +510,7 @@ int main(int argc, char** argv) {
     dat << t.n << " " << g_rows[key("step", "ours", t.n)].ns / 1e3 << " "
         << g_rows[key("step_norobust", "ours", t.n)].ns / 1e3 << " " << g_rows[key("step", "visp", t.n)].ns / 1e3 << " "
         << g_rows[key("final_servo", "ours", t.n)].ns / 1e3 << " " << g_rows[key("final_servo", "visp", t.n)].ns / 1e3
-        << " " << t.max_us << " " << firsts[i].median_us << "\n";
+        << " " << t.p999_us << " " << firsts[i].p999_us << "\n";
     csv << "worst_tick," << t.n << "," << t.max_us * 1e3 << ",,,,,,,\n";
   }
   for (const TickStats& t : firsts) {

@@ -155,17 +155,17 @@ struct Stream {
       case DecodeResult::InvalidValue:
       case DecodeResult::WrongId:
         VMNAV_FUZZ_CHECK(v == RxVerdict::InvalidValue && after.invalid_value == before.invalid_value + 1);
-        if (st) {  // rejected only for a value outside the tables
+        if (st) {  // rejected only for a value outside the tables, or an interest set below -1
           const std::uint8_t* b = f.data;
           VMNAV_FUZZ_CHECK(!named(static_cast<NavState>(b[2] & 0x0Fu)) || !named(static_cast<OutputGuard>(b[2] >> 4)) ||
-                           !named(static_cast<FaultReason>(b[3] & 0x0Fu)));
+                           !named(static_cast<FaultReason>(b[3] & 0x0Fu)) || static_cast<std::int8_t>(b[4]) < -1);
         }
         return;
       case DecodeResult::Ok: break;
     }
     if (st) {
       VMNAV_FUZZ_CHECK(named(static_cast<NavState>(sf.state)) && named(static_cast<OutputGuard>(sf.guard)) &&
-                       named(static_cast<FaultReason>(sf.fault)));
+                       named(static_cast<FaultReason>(sf.fault)) && sf.interest_set >= -1);
       VMNAV_FUZZ_CHECK(v == RxVerdict::StatusUpdated && rx.has_status() && same_status(rx.last_status(), sf));
       check_status_reencodes(f, sf);
       return;

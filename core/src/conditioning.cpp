@@ -185,25 +185,47 @@ Real triangular_inverse_norm2(const Matrix& T, int size, int skip) {
 }  // namespace
 
 void LeastSquares9::add_row(const Vec9& row) {
-  Vec9 r = row;
+  // Square-root-free Givens (Gentleman 1973): R = D^1/2 U, U unit upper triangular. The row
+  // (x, weight w = 1) is rotated into row k of (D, U) for each nonzero x_k:
+  //   d' = d + w x_k^2,  c = d / d',  s = w x_k / d',  w <- c w,
+  //   x_j <- x_j - x_k u_kj,  u_kj <- c u_kj + s x_j (the old x_j),   j > k,
+  // the same R as rotations with square roots, to rounding, without a square root and with
+  // 4 instead of 6 flops an entry (~10 % of a 64-point tick's time: the square roots and
+  // divisions are what a row waits for).
+  Real x[9];
+  for (int k = 0; k < 9; ++k) x[k] = row(k);
+  Real w = 1;
   for (int k = 0; k < 9; ++k) {
-    const Real b = r(k);
-    if (b == 0) continue;
-    const Real a = R_(k, k);
-    const Real rho = std::sqrt(a * a + b * b);
-    const Real c = a / rho;
-    const Real s = b / rho;
-    R_(k, k) = rho;
-    r(k) = 0;
+    const Real xk = x[k];
+    if (xk == 0) continue;
+    const Real dk = d_[k];
+    const Real dn = dk + w * xk * xk;
+    const Real c = dk / dn;
+    const Real s = w * xk / dn;
+    w *= c;
+    d_[k] = dn;
+    Real* u = u_[k];
     for (int j = k + 1; j < 9; ++j) {
-      const Real rk = R_(k, j);
-      R_(k, j) = c * rk + s * r(j);
-      r(j) = c * r(j) - s * rk;
+      const Real t = x[j];
+      x[j] = t - xk * u[j];
+      u[j] = c * u[j] + s * t;
     }
+    if (w == 0) break;  // placed on an empty row (d was 0): nothing of it is left
   }
 }
 
+Mat9 LeastSquares9::R() const {
+  Mat9 R = Mat9::Zero();
+  for (int k = 0; k < 9; ++k) {
+    const Real sk = std::sqrt(d_[k]);
+    R(k, k) = sk;
+    for (int j = k + 1; j < 9; ++j) R(k, j) = sk * u_[k][j];
+  }
+  return R;
+}
+
 Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
+  const Mat9 R_ = R();
   f.setZero();
   singular_values.setZero();
   if (!all_finite(R_)) return Status::NumericalFailure;
@@ -218,6 +240,7 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
 }
 
 Status LeastSquares9::solve_minimal(Vec9& f) const {
+  const Mat9 R_ = R();
   f.setZero();
   if (!all_finite(R_)) return Status::NumericalFailure;
   int empty = -1;
@@ -282,6 +305,7 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
 }  // namespace
 
 Status LeastSquares9::solve_certified(Vec9& f) const {
+  const Mat9 R_ = R();
   f.setZero();
   if (!all_finite(R_)) return Status::NumericalFailure;
   Real inv_d[9];

@@ -493,6 +493,36 @@ TEST(HomographyDegenerate, RandomGarbageNeverNonFinite) {
 // LeastSquares9::solve_minimal (the RANSAC minimal samples): the same null vector as the SVD
 // (up to sign) for 8 generic rows; refused (the caller then uses the SVD) for rank < 8, for
 // more than 8 rows and for a nearly dependent row; bit-reproducible (no libm but sqrt).
+TEST(LeastSquares9, FoldedRowsGiveRTransposeREqualToATransposeA) {
+  // The square-root-free Givens folding: R upper triangular, diagonal >= 0, R^T R = A^T A to
+  // rounding; 8 rows leave exactly one zero diagonal entry (what solve_minimal relies on);
+  // sparse rows (the DLT's zeros) skip their zero entries.
+  Rng rng(303);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int rows = 1 + trial % 40;
+    LeastSquares9 ls;
+    Eigen::Matrix<Real, 9, 9> AtA = Eigen::Matrix<Real, 9, 9>::Zero();
+    for (int r = 0; r < rows; ++r) {
+      Vec9 a;
+      for (int k = 0; k < 9; ++k) a(k) = (trial % 3 == 0 && (k + r) % 3 == 0) ? 0 : rng.uniform(-2, 2);
+      ls.add_row(a);
+      AtA += a * a.transpose();
+    }
+    const Mat9 R = ls.R();
+    Real scale = AtA.cwiseAbs().maxCoeff();
+    EXPECT_LT((R.transpose() * R - AtA).cwiseAbs().maxCoeff(), 1e-13 * scale) << trial;
+    int zero_diagonal = 0;
+    for (int i = 0; i < 9; ++i) {
+      EXPECT_GE(R(i, i), 0) << trial;
+      zero_diagonal += R(i, i) == 0;
+      for (int j = 0; j < i; ++j) EXPECT_EQ(R(i, j), 0) << trial;
+    }
+    if (trial % 3 != 0) {
+      EXPECT_EQ(zero_diagonal, rows >= 9 ? 0 : 9 - rows) << trial;
+    }
+  }
+}
+
 TEST(LeastSquares9, MinimalSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
   Rng rng(909);
   int accepted = 0;

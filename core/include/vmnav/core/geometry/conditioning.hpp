@@ -97,16 +97,17 @@ inline Vec3 cross3(const Vec3& a, const Vec3& b) {
 inline Vec3 homogeneous(const Vec2& x) { return Vec3(x.x(), x.y(), 1); }
 
 /// Streaming least squares for A f = 0 with 9 unknowns: the rows of A are folded one at a time
-/// into the upper-triangular R of A = Q R by Givens rotations, so A (2n x 9 for the DLT) is
-/// never stored: R^T R = A^T A, and R has the singular values and right singular vectors of A,
-/// without the squared condition number of A^T A. 81 Reals of state.
+/// into the upper-triangular R of A = Q R by square-root-free Givens rotations (R = D^1/2 U), so
+/// A (2n x 9 for the DLT) is never stored: R^T R = A^T A, and R has the singular values and
+/// right singular vectors of A, without the squared condition number of A^T A. 90 Reals of
+/// state.
 class LeastSquares9 {
  public:
-  LeastSquares9() { R_.setZero(); }
-  /// Folds one row of A into R. O(81) flops, no allocation.
+  LeastSquares9() = default;
+  /// Folds one row of A into R. O(81) flops, no square root, no allocation.
   void add_row(const Vec9& row);
-  /// The 9x9 upper-triangular factor.
-  const Mat9& R() const { return R_; }
+  /// The 9x9 upper-triangular factor R = D^1/2 U (diagonal >= 0), formed from the state.
+  Mat9 R() const;
 
   /// Unit right singular vector of the smallest singular value of A (the least-squares
   /// solution of A f = 0, ||f|| = 1), and the singular values of A, descending.
@@ -150,7 +151,8 @@ class LeastSquares9 {
   static constexpr int kCertifiedMaxIterations = 32;
 
  private:
-  Mat9 R_;
+  Real d_[9]{};     ///< D: R(k, k)^2 (0: no row on k yet)
+  Real u_[9][9]{};  ///< U above its unit diagonal, row by row (square-root-free Givens)
 };
 
 }  // namespace vmnav

@@ -225,12 +225,12 @@ Mat9 LeastSquares9::R() const {
 }
 
 Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
-  const Mat9 R_ = R();
+  const Mat9 Rm = R();  // R, formed from (D, U)
   f.setZero();
   singular_values.setZero();
-  if (!all_finite(R_)) return Status::NumericalFailure;
+  if (!all_finite(Rm)) return Status::NumericalFailure;
   // Square fixed-size input: no QR preconditioner needed (and none is instantiated).
-  const Eigen::JacobiSVD<Mat9, Eigen::NoQRPreconditioner> svd(R_, Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Mat9, Eigen::NoQRPreconditioner> svd(Rm, Eigen::ComputeFullV);
   const Vec9& sv = svd.singularValues();
   const Vec9 v = svd.matrixV().col(8);
   if (!all_finite(sv) || !all_finite(v)) return Status::NumericalFailure;
@@ -240,19 +240,19 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
 }
 
 Status LeastSquares9::solve_minimal(Vec9& f) const {
-  const Mat9 R_ = R();
+  const Mat9 Rm = R();  // R, formed from (D, U)
   f.setZero();
-  if (!all_finite(R_)) return Status::NumericalFailure;
+  if (!all_finite(Rm)) return Status::NumericalFailure;
   int empty = -1;
   for (int k = 0; k < 9; ++k) {
-    if (R_(k, k) != 0) continue;
+    if (Rm(k, k) != 0) continue;
     if (empty >= 0) return Status::Degenerate;  // two empty rows: rank < 8, or fewer rows
     empty = k;
   }
   if (empty < 0) return Status::Degenerate;  // more than 8 rows folded: not minimal
   // ||B^-1||_F over the rows/cols != z (their diagonal entries are not 0: checked above).
-  const Real inv_norm2 = triangular_inverse_norm2(R_, 9, empty);
-  const Real r_norm2 = R_.squaredNorm();
+  const Real inv_norm2 = triangular_inverse_norm2(Rm, 9, empty);
+  const Real r_norm2 = Rm.squaredNorm();
   if (!is_finite(inv_norm2) || !(inv_norm2 > 0) ||
       !(inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1))
     return Status::Degenerate;
@@ -261,8 +261,8 @@ Status LeastSquares9::solve_minimal(Vec9& f) const {
   v(empty) = 1;
   for (int i = empty - 1; i >= 0; --i) {
     Real s = 0;
-    for (int j = i + 1; j <= empty; ++j) s -= R_(i, j) * v(j);
-    v(i) = s / R_(i, i);
+    for (int j = i + 1; j <= empty; ++j) s -= Rm(i, j) * v(j);
+    v(i) = s / Rm(i, i);
   }
   const Real n = std::sqrt(v.squaredNorm());
   if (!is_finite(n) || !(n > 0)) return Status::NumericalFailure;
@@ -305,21 +305,21 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
 }  // namespace
 
 Status LeastSquares9::solve_certified(Vec9& f) const {
-  const Mat9 R_ = R();
+  const Mat9 Rm = R();  // R, formed from (D, U)
   f.setZero();
-  if (!all_finite(R_)) return Status::NumericalFailure;
+  if (!all_finite(Rm)) return Status::NumericalFailure;
   Real inv_d[9];
   for (int k = 0; k < 9; ++k) {
-    if (!(R_(k, k) != 0)) return Status::Degenerate;  // R singular: the SVD decides
-    inv_d[k] = 1 / R_(k, k);
+    if (!(Rm(k, k) != 0)) return Status::Degenerate;  // R singular: the SVD decides
+    inv_d[k] = 1 / Rm(k, k);
   }
-  const Real r_norm = std::sqrt(R_.squaredNorm());  // ||R||_F >= sigma_0
+  const Real r_norm = std::sqrt(Rm.squaredNorm());  // ||R||_F >= sigma_0
   // Start: R^-1 e_8 (one step of inverse iteration on R from e_8).
   Vec9 x = Vec9::Zero();
   x(8) = inv_d[8];
   for (int i = 7; i >= 0; --i) {
     Real s = 0;
-    for (int j = i + 1; j < 9; ++j) s -= R_(i, j) * x(j);
+    for (int j = i + 1; j < 9; ++j) s -= Rm(i, j) * x(j);
     x(i) = s * inv_d[i];
   }
   Real gap_bound2 = -1;  // g, once computed
@@ -337,7 +337,7 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
         int c = 0;
         for (int k = 1; k < 9; ++k)
           if (std::abs(x(k)) > std::abs(x(c))) c = k;
-        const Real lb = sigma_min_lower_bound_without_column(R_, c);
+        const Real lb = sigma_min_lower_bound_without_column(Rm, c);
         if (!(lb > kDegeneracyTolerance * r_norm)) return Status::Degenerate;  // rank not certified
         gap_bound2 = lb * lb;
       }
@@ -345,14 +345,14 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
       Vec9 Rx = Vec9::Zero();
       for (int i = 0; i < 9; ++i) {
         Real s = 0;
-        for (int j = i; j < 9; ++j) s += R_(i, j) * x(j);
+        for (int j = i; j < 9; ++j) s += Rm(i, j) * x(j);
         Rx(i) = s;
       }
       const Real mu = Rx.squaredNorm();
       Real r2 = 0;
       for (int j = 0; j < 9; ++j) {
         Real s = 0;
-        for (int i = 0; i <= j; ++i) s += R_(i, j) * Rx(i);
+        for (int i = 0; i <= j; ++i) s += Rm(i, j) * Rx(i);
         const Real rj = s - mu * x(j);
         r2 += rj * rj;
       }
@@ -379,12 +379,12 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
     Vec9 y;
     for (int i = 0; i < 9; ++i) {
       Real s = x(i);
-      for (int j = 0; j < i; ++j) s -= R_(j, i) * y(j);
+      for (int j = 0; j < i; ++j) s -= Rm(j, i) * y(j);
       y(i) = s * inv_d[i];
     }
     for (int i = 8; i >= 0; --i) {
       Real s = y(i);
-      for (int j = i + 1; j < 9; ++j) s -= R_(i, j) * x(j);
+      for (int j = i + 1; j < 9; ++j) s -= Rm(i, j) * x(j);
       x(i) = s * inv_d[i];
     }
     if (extra > 0) extra -= 1;

@@ -248,7 +248,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   view_.set = -1;
   view_.n = 0;
   view_.has_geometry = false;
-  // A new path: nothing cached. An empty slot (set -1) is refilled before it is read, and
+  // Another path: nothing cached. An empty slot (set -1) is refilled before it is read, and
   // has_refs / has_pFn false make its structure recomputed.
   for (KeyStructure& e : key_cache_) {
     e.set = -1;
@@ -289,8 +289,7 @@ Count Navigator::find_tracked(PointId id) const {
 // model explains a clear majority (>= 8 points and >= 60 %): with fewer, no track can be
 // called wrong. Returns the inlier count (the compacted m).
 Count Navigator::reject_outliers(Count m, Count j) {
-  rejected_count_ = 0;
-  has_corr_cf_ = false;
+  rejected_count_ = 0;  // (has_corr_cf_: cleared by compute_set_view, set below)
   if (!params_.reject_outliers || m < 8) return m;
   geometry::RobustParams rp;
   rp.max_iterations = params_.robust_iterations;

@@ -8,12 +8,17 @@
 namespace vmnav::geometry {
 namespace {
 
-Status estimate(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, Mat3& M) {
+// The model of n correspondences; for F also its conditioned form (RobustFit::cf) in *cf when
+// given (estimate_fundamental_8pt() is these two steps).
+Status estimate(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, Mat3& M,
+                ConditionedFundamental* cf = nullptr) {
   if (kind == RobustModel::Homography) {
     // The minimal sample in closed form; refits (n > 4) by the DLT.
     return n == 4 ? estimate_homography_4pt(xa, xb, M) : estimate_homography_dlt(xa, xb, n, M);
   }
-  return estimate_fundamental_8pt(xa, xb, n, M);
+  if (cf == nullptr) return estimate_fundamental_8pt(xa, xb, n, M);
+  const Status s = estimate_fundamental_8pt_conditioned(xa, xb, n, *cf);
+  return s == Status::Ok ? decondition_fundamental(*cf, M) : s;
 }
 
 /// (1 - w^s)^k <= 1 - confidence: the chance that no all-inlier sample was drawn in k
@@ -117,13 +122,7 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
       }
     Mat3 M;
     ConditionedFundamental cf;
-    if (kind == RobustModel::Fundamental) {
-      if (estimate_fundamental_8pt_conditioned(ws.fit_a, ws.fit_b, m, cf) != Status::Ok ||
-          decondition_fundamental(cf, M) != Status::Ok)
-        break;
-    } else if (estimate(kind, ws.fit_a, ws.fit_b, m, M) != Status::Ok) {
-      break;
-    }
+    if (estimate(kind, ws.fit_a, ws.fit_b, m, M, &cf) != Status::Ok) break;
     const Count c = score_model(kind, M, xa, xb, n, p.threshold, ws.inlier);
     if (c < fit.inliers) break;
     const bool grew = c > fit.inliers;

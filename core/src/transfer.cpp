@@ -251,10 +251,10 @@ Status plane_homography_from_fundamental(const Mat3& bFa, const Vec3& c_b, const
 }
 
 namespace {
-// The affine structure from the conditioned F (eq. 1 with beta_0 = 1), shared by both
-// estimate_affine_structure() overloads.
-Status affine_structure_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, const Count ref[4],
-                           AffineStructure& out);
+// A given 8-point estimate the overloads below can use: finite and not zero.
+bool usable(const ConditionedFundamental& cf) {
+  return all_finite(cf.F_hat) && cf.F_hat.cwiseAbs().maxCoeff() > 0;
+}
 }  // namespace
 
 Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const Count ref[4],
@@ -264,31 +264,22 @@ Status estimate_affine_structure(const Vec2* xa, const Vec2* xb, Count n, const 
   Status s = validate_correspondences(xa, xb, n, 8);
   if (s != Status::Ok) return s;
   if (!refs_valid(ref, n)) return Status::InvalidArgument;
-
   ConditionedFundamental cf;
   s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
   if (s != Status::Ok) return s;
-  return affine_structure_of(cf, xa, xb, ref, out);
+  return estimate_affine_structure(cf, xa, xb, n, ref, out);
 }
 
 Status estimate_affine_structure(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
                                  const Count ref[4], AffineStructure& out) {
   out = AffineStructure{};
   if (ref == nullptr) return Status::InvalidArgument;
-  const Status s = validate_correspondences(xa, xb, n, 8);
+  Status s = validate_correspondences(xa, xb, n, 8);
   if (s != Status::Ok) return s;
-  if (!refs_valid(ref, n)) return Status::InvalidArgument;
-  if (!all_finite(cf.F_hat) || !(cf.F_hat.cwiseAbs().maxCoeff() > 0)) return Status::InvalidArgument;
-  return affine_structure_of(cf, xa, xb, ref, out);
-}
-
-namespace {
-
-Status affine_structure_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, const Count ref[4],
-                           AffineStructure& out) {
+  if (!refs_valid(ref, n) || !usable(cf)) return Status::InvalidArgument;
   Mat3 H_hat;
   Vec3 c_hat;
-  Status s = conditioned_plane(cf, xa, xb, ref, H_hat, c_hat);
+  s = conditioned_plane(cf, xa, xb, ref, H_hat, c_hat);
   if (s != Status::Ok) return s;
 
   // eq. (1) with beta_0 = 1: scale H so that x_b0 ~ lambda H x_a0 + c_b:
@@ -326,8 +317,6 @@ Status affine_structure_of(const ConditionedFundamental& cf, const Vec2* xa, con
   out.planar = false;
   return Status::Ok;
 }
-
-}  // namespace
 
 Status estimate_planar_structure(const Vec2* xa, const Vec2* xb, Count n, AffineStructure& out) {
   out = AffineStructure{};
@@ -382,11 +371,27 @@ Status transfer_point(const AffineStructure& cSa, const Vec2& xa, Real beta, Vec
   return Status::Ok;
 }
 
-namespace {
+Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
+                               Real min_offplane) {
+  if (ref == nullptr) return Status::InvalidArgument;
+  for (int i = 0; i < 4; ++i) ref[i] = 0;
+  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
+  Status s = validate_correspondences(xa, xb, n, 8);
+  if (s != Status::Ok) return s;
+  ConditionedFundamental cf;
+  s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
+  if (s != Status::Ok) return s;
+  return choose_reference_points(cf, xa, xb, n, ref, min_offplane);
+}
 
-// The triangle, the plane and X0 given the conditioned F (both choose_reference_points()).
-Status reference_points_of(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
-                           Real min_offplane) {
+Status choose_reference_points(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
+                               Count ref[4], Real min_offplane) {
+  if (ref == nullptr) return Status::InvalidArgument;
+  for (int i = 0; i < 4; ++i) ref[i] = 0;
+  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
+  Status s = validate_correspondences(xa, xb, n, 8);
+  if (s != Status::Ok) return s;
+  if (!usable(cf)) return Status::InvalidArgument;
   // 3 points spanning the largest triangle in a (areas compared on the raw points: the
   // conditioning is a similarity, it scales every area by the same s^2).
   Count tri[3] = {0, 1, 2};
@@ -395,7 +400,7 @@ Status reference_points_of(const ConditionedFundamental& cf, const Vec2* xa, con
 
   Mat3 H_hat;
   Vec3 c_hat;
-  const Status s = conditioned_plane(cf, xa, xb, tri, H_hat, c_hat);
+  s = conditioned_plane(cf, xa, xb, tri, H_hat, c_hat);
   if (s != Status::Ok) return s;
 
   // X0: the largest displacement |x_hat_b - H_hat x_hat_a| (conditioned b units).
@@ -422,32 +427,6 @@ Status reference_points_of(const ConditionedFundamental& cf, const Vec2* xa, con
   ref[2] = tri[2];
   ref[3] = best;
   return Status::Ok;
-}
-
-}  // namespace
-
-Status choose_reference_points(const Vec2* xa, const Vec2* xb, Count n, Count ref[4],
-                               Real min_offplane) {
-  if (ref == nullptr) return Status::InvalidArgument;
-  for (int i = 0; i < 4; ++i) ref[i] = 0;
-  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
-  Status s = validate_correspondences(xa, xb, n, 8);
-  if (s != Status::Ok) return s;
-  ConditionedFundamental cf;
-  s = estimate_fundamental_8pt_conditioned(xa, xb, n, cf);
-  if (s != Status::Ok) return s;
-  return reference_points_of(cf, xa, xb, n, ref, min_offplane);
-}
-
-Status choose_reference_points(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb, Count n,
-                               Count ref[4], Real min_offplane) {
-  if (ref == nullptr) return Status::InvalidArgument;
-  for (int i = 0; i < 4; ++i) ref[i] = 0;
-  if (!is_finite(min_offplane) || min_offplane < 0) return Status::InvalidArgument;
-  const Status s = validate_correspondences(xa, xb, n, 8);
-  if (s != Status::Ok) return s;
-  if (!all_finite(cf.F_hat) || !(cf.F_hat.cwiseAbs().maxCoeff() > 0)) return Status::InvalidArgument;
-  return reference_points_of(cf, xa, xb, n, ref, min_offplane);
 }
 
 }  // namespace vmnav

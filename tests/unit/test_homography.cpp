@@ -693,6 +693,18 @@ void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb) {
   }
 }
 
+// RANSAC as these tests run it: threshold 2e-3 (normalized coordinates), the generator seeded
+// with `seed`, the other parameters at their defaults; the flags end in ws.best_inlier.
+geometry::RobustFit run_ransac(geometry::RobustModel kind, const std::vector<Vec2>& xa, const std::vector<Vec2>& xb,
+                               std::uint64_t seed, geometry::RobustWorkspace<64>& ws, Count refit_min_inliers = 0) {
+  geometry::RobustScratch scratch = ws.scratch();
+  geometry::RobustParams p;
+  p.threshold = 2e-3;
+  p.refit_min_inliers = refit_min_inliers;
+  math::Pcg32 rng(seed);
+  return geometry::ransac_fit(kind, xa.data(), xb.data(), static_cast<Count>(xa.size()), p, rng, scratch);
+}
+
 TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
   Rng rng(77);
   int scenes = 0;
@@ -703,12 +715,7 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
     std::vector<Vec2> xb = sc.xb;
     corrupt_tracks(rng, 4, xb);
     geometry::RobustWorkspace<64> ws;
-    geometry::RobustScratch scratch = ws.scratch();
-    geometry::RobustParams p;
-    p.threshold = 2e-3;
-    math::Pcg32 rng_a(1234 + c);
-    const geometry::RobustFit fit =
-        geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), xb.data(), 40, p, rng_a, scratch);
+    const geometry::RobustFit fit = run_ransac(geometry::RobustModel::Homography, sc.xa, xb, 1234 + c, ws);
     int wrong_kept = 0, right_lost = 0;
     for (int i = 0; i < 40; ++i) {
       const Real true_err = transfer_error(fit.M, sc.xa[i], sc.xb[i]);
@@ -720,11 +727,7 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
     }
     EXPECT_EQ(wrong_kept, 0) << c;
     EXPECT_LE(right_lost, 1) << c;
-    geometry::RobustParams no_refit = p;
-    no_refit.refit_min_inliers = 41;
-    math::Pcg32 rng_b(1234 + c);
-    const geometry::RobustFit sample =
-        geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), xb.data(), 40, no_refit, rng_b, scratch);
+    const geometry::RobustFit sample = run_ransac(geometry::RobustModel::Homography, sc.xa, xb, 1234 + c, ws, 41);
     EXPECT_EQ(sample.iterations, fit.iterations);
     EXPECT_LE(sample.inliers, fit.inliers);
     Mat3 a = fit.M / fit.M.norm(), b = sample.M / sample.M.norm();
@@ -751,12 +754,7 @@ TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
     ++scenes;
     corrupt_tracks(rng, 6, xb);
     geometry::RobustWorkspace<64> ws;
-    geometry::RobustScratch scratch = ws.scratch();
-    geometry::RobustParams p;
-    p.threshold = 2e-3;
-    math::Pcg32 r(99 + c);
-    const geometry::RobustFit fit =
-        geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p, r, scratch);
+    const geometry::RobustFit fit = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 99 + c, ws);
     ASSERT_GE(fit.inliers, 30) << c;
     if (!fit.cf_is_of_the_inliers) continue;
     ++reusable;
@@ -783,12 +781,7 @@ TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   while (!make_planar_scene(rng, 20, 0, sc)) {
   }
   geometry::RobustWorkspace<64> ws;
-  geometry::RobustScratch scratch = ws.scratch();
-  geometry::RobustParams p;
-  p.threshold = 2e-3;
-  math::Pcg32 r(5);
-  const geometry::RobustFit h =
-      geometry::ransac_fit(geometry::RobustModel::Homography, sc.xa.data(), sc.xb.data(), 20, p, r, scratch);
+  const geometry::RobustFit h = run_ransac(geometry::RobustModel::Homography, sc.xa, sc.xb, 5, ws);
   EXPECT_EQ(h.inliers, 20);
   EXPECT_FALSE(h.cf_is_of_the_inliers);
 }

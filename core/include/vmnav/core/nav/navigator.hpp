@@ -264,7 +264,7 @@ class Navigator {
     PointId ref_ids[4]{-1, -1, -1, -1};     ///< the reference points of pHn and beta
     bool has_refs{false};                   ///< pHn, beta and status computed for ref_ids
     /// The 8-point estimate psi_{j+1} -> psi_j on the set's points: it does not depend on the
-    /// reference points, so new ones (a set change) only redo the plane, X0 and the betas.
+    /// reference points, so other ones (a set change) only redo the plane, X0 and the betas.
     ConditionedFundamental pFn{};
     Status pFn_status{Status::Degenerate};
     bool has_pFn{false};
@@ -349,7 +349,7 @@ class Navigator {
   /// Sticky reference points of each set (the virtual plane stays the same while its 4
   /// points stay tracked), for the interest set and the look-ahead sets alike.
   PointId set_ref_ids_[kMaxPathImages][4]{};
-  /// 4, or 0: choose new ones. A fixed-size member array, zero-initialized with the Navigator
+  /// 4, or 0: choose them afresh. A fixed-size member array, zero-initialized with the Navigator
   /// (wherever the caller places it: static storage on the firmware), not an allocation.
   Count set_ref_count_[kMaxPathImages]{};
   Count homography_probe_set_{-1};  ///< the set whose last RANSAC chose F over a homography of < 60 %, or -1

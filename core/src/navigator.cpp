@@ -581,10 +581,17 @@ Navigator::KeyStructure& Navigator::key_slot(Count j) {
   e.has_refs = false;
   e.has_pFn = false;
   e.last_used = key_clock_;
-  // validate_image_path: every id of M_j is in both images.
+  // validate_image_path: every id of M_j is in both images. M_j lists its ids in psi_j's
+  // order (build_point_sets), usually psi_{j+1}'s too: each search starts after the last hit.
+  Count next_hint = 0;
+  Count prev_hint = 0;
   for (Count k = 0; k < set.count; ++k) {
-    e.next_idx[k] = static_cast<std::int16_t>(next.find(set.ids[k]));
-    e.prev_idx[k] = static_cast<std::int16_t>(prev.find(set.ids[k]));
+    const Count kn = next.find_from(set.ids[k], next_hint);
+    const Count kp = prev.find_from(set.ids[k], prev_hint);
+    e.next_idx[k] = static_cast<std::int16_t>(kn);
+    e.prev_idx[k] = static_cast<std::int16_t>(kp);
+    next_hint = kn + 1;
+    prev_hint = kp + 1;
   }
   return e;
 }

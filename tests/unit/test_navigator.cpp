@@ -2,6 +2,7 @@
 // points, and a small closed loop (camera integrated with the core's exp_se3).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -559,6 +560,25 @@ TEST_F(NavigatorTest, ReloadingForgetsWhatTheLastPathCached) {
     for (int c = 0; c < 6; ++c)
       ASSERT_EQ(std::memcmp(&out.v[c], &fresh.velocities[k][c], sizeof(Real)), 0) << "tick " << k;
     pose = integrate(pose, out.v, 0.04);
+  }
+}
+
+// key_slot looks a set's ids up with PathImage::find_from (the search starts after the last
+// hit): it must find what find() finds for every id and every hint, ids in any order, absent
+// ids and hints out of range included.
+TEST(PathImageTest, FindFromFindsWhatFindFindsFromAnyHint) {
+  auto image = std::make_unique<PathImage>();
+  std::mt19937 rng(17);
+  for (const Count count : {0, 1, 2, 7, 64, kMaxPointsPerImage}) {
+    image->count = count;
+    std::vector<PointId> ids(static_cast<size_t>(count));
+    for (Count k = 0; k < count; ++k) ids[static_cast<size_t>(k)] = 3 * k + 1;  // 0, 2 mod 3: absent
+    std::shuffle(ids.begin(), ids.end(), rng);
+    for (Count k = 0; k < count; ++k) image->points[k].id = ids[static_cast<size_t>(k)];
+    for (PointId id = -1; id < 3 * count + 3; ++id)
+      for (const Count hint : {-5, -1, 0, 1, count / 2, count - 1, count, count + 9}) {
+        ASSERT_EQ(image->find_from(id, hint), image->find(id)) << "count " << count << " id " << id << " hint " << hint;
+      }
   }
 }
 

@@ -50,6 +50,21 @@ struct PathImage {
       if (points[k].id == id) return k;
     return -1;
   }
+
+  /// find(id), the search starting at index `hint` and wrapping round (at most count steps):
+  /// the same index, as ids are unique within an image (validate_image_path). Looking up ids
+  /// in this image's own order with hint = the last index found + 1, each search takes a step
+  /// or two instead of ~count / 2 (the navigator's key_slot; a set's ids are in psi_i's order).
+  Count find_from(PointId id, Count hint) const {
+    const Count n = count < kMaxPointsPerImage ? count : kMaxPointsPerImage;
+    if (n <= 0) return -1;
+    Count k = hint >= 0 && hint < n ? hint : 0;
+    for (Count step = 0; step < n; ++step) {
+      if (points[k].id == id) return k;
+      k = k + 1 < n ? k + 1 : 0;
+    }
+    return -1;
+  }
 };
 
 /// M_i: the ids of the points matched between psi_i and psi_{i+1}.

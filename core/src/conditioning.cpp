@@ -23,7 +23,18 @@ Mat3 Conditioning::T_inv() const {
 
 namespace {
 
+// Every coordinate of x[0, n) finite and within +-kMaxAbsCoordinate: one comparison each (it
+// is false for NaN and +-inf too), no early exit (vectorizes). The fast path of the checks
+// below, which run their ordered tests only when it fails: the same status, a third the work.
+bool all_in_range(const Vec2* x, Count n) {
+  bool ok = true;
+  for (Count i = 0; i < n; ++i)
+    ok = ok & (std::abs(x[i].x()) <= kMaxAbsCoordinate) & (std::abs(x[i].y()) <= kMaxAbsCoordinate);
+  return ok;
+}
+
 Status check_points(const Vec2* x, Count n) {
+  if (all_in_range(x, n)) return Status::Ok;
   for (Count i = 0; i < n; ++i) {
     if (!is_finite(x[i].x()) || !is_finite(x[i].y())) return Status::NonFiniteInput;
   }
@@ -41,6 +52,7 @@ Status validate_correspondences(const Vec2* xa, const Vec2* xb, Count n, Count n
   if (xa == nullptr || xb == nullptr || n < 0) return Status::InvalidArgument;
   if (n > kMaxCorrespondences) return Status::CapacityExceeded;
   if (n < n_min) return Status::TooFewPoints;
+  if (all_in_range(xa, n) && all_in_range(xb, n)) return Status::Ok;
   // NaN/Inf anywhere first (in both sets), then the range.
   for (Count i = 0; i < n; ++i) {
     if (!is_finite(xa[i].x()) || !is_finite(xa[i].y()) || !is_finite(xb[i].x()) || !is_finite(xb[i].y())) {

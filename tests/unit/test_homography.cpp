@@ -125,6 +125,42 @@ TEST(Conditioning, Failures) {
   EXPECT_LE(k.spread_ratio, 1e-12);
 }
 
+// The validation's status order, whichever set and point a fault is in: a non-finite value
+// anywhere is NonFiniteInput even after an out-of-range one; only then the range
+// (InvalidArgument); +-kMaxAbsCoordinate itself is accepted. (The checks run a one-comparison
+// fast path first: it must give the same statuses as the ordered tests.)
+TEST(Conditioning, ValidationReportsNonFiniteBeforeRangeWhereverTheyAre) {
+  const Real nan = std::numeric_limits<Real>::quiet_NaN();
+  const Real inf = std::numeric_limits<Real>::infinity();
+  constexpr int n = 9;
+  Vec2 base[n];
+  for (int i = 0; i < n; ++i) base[i] = Vec2(0.1 * i, -0.05 * i);
+  for (int range_at = 0; range_at < 2 * n; ++range_at)
+    for (int bad_at = 0; bad_at < 2 * n; ++bad_at)
+      for (const Real bad : {nan, inf, -inf}) {
+        if (range_at == bad_at) continue;
+        Vec2 a[n], b[n];
+        std::copy(base, base + n, a);
+        std::copy(base, base + n, b);
+        Vec2* const pr = range_at < n ? &a[range_at] : &b[range_at - n];
+        Vec2* const pb = bad_at < n ? &a[bad_at] : &b[bad_at - n];
+        pr->y() = -1e16;
+        EXPECT_EQ(validate_correspondences(a, b, n, 8), Status::InvalidArgument);
+        pb->x() = bad;
+        EXPECT_EQ(validate_correspondences(a, b, n, 8), Status::NonFiniteInput) << range_at << " " << bad_at;
+        Conditioning k;
+        EXPECT_EQ(hartley_conditioning(bad_at < n ? a : b, n, k), Status::NonFiniteInput);
+      }
+  Vec2 edge[n];
+  std::copy(base, base + n, edge);
+  edge[3] = Vec2(kMaxAbsCoordinate, -kMaxAbsCoordinate);
+  EXPECT_EQ(validate_correspondences(edge, base, n, 8), Status::Ok);
+  EXPECT_EQ(validate_correspondences(base, edge, n, 8), Status::Ok);
+  edge[3].x() = std::nextafter(kMaxAbsCoordinate, inf);
+  EXPECT_EQ(validate_correspondences(base, edge, n, 8), Status::InvalidArgument);
+  EXPECT_EQ(validate_correspondences(base, base, n, 8), Status::Ok);
+}
+
 // ---------------------------------------------------------------- noise-free accuracy
 
 TEST(Homography, NoiseFreeNormalizedCoordinates) {

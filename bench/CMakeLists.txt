@@ -26,3 +26,8 @@ add_executable(vmnav-bench-steps steps_driver.cpp scene.cpp ours.cpp)
 target_include_directories(vmnav-bench-steps SYSTEM PRIVATE ${VALGRIND_INCLUDE_DIR})
 target_link_libraries(vmnav-bench-steps PRIVATE vmnav::core)
 target_compile_options(vmnav-bench-steps PRIVATE -Wall -Wextra)
+
+# Every tick of a recorded run (vmnav-sim --record) timed input by input (replay_ticks.cpp).
+add_executable(vmnav-bench-replay replay_ticks.cpp)
+target_link_libraries(vmnav-bench-replay PRIVATE vmnav::core)
+target_compile_options(vmnav-bench-replay PRIVATE -Wall -Wextra)

@@ -4,8 +4,10 @@
 # allocations; agreement; the tick call by call; CAN bus load), callgrind instruction counts per
 # step, the Cortex-M7 figures, the executive at 1 kHz next to cyclictest; write out/bench/.
 # Usage: bash scripts/bench.sh [output-dir]     (default: out/bench)
-# Env: VMNAV_BENCH_MIN_TIME (s per case, default 0.5), VMNAV_BENCH_TICKS (executive, default 10000).
-# Exit status: vmnav-bench's (1: one of our cases allocates, or an agreement check failed).
+# Env: VMNAV_BENCH_MIN_TIME (s per case, default 0.5), VMNAV_BENCH_TICKS (executive, default 10000),
+# VMNAV_BENCH_REPLAY_REPS (repetitions of each recorded tick, default 21).
+# Exit status: vmnav-bench's (1: one of our cases allocates, or an agreement check failed), or 1
+# when a replayed tick's output differs from its recording.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/deps.sh
@@ -14,6 +16,7 @@ vmnav_install_debs libbenchmark-dev libopencv-dev libvisp-core-dev libvisp-visio
 out=${1:-out/bench}
 min_time=${VMNAV_BENCH_MIN_TIME:-0.5}
 ticks=${VMNAV_BENCH_TICKS:-10000}
+replay_reps=${VMNAV_BENCH_REPLAY_REPS:-21}
 mkdir -p "$out"
 cmake --preset bench
 cmake --build --preset bench
@@ -61,6 +64,20 @@ for n in 4 16 64; do
   echo "| $a | $b | $c | $d |" >> "$md"
 done
 
+echo "== every tick of exp1 and exp3, input by input (vmnav-bench-replay, $replay_reps repetitions a tick)"
+# The recorded runs (vmnav-sim --record, lockstep: the same run on every machine) replayed tick
+# by tick, each tick's median over the repetitions: the worst tick of a real path (a set
+# change with up to 64 points) without the machine's noise, and that noise beside it.
+cmake --build build/bench -j2 --target vmnav-sim vmnav-bench-replay
+{ echo; echo "## Every tick of a recorded run (vmnav-bench-replay RUN.vmrp $replay_reps, host, Release)"; echo; echo '```'; } >> "$md"
+for e in exp1_object_5dof exp3_corridor_2dof; do
+  build/bench/bin/vmnav-sim --scenario "scenarios/$e.json" --out "$out/replay-$e" --from-path --quiet --no-plots \
+    --record "$out/$e.vmrp" > /dev/null
+  build/bench/bin/vmnav-bench-replay "$out/$e.vmrp" "$replay_reps" --csv "$out/replay_ticks_$e.csv" |
+    tee -a "$md" || rc=1  # 1: an output differs from the recording
+done
+echo '```' >> "$md"
+
 echo "== Cortex-M7 image (instructions per tick of the replay, from ctest -R cross_m7)"
 m7fig=build/host/tests/cross/m7/figures.txt
 { echo; echo "## Cortex-M7 image (qemu-system-arm -icount shift=0: 1 instruction = 1 ns)"; echo; } >> "$md"
@@ -75,7 +92,7 @@ if [ -f "$m7fig" ]; then
   { echo '```'; cat "$m7fig"; echo '```'; } >> "$md"
   cat "$m7fig"
 else
-  echo "not measured in this run (no build/host/tests/cross/m7/figures.txt and no build/cortex-m7 image: run bash scripts/test.sh); README, Budgets: exp1 mean 3.18 M, worst 7.54 M instructions a tick" | tee -a "$md"
+  echo "not measured in this run (no build/host/tests/cross/m7/figures.txt and no build/cortex-m7 image: run bash scripts/test.sh); the last measured figures are in README, Budgets" | tee -a "$md"
 fi
 
 echo "== the executive: vmnav-fw at 1 kHz, $ticks ticks, null port, next to cyclictest"

@@ -563,6 +563,44 @@ TEST_F(NavigatorTest, ReloadingForgetsWhatTheLastPathCached) {
   }
 }
 
+// A navigator is a plain value: a copy taken mid-run continues exactly as the original would
+// (every cache, sticky reference and filter state is in the object; nothing points into it).
+// vmnav-bench-replay relies on it (each recorded tick stepped from a restored copy), and so
+// can a board that checkpoints the state. Checked bit for bit over set changes and the final
+// servo, against the same navigator run on without the copy.
+TEST_F(NavigatorTest, ACopyTakenMidRunContinuesBitForBit) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  const auto copy = std::make_unique<Navigator>();
+  std::vector<Pose> poses;
+  std::vector<NavOutput> outs;
+  Pose pose = keys[0];
+  int set_changes_after_copy = 0;
+  int final_servo_ticks = 0;
+  constexpr int kCopyAt = 40;
+  for (int k = 0; k < 400; ++k) {
+    if (k == kCopyAt) *copy = *nav;
+    world.render(pose, *frame);
+    const NavOutput out = nav->step(*frame, 0.04 * k);
+    poses.push_back(pose);
+    outs.push_back(out);
+    if (k >= kCopyAt && out.status.set_changed) ++set_changes_after_copy;
+    if (out.status.state == NavState::FinalServo) ++final_servo_ticks;
+    pose = integrate(pose, out.v, 0.04);
+  }
+  ASSERT_GE(set_changes_after_copy, 1) << "the copy must be exercised across a set change";
+  ASSERT_GT(final_servo_ticks, 0) << "and in the final servo";
+  *nav = Navigator{};  // the original's state gone: only the copy carries it on
+  for (int k = kCopyAt; k < 400; ++k) {
+    world.render(poses[static_cast<size_t>(k)], *frame);
+    const NavOutput out = copy->step(*frame, 0.04 * k);
+    const NavOutput& ref = outs[static_cast<size_t>(k)];
+    ASSERT_EQ(out.status.state, ref.status.state) << "tick " << k;
+    ASSERT_EQ(out.status.interest_set, ref.status.interest_set) << "tick " << k;
+    for (int c = 0; c < 6; ++c)
+      ASSERT_EQ(std::memcmp(&out.v[c], &ref.v[c], sizeof(Real)), 0) << "tick " << k;
+  }
+}
+
 // key_slot looks a set's ids up with PathImage::find_from (the search starts after the last
 // hit): it must find what find() finds for every id and every hint, ids in any order, absent
 // ids and hints out of range included.

@@ -207,6 +207,7 @@ void LeastSquares9::add_row(const Vec9& row) {
   Real x[9];
   for (int k = 0; k < 9; ++k) x[k] = row(k);
   Real w = 1;
+#pragma GCC unroll 9
   for (int k = 0; k < 9; ++k) {
     const Real xk = x[k];
     if (xk == 0) continue;
@@ -217,6 +218,7 @@ void LeastSquares9::add_row(const Vec9& row) {
     w *= c;
     d_[k] = dn;
     Real* u = u_[k];
+#pragma GCC unroll 8
     for (int j = k + 1; j < 9; ++j) {
       const Real t = x[j];
       x[j] = t - xk * u[j];

@@ -27,10 +27,11 @@ namespace {
 // is false for NaN and +-inf too), no early exit (vectorizes). The fast path of the checks
 // below, which run their ordered tests only when it fails: the same status, a third the work.
 bool all_in_range(const Vec2* x, Count n) {
-  bool ok = true;
+  unsigned out = 0;
   for (Count i = 0; i < n; ++i)
-    ok = ok & (std::abs(x[i].x()) <= kMaxAbsCoordinate) & (std::abs(x[i].y()) <= kMaxAbsCoordinate);
-  return ok;
+    out |= static_cast<unsigned>(!(std::abs(x[i].x()) <= kMaxAbsCoordinate)) |
+           static_cast<unsigned>(!(std::abs(x[i].y()) <= kMaxAbsCoordinate));
+  return out == 0;
 }
 
 Status check_points(const Vec2* x, Count n) {

@@ -11,6 +11,7 @@
 // Host only (std::vector, <chrono>); not part of the core.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -44,7 +45,7 @@ struct TickCost {
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const std::size_t i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  const std::size_t i = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   return v[std::min(i, v.size() - 1)];
 }
 
@@ -61,7 +62,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[a], "--csv") == 0 && a + 1 < argc)
       csv_path = argv[++a];
     else
-      reps = std::atoi(argv[a]);
+      reps = static_cast<int>(std::strtol(argv[a], nullptr, 10));
   }
   if (reps < 1) reps = 1;
   std::ifstream f(argv[1], std::ios::binary);

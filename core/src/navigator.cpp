@@ -259,6 +259,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;
+  for (Count q = 0; q < kIdSlots; ++q) id_at_[q] = -1;  // (rebuilt by every step() anyway)
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
@@ -270,17 +271,35 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   return Status::Ok;
 }
 
-Count Navigator::find_tracked(PointId id) const {
-  Count lo = 0;
-  Count hi = sorted_count_;  // [lo, hi)
-  while (lo < hi) {          // bounded: log2(kMaxTrackedPoints) + 1 iterations
-    const Count mid = lo + (hi - lo) / 2;
-    if (sorted_ids_[mid] < id)
-      lo = mid + 1;
-    else
-      hi = mid;
+namespace {
+// Fibonacci hashing of an id onto [0, slots) (slots a power of two): integer arithmetic only.
+std::uint32_t id_hash(PointId id, Count slots) {
+  return (static_cast<std::uint32_t>(id) * 2654435769u) & static_cast<std::uint32_t>(slots - 1);
+}
+}  // namespace
+
+bool Navigator::index_id(PointId id, Count k) {
+  std::uint32_t s = id_hash(id, kIdSlots);
+  for (Count probe = 0; probe < kIdSlots; ++probe) {  // bounded; the table is never full
+    if (id_at_[s] < 0) {
+      id_key_[s] = id;
+      id_at_[s] = static_cast<std::int16_t>(k);
+      return true;
+    }
+    if (id_key_[s] == id) return false;
+    s = (s + 1) & static_cast<std::uint32_t>(kIdSlots - 1);
   }
-  if (lo < sorted_count_ && sorted_ids_[lo] == id && rejected_[sorted_idx_[lo]] == 0) return sorted_idx_[lo];
+  return false;
+}
+
+Count Navigator::find_tracked(PointId id) const {
+  std::uint32_t s = id_hash(id, kIdSlots);
+  for (Count probe = 0; probe < kIdSlots; ++probe) {  // an empty slot ends the chain (load <= 1/2)
+    const Count k = id_at_[s];
+    if (k < 0) return -1;
+    if (id_key_[s] == id) return rejected_[k] == 0 ? k : -1;
+    s = (s + 1) & static_cast<std::uint32_t>(kIdSlots - 1);
+  }
   return -1;
 }
 
@@ -793,22 +812,12 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   if (gap) return fault(FaultReason::FrameGap, Status::Ok);
   if (frame.count < 0 || frame.count > kMaxTrackedPoints)
     return fault(FaultReason::BadInput, Status::CapacityExceeded);
-  sorted_count_ = 0;
+  for (Count q = 0; q < kIdSlots; ++q) id_at_[q] = -1;
   for (Count k = 0; k < frame.count; ++k) {
     if (!all_finite(frame.points[k].xp)) return fault(FaultReason::NonFiniteInput, Status::NonFiniteInput);
     const PointId id = frame.points[k].id;
     if (id < 0) return fault(FaultReason::BadInput, Status::InvalidArgument);
-    // insertion into the sorted index (bounded: k steps)
-    Count pos = sorted_count_;
-    while (pos > 0 && sorted_ids_[pos - 1] > id) {
-      sorted_ids_[pos] = sorted_ids_[pos - 1];
-      sorted_idx_[pos] = sorted_idx_[pos - 1];
-      --pos;
-    }
-    if (pos > 0 && sorted_ids_[pos - 1] == id) return fault(FaultReason::BadInput, Status::InvalidArgument);
-    sorted_ids_[pos] = id;
-    sorted_idx_[pos] = k;
-    ++sorted_count_;
+    if (!index_id(id, k)) return fault(FaultReason::BadInput, Status::InvalidArgument);  // a duplicate id
   }
   // A stuck source repeats the same frame: while the robot is commanded to move, the image
   // must change. Compared by a 64-bit hash of every id and coordinate bit pattern.

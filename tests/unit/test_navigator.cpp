@@ -43,6 +43,9 @@ struct World {
   std::vector<Vec3> points = corner_scene();
   Intrinsics K{};
   Real width = 640, height = 480;
+  // The id of point k: id_base + id_step * k (ids are labels: the outputs must not depend on them).
+  std::int64_t id_base = 0;
+  std::int64_t id_step = 1;
 
   void render(const Pose& pose, TrackedFrame& frame, const std::vector<bool>* hidden = nullptr) const {
     frame.count = 0;
@@ -52,7 +55,7 @@ struct World {
       if (!test::project(pose, points[k], xn)) continue;
       const Vec2 xp = K.to_pixel(xn);
       if (xp.x() < 0 || xp.x() > width || xp.y() < 0 || xp.y() > height) continue;
-      frame.points[frame.count].id = static_cast<PointId>(k);
+      frame.points[frame.count].id = static_cast<PointId>(id_base + id_step * static_cast<std::int64_t>(k));
       frame.points[frame.count].xp = xp;
       ++frame.count;
     }
@@ -560,6 +563,29 @@ TEST_F(NavigatorTest, ReloadingForgetsWhatTheLastPathCached) {
     for (int c = 0; c < 6; ++c)
       ASSERT_EQ(std::memcmp(&out.v[c], &fresh.velocities[k][c], sizeof(Real)), 0) << "tick " << k;
     pose = integrate(pose, out.v, 0.04);
+  }
+}
+
+// Point ids are labels: relabelling every point (in the path and in the frames alike) must not
+// change a single bit of the run. The labellings stress the navigator's id table: multiples
+// of 4096 all hash to one slot of a table of <= 4096 slots (one long probe chain), ids
+// counting down from INT32_MAX, and the default 0, 1, 2, ...
+TEST_F(NavigatorTest, RelabelledIdsGiveBitIdenticalRuns) {
+  const RunResult ref = run_loop(world, *path, params, keys[0], 400);
+  ASSERT_GT(ref.ticks, 100);
+  const std::int64_t labellings[][2] = {{0, 4096}, {2147483647, -1}, {1000003, 7}};
+  for (const auto& lab : labellings) {
+    World w = world;
+    w.id_base = lab[0];
+    w.id_step = lab[1];
+    const std::unique_ptr<ImagePath> p = w.make_path(keys);
+    const RunResult r = run_loop(w, *p, params, keys[0], 400);
+    ASSERT_EQ(r.ticks, ref.ticks) << "ids " << lab[0] << " + " << lab[1] << " k";
+    EXPECT_EQ(r.status.state, ref.status.state);
+    for (size_t k = 0; k < ref.velocities.size(); ++k)
+      for (int c = 0; c < 6; ++c)
+        ASSERT_EQ(std::memcmp(&r.velocities[k][c], &ref.velocities[k][c], sizeof(Real)), 0)
+            << "ids " << lab[0] << " + " << lab[1] << " k, tick " << k;
   }
 }
 

@@ -200,6 +200,15 @@ struct NavOutput {
   NavStatus status{};
 };
 
+namespace detail {
+/// The smallest power of two >= n (n >= 1): the size of the navigator's id table.
+constexpr Count power_of_two_at_least(Count n) {
+  Count s = 1;
+  while (s < n) s *= 2;
+  return s;
+}
+}  // namespace detail
+
 class Navigator {
  public:
   /// Validates params and path (validate_image_path) and resets the state. The path must
@@ -355,9 +364,15 @@ class Navigator {
   Count homography_probe_set_{-1};  ///< the set whose last RANSAC chose F over a homography of < 60 %, or -1
   /// RANSAC samples of the homography on that set (reject_outliers).
   static constexpr Count kHomographyProbeSamples = 10;
-  PointId sorted_ids_[kMaxTrackedPoints]{};  ///< the frame's ids, ascending (binary search)
-  Count sorted_idx_[kMaxTrackedPoints]{};    ///< ... and their index in the frame
-  Count sorted_count_{0};
+  /// The frame's ids, an open-addressing table (linear probing) rebuilt every tick: find_tracked
+  /// takes one or two probes where a binary search took ~8 mispredicted jumps (~1500 searches
+  /// a tick at 64 points). At least twice the capacity: the load stays <= 1/2.
+  static constexpr Count kIdSlots = detail::power_of_two_at_least(2 * kMaxTrackedPoints);
+  static_assert(kMaxTrackedPoints <= 32767, "the id table indexes the frame with int16");
+  /// Inserts (id, frame index k); false when the id is already there (a duplicate).
+  bool index_id(PointId id, Count k);
+  PointId id_key_[kIdSlots]{};     ///< the id in a slot (meaningful where id_at_ >= 0)
+  std::int16_t id_at_[kIdSlots]{}; ///< its index in the frame, -1: empty slot
 };
 
 }  // namespace vmnav

@@ -73,7 +73,11 @@ Status hartley_conditioning(const Vec2* x, Count n, Conditioning& out) {
   if (n < 1) return Status::TooFewPoints;
   const Status s = check_points(x, n);
   if (s != Status::Ok) return s;
+  return detail::hartley_conditioning_of_valid(x, n, out);
+}
 
+Status detail::hartley_conditioning_of_valid(const Vec2* x, Count n, Conditioning& out) {
+  out = Conditioning{};
   // Centroid (|x| <= 1e15, n <= kMaxCorrespondences: no overflow).
   Real mx = 0, my = 0, mag = 0;
   for (Count i = 0; i < n; ++i) {

@@ -61,9 +61,9 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFunda
   if (s != Status::Ok) return s;
 
   Conditioning ca, cb;
-  s = hartley_conditioning(xa, n, ca);
+  s = detail::hartley_conditioning_of_valid(xa, n, ca);
   if (s != Status::Ok) return s;
-  s = hartley_conditioning(xb, n, cb);
+  s = detail::hartley_conditioning_of_valid(xb, n, cb);
   if (s != Status::Ok) return s;
   if (ca.spread_ratio <= kDegeneracyTolerance || cb.spread_ratio <= kDegeneracyTolerance) {
     return Status::Degenerate;

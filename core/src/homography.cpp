@@ -61,9 +61,9 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
   if (s != Status::Ok) return s;
 
   Conditioning ca, cb;
-  s = hartley_conditioning(xa, n, ca);
+  s = detail::hartley_conditioning_of_valid(xa, n, ca);
   if (s != Status::Ok) return s;
-  s = hartley_conditioning(xb, n, cb);
+  s = detail::hartley_conditioning_of_valid(xb, n, cb);
   if (s != Status::Ok) return s;
 
   // All points collinear in a or in b: H is not determined.
@@ -152,9 +152,9 @@ Status estimate_homography_4pt(const Vec2 xa[4], const Vec2 xb[4], Mat3& bHa) {
   Status s = validate_correspondences(xa, xb, 4, 4);
   if (s != Status::Ok) return s;
   Conditioning ca, cb;
-  s = hartley_conditioning(xa, 4, ca);
+  s = detail::hartley_conditioning_of_valid(xa, 4, ca);
   if (s != Status::Ok) return s;
-  s = hartley_conditioning(xb, 4, cb);
+  s = detail::hartley_conditioning_of_valid(xb, 4, cb);
   if (s != Status::Ok) return s;
   // The projective basis of each view: P = [p0 p1 p2] maps e_i to p_i, and
   // mu = adj(P) p3 = (twice the signed areas of the triples with p3 in place of p_i) gives

@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "synthetic.hpp"
@@ -159,6 +161,28 @@ TEST(Conditioning, ValidationReportsNonFiniteBeforeRangeWhereverTheyAre) {
   edge[3].x() = std::nextafter(kMaxAbsCoordinate, inf);
   EXPECT_EQ(validate_correspondences(base, edge, n, 8), Status::InvalidArgument);
   EXPECT_EQ(validate_correspondences(base, base, n, 8), Status::Ok);
+}
+
+// The estimators condition already-validated points with detail::hartley_conditioning_of_valid:
+// it must give what hartley_conditioning gives, bit for bit, status included (coincident
+// points: Degenerate), on random sets of 1..kMaxCorrespondences points and scales.
+TEST(Conditioning, OfValidPointsEqualsTheCheckedConditioning) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  std::vector<Vec2> x(static_cast<size_t>(kMaxCorrespondences));
+  for (int trial = 0; trial < 400; ++trial) {
+    const Count n = 1 + static_cast<Count>(rng() % static_cast<unsigned>(kMaxCorrespondences));
+    const Real scale = std::pow(Real(10), Real(trial % 13) - 6);
+    for (Count i = 0; i < n; ++i) x[static_cast<size_t>(i)] = trial % 7 == 0 ? Vec2(3, -2) : Vec2(u(rng), u(rng)) * scale;
+    Conditioning a, b;
+    const Status sa = hartley_conditioning(x.data(), n, a);
+    const Status sb = detail::hartley_conditioning_of_valid(x.data(), n, b);
+    ASSERT_EQ(sa, sb) << "trial " << trial;
+    ASSERT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "trial " << trial;
+    if (trial % 7 == 0) {
+      EXPECT_EQ(sa, Status::Degenerate);
+    }
+  }
 }
 
 // ---------------------------------------------------------------- noise-free accuracy

@@ -73,6 +73,14 @@ Status validate_correspondences(const Vec2* xa, const Vec2* xb, Count n, Count n
 /// On failure `out` is the identity conditioning (scale 1, centroid 0, spread_ratio 0).
 Status hartley_conditioning(const Vec2* x, Count n, Conditioning& out);
 
+namespace detail {
+/// hartley_conditioning() without its argument checks, for points that validate_correspondences()
+/// has just accepted (x non-null, 1 <= n <= kMaxCorrespondences, every coordinate finite and
+/// within kMaxAbsCoordinate): the estimators check their inputs once, not three times. Then the
+/// same result and statuses (Ok or Degenerate); on other inputs the behaviour is unspecified.
+Status hartley_conditioning_of_valid(const Vec2* x, Count n, Conditioning& out);
+}  // namespace detail
+
 /// Same as hartley_conditioning(), returning the 3x3 matrix T (x_hat ~ T x).
 /// On failure T = identity. Same statuses.
 Status hartley_normalize(const Vec2* x, Count n, Mat3& T);

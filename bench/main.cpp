@@ -286,7 +286,8 @@ TickStats worst_tick(const Inputs& in, int steps) {
 
 // The first tick after load(): every structure computed (the reference points and the key
 // images' structure of the interest set and of the look-ahead set, RANSAC without its
-// homography probe): an upper bound of a set change's tick. load() is not timed.
+// homography probe): the bench scene's set change (a real path's, with up to three
+// look-ahead sets in view, can cost more: vmnav-bench-replay times those). load() is not timed.
 TickStats first_tick(const Inputs& in, int reps) {
   auto nav = std::make_unique<Navigator>();
   const NavigatorParams p;

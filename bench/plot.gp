@@ -16,4 +16,4 @@ plot dat using 1:2 with linespoints lw 2 title "navigator step, ours (RANSAC on)
      dat using 1:5 with linespoints lw 2 title "final servo, ours", \
      dat using 1:6 with linespoints lw 2 title "final servo, ViSP vpServo", \
      dat using 1:7 with points pt 7 ps 1.5 title "steady tick call by call, ours: p99.9", \
-     dat using 1:8 with points pt 9 ps 1.5 title "first tick after load (the bound of a set change): p99.9"
+     dat using 1:8 with points pt 9 ps 1.5 title "first tick after load (two fresh sets): p99.9"

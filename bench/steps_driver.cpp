@@ -2,8 +2,8 @@
 // (scripts/bench.sh): valgrind --tool=callgrind --instr-atstart=no vmnav-bench-steps N STEPS [norobust|first]
 // Instrumentation is on around the STEPS steps only (after 10 warm-up steps), so the
 // collected instruction count / STEPS = instructions per step. `first`: STEPS times load()
-// (not counted) then the first step after it (counted): every structure computed, the bound
-// of a set change's tick. Links the core only: the ViSP
+// (not counted) then the first step after it (counted): every structure computed for two
+// fresh sets, as at a set change of the bench scene. Links the core only: the ViSP
 // and OpenCV libraries pull libhwy, whose start-up code runs rdtscp, which valgrind 3.19
 // cannot decode (SIGILL), so the ViSP tick has no callgrind figure.
 #include <valgrind/callgrind.h>

@@ -45,7 +45,7 @@ first_steps=20
   echo
   echo "## Instructions per step (callgrind, host x86-64, $steps steps after 10 warm-up; first tick: $first_steps loads)"
   echo
-  echo "| n | ours, default (RANSAC on) | ours, RANSAC off | first tick after load (the bound of a set change) |"
+  echo "| n | ours, default (RANSAC on) | ours, RANSAC off | first tick after load (both sets fresh) |"
   echo "|---|---|---|---|"
 } >> "$md"
 echo "n,ir_per_step_default,ir_per_step_norobust,ir_first_tick" > "$out/callgrind.csv"

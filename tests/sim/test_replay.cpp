@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <new>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -95,6 +97,57 @@ TEST(Replay, RoundTripReadsBackTheExactSetup) {
   EXPECT_EQ(q.skip_needs_progress, r.sc.nav.skip_needs_progress);
   EXPECT_EQ(q.final_servo, r.sc.nav.final_servo);
   EXPECT_EQ(q.dw_max, r.sc.nav.dw_max);
+}
+
+// Every byte of NavigatorParams travels through the replay format (ReplayWriter -> read_setup),
+// without a list of fields to keep in step with the struct: a field added to NavigatorParams
+// and forgotten by the writer or the reader fails here. The struct's own bytes are told from
+// its padding by constructing it over two different fill patterns (an initialized member has
+// the same bytes in both); then each of those bytes in turn has its lowest bit flipped,
+// is written and read back: it must come back flipped (or be refused as a bad value, e.g. an
+// enum out of range: then the reader looked at it).
+TEST(Replay, EveryByteOfTheParametersIsRecorded) {
+  static_assert(std::is_trivially_copyable<NavigatorParams>::value, "compared byte by byte");
+  constexpr std::size_t n = sizeof(NavigatorParams);
+  alignas(NavigatorParams) unsigned char fill_a[n];
+  alignas(NavigatorParams) unsigned char fill_b[n];
+  std::memset(fill_a, 0xAA, n);
+  std::memset(fill_b, 0x55, n);
+  new (fill_a) NavigatorParams;  // default-initialized: the padding keeps its fill
+  new (fill_b) NavigatorParams;
+  std::vector<std::size_t> field_bytes;
+  for (std::size_t i = 0; i < n; ++i)
+    if (fill_a[i] == fill_b[i]) field_bytes.push_back(i);
+  ASSERT_GT(field_bytes.size(), n / 2);
+  const Recording& r = exp1_recording();
+  auto path = std::make_unique<ImagePath>();
+  int refused = 0;
+  for (const std::size_t i : field_bytes) {
+    NavigatorParams flipped;
+    unsigned char bytes[n];
+    std::memcpy(bytes, fill_a, n);
+    bytes[i] ^= 1u;
+    std::memcpy(&flipped, bytes, n);
+    const std::vector<std::uint8_t> file = sim::ReplayWriter(flipped, *r.rp.path).bytes();
+    replay::Header h;
+    ASSERT_EQ(replay::read_header(file.data(), file.size(), h), replay::ReplayStatus::Ok);
+    alignas(NavigatorParams) unsigned char back[n];
+    std::memcpy(back, fill_a, n);
+    auto* q = new (back) NavigatorParams;
+    const replay::ReplayStatus st = replay::read_setup(file.data() + replay::kHeaderBytes, h.setup_bytes, *q, *path);
+    if (st == replay::ReplayStatus::BadValue) {
+      ++refused;
+      continue;
+    }
+    ASSERT_EQ(st, replay::ReplayStatus::Ok) << "byte " << i;
+    unsigned char got[n];
+    std::memcpy(got, q, n);
+    for (const std::size_t k : field_bytes)
+      ASSERT_EQ(got[k], bytes[k]) << "byte " << k << " of NavigatorParams (flipped: byte " << i
+                                  << ") does not survive the replay format: a field the writer or read_setup misses";
+  }
+  std::printf("NavigatorParams: %zu bytes, %zu of them fields, each recorded (%d flips refused as bad values)\n", n,
+              field_bytes.size(), refused);
 }
 
 TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {

@@ -75,6 +75,7 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
     --record "$out/$e.vmrp" > /dev/null
   build/bench/bin/vmnav-bench-replay "$out/$e.vmrp" "$replay_reps" --csv "$out/replay_ticks_$e.csv" |
     tee -a "$md" || rc=1  # 1: an output differs from the recording
+  gnuplot -e "csv='$out/replay_ticks_$e.csv'; png='$out/replay_ticks_${e%%_*}.png'; name='${e%%_*}'" bench/plot_replay.gp
 done
 echo '```' >> "$md"
 

@@ -24,8 +24,9 @@ Mat3 Conditioning::T_inv() const {
 namespace {
 
 // Every coordinate of x[0, n) finite and within +-kMaxAbsCoordinate: one comparison each (it
-// is false for NaN and +-inf too), no early exit (vectorizes). The fast path of the checks
-// below, which run their ordered tests only when it fails: the same status, a third the work.
+// is false for NaN and +-inf too), no early exit. The fast path of the checks below, which run
+// their ordered tests (NaN first, then the range) only when it fails: the same status, one
+// pass over valid input instead of two or three.
 bool all_in_range(const Vec2* x, Count n) {
   unsigned out = 0;
   for (Count i = 0; i < n; ++i)

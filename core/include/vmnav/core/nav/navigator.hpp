@@ -365,8 +365,8 @@ class Navigator {
   /// RANSAC samples of the homography on that set (reject_outliers).
   static constexpr Count kHomographyProbeSamples = 10;
   /// The frame's ids, an open-addressing table (linear probing) rebuilt every tick: find_tracked
-  /// takes one or two probes where a binary search took ~8 mispredicted jumps (~1500 searches
-  /// a tick at 64 points). At least twice the capacity: the load stays <= 1/2.
+  /// takes one or two probes where a bisection of the sorted ids took ~8 data-dependent steps
+  /// (~1500 look-ups a tick at 64 points). Twice the capacity at least: the load stays <= 1/2.
   static constexpr Count kIdSlots = detail::power_of_two_at_least(2 * kMaxTrackedPoints);
   static_assert(kMaxTrackedPoints <= 32767, "the id table indexes the frame with int16");
   /// Inserts (id, frame index k); false when the id is already there (a duplicate).

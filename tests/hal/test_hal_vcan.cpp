@@ -677,8 +677,13 @@ namespace {
 std::unique_ptr<FwProcess> start_holding_fw(const std::string& tag, UnixFeatureSender& sender,
                                             std::vector<std::string> extra = {}) {
   const std::string sock = temp_path(tag) + ".sock";
+  // No overrun-streak fault: these tests are about the bus and the receiver, and on a loaded
+  // machine (qemu-aarch64 in user-mode Linux, with other jobs on both cores) the emulated
+  // firmware's ticks can overrun for seconds; the streak's fault then held the robot still and
+  // the test waited for motion in vain (seen once in a fresh-machine run). The supervision has
+  // its own tests (executive, navigation task).
   std::vector<std::string> args = {"--can", kIface, "--path", exp1_path_file(), "--features", "unix:" + sock,
-                                   "--rate", "100", "--input-timeout-ticks", "100000"};
+                                   "--rate", "100", "--input-timeout-ticks", "100000", "--overrun-streak", "0"};
   args.insert(args.end(), extra.begin(), extra.end());
   unlink(sock.c_str());
   auto fw = std::make_unique<FwProcess>(args, temp_path(tag) + ".log");

@@ -324,6 +324,16 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
 
 }  // namespace
 
+Status LeastSquares9::solve_rank8(bool minimal, Vec9& f) const {
+  // Each fast solver's certificate implies the rank test below; otherwise the SVD decides.
+  if ((minimal ? solve_minimal(f) : solve_certified(f)) == Status::Ok) return Status::Ok;
+  Vec9 sv = Vec9::Zero();
+  const Status s = solve(f, sv);
+  if (s != Status::Ok) return s;
+  if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
+  return Status::Ok;
+}
+
 Status LeastSquares9::solve_certified(Vec9& f) const {
   const Mat9 Rm = R();  // R, formed from (D, U)
   f.setZero();

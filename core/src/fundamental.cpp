@@ -84,17 +84,12 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFunda
     r << u * x, u * y, u, v * x, v * y, v, x, y, 1;
     ls.add_row(r);
   }
-  Vec9 f, sv = Vec9::Zero();
-  // The minimal sample (RANSAC's): back-substitution, more points: inverse iteration, each
-  // when its certificate passes (it implies the rank test below), else the SVD decides.
-  const Status fast = (n == 8) ? ls.solve_minimal(f) : ls.solve_certified(f);
-  if (fast != Status::Ok) {
-    s = ls.solve(f, sv);
-    if (s != Status::Ok) return s;
-    // F unique (up to scale) only if the design matrix has rank 8: planar scenes and pure
-    // rotations give rank <= 6 (a 3-parameter family F = [c_b]x H).
-    if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
-  }
+  // F unique (up to scale) only if the design matrix has rank 8: planar scenes and pure
+  // rotations give rank <= 6 (a 3-parameter family F = [c_b]x H). The minimal sample
+  // (RANSAC's) by back-substitution, more points by certified inverse iteration.
+  Vec9 f;
+  s = ls.solve_rank8(n == 8, f);
+  if (s != Status::Ok) return s;
 
   Mat3 F;
   F << f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7), f(8);

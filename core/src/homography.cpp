@@ -114,16 +114,11 @@ Status estimate_homography_dlt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bH
     ls.add_row(r1);
     ls.add_row(r2);
   }
-  Vec9 h, sv;
-  // The minimal sample (RANSAC's): back-substitution, more points: inverse iteration, each
-  // when its certificate passes (it implies the rank test below), else the SVD decides.
-  const Status fast = (n == 4) ? ls.solve_minimal(h) : ls.solve_certified(h);
-  if (fast != Status::Ok) {
-    s = ls.solve(h, sv);
-    if (s != Status::Ok) return s;
-    // Rank test: a unique solution needs rank 8, i.e. sigma_7 clearly above zero.
-    if (!(sv(0) > 0) || sv(7) <= kDegeneracyTolerance * sv(0)) return Status::Degenerate;
-  }
+  // A unique solution needs rank 8. The minimal sample (4 points: 8 rows) by
+  // back-substitution, more points by certified inverse iteration.
+  Vec9 h;
+  s = ls.solve_rank8(n == 4, h);
+  if (s != Status::Ok) return s;
 
   Mat3 Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);

@@ -643,6 +643,42 @@ TEST(LeastSquares9, MinimalSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
 // sign) whenever it accepts; it accepts the systems of the estimators (a clear null direction
 // plus noise, exact or not) and refuses what it cannot certify: a double null space, a
 // nearly double smallest singular value, a zero diagonal entry, non-finite rows.
+// solve_rank8, what the 8-point F and the DLT call: the fast solver's answer when certified,
+// else the SVD's with the rank test. Rank 8 (one null vector): Ok, the SVD's vector up to sign,
+// for 8 rows (minimal) and for more; rank 7 (rows orthogonal to two vectors): Degenerate.
+TEST(LeastSquares9, SolveRank8IsTheNullVectorOrDegenerate) {
+  Rng rng(77);
+  for (int c = 0; c < 200; ++c) {
+    Vec9 h1, h2;
+    for (int k = 0; k < 9; ++k) {
+      h1(k) = rng.uniform(-1, 1);
+      h2(k) = rng.uniform(-1, 1);
+    }
+    h1.normalize();
+    h2 -= h2.dot(h1) * h1;
+    h2.normalize();
+    const bool rank7 = c % 4 == 3;
+    const bool minimal = c % 2 == 0;
+    const int rows = minimal ? 8 : 9 + c % 40;
+    LeastSquares9 ls;
+    for (int r = 0; r < rows; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      row -= row.dot(h1) * h1;
+      if (rank7) row -= row.dot(h2) * h2;
+      ls.add_row(row);
+    }
+    Vec9 f;
+    const Status s = ls.solve_rank8(minimal, f);
+    if (rank7) {
+      EXPECT_EQ(s, Status::Degenerate) << c;
+      continue;
+    }
+    ASSERT_EQ(s, Status::Ok) << c;
+    EXPECT_LT(std::min((f - h1).norm(), (f + h1).norm()), 1e-9) << c;
+  }
+}
+
 TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
   Rng rng(4242);
   const double noise_levels[] = {0, 1e-9, 1e-6, 1e-3, 1e-2, 3e-2};

@@ -158,6 +158,13 @@ class LeastSquares9 {
   Status solve_certified(Vec9& f) const;
   static constexpr int kCertifiedMaxIterations = 32;
 
+  /// The null vector of a system that must have rank 8 (the 8-point F, the homography DLT):
+  /// solve_minimal() when `minimal` (exactly 8 rows folded: RANSAC's samples), else
+  /// solve_certified(); when that cannot certify its answer, solve() (the SVD) and its rank
+  /// test sigma_7 > kDegeneracyTolerance sigma_0 decide. Returns Ok; Degenerate (rank below 8:
+  /// a planar scene or a pure rotation for F, collinear points for H); NumericalFailure.
+  Status solve_rank8(bool minimal, Vec9& f) const;
+
  private:
   Real d_[9]{};     ///< D: R(k, k)^2 (0: no row on k yet)
   Real u_[9][9]{};  ///< U above its unit diagonal, row by row (square-root-free Givens)

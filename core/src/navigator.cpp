@@ -259,7 +259,6 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;
-  for (Count q = 0; q < kIdSlots; ++q) id_at_[q] = -1;  // (rebuilt by every step() anyway)
   if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;

@@ -48,6 +48,11 @@ if(TARGET vmnav::sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/cross_compiler_replay.sh $<TARGET_FILE:vmnav-sim>
                    $<TARGET_FILE:vmnav-replay> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)
   set_tests_properties(replay_gcc_clang_O0_O2 PROPERTIES LABELS replay TIMEOUT 1800)
+  # This build's run hashes against the pinned ones: a speed-up meant to be bit-identical is.
+  add_test(NAME replay_run_hashes_pinned
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/pinned_run_hashes.sh $<TARGET_FILE:vmnav-sim>
+                   $<TARGET_FILE:vmnav-replay> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/pinned_hashes)
+  set_tests_properties(replay_run_hashes_pinned PROPERTIES LABELS replay TIMEOUT 600)
   # The full-run no-heap replay counts allocations: link the counting allocator into it.
   add_test(NAME cli_memory_commands
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_memory.sh $<TARGET_FILE:vmnav-sim>

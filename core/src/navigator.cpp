@@ -860,8 +860,15 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   if (!final_servo_) {
     const Count last_candidate =
         (i + params_.selection_lookahead < last_set) ? i + params_.selection_lookahead : last_set;
+    // The view of the last candidate computed, M_{i+1} when no further set was taken: the
+    // advance test below reads it instead of computing the same view of the same frame again
+    // (at a set change the second computation was ~10 % of the tick).
+    Count candidate_of = -1;
+    Status candidate_status = Status::InvalidArgument;
     for (Count j = last_candidate; j > i; --j) {
-      if (compute_set_view(frame, j, candidate_, false) != Status::Ok) continue;
+      candidate_status = compute_set_view(frame, j, candidate_, false);
+      candidate_of = j;
+      if (candidate_status != Status::Ok) continue;
       const Real needed = params_.select_fraction * static_cast<Real>(candidate_.set_size);
       if (static_cast<Real>(candidate_.n_inside) >= needed &&
           (!params_.skip_needs_progress ||
@@ -872,8 +879,8 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
       }
     }
     if (i == interest_set_ && advance_pending_ && i < last_set) {
-      if (compute_set_view(frame, i + 1, candidate_, false) == Status::Ok &&
-          candidate_.n_inside >= params_.min_visible_points)
+      if (candidate_of != i + 1) candidate_status = compute_set_view(frame, i + 1, candidate_, false);
+      if (candidate_status == Status::Ok && candidate_.n_inside >= params_.min_visible_points)
         i = i + 1;
     }
     advance_pending_ = false;

@@ -259,37 +259,6 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
   return Status::Ok;
 }
 
-Status LeastSquares9::solve_minimal(Vec9& f) const {
-  const Mat9 Rm = R();  // R, formed from (D, U)
-  f.setZero();
-  if (!all_finite(Rm)) return Status::NumericalFailure;
-  int empty = -1;
-  for (int k = 0; k < 9; ++k) {
-    if (Rm(k, k) != 0) continue;
-    if (empty >= 0) return Status::Degenerate;  // two empty rows: rank < 8, or fewer rows
-    empty = k;
-  }
-  if (empty < 0) return Status::Degenerate;  // more than 8 rows folded: not minimal
-  // ||B^-1||_F over the rows/cols != z (their diagonal entries are not 0: checked above).
-  const Real inv_norm2 = triangular_inverse_norm2(Rm, 9, empty);
-  const Real r_norm2 = Rm.squaredNorm();
-  if (!is_finite(inv_norm2) || !(inv_norm2 > 0) ||
-      !(inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1))
-    return Status::Degenerate;
-  // The null vector: f(z) = 1, f(j > z) = 0, rows above z by back-substitution.
-  Vec9 v = Vec9::Zero();
-  v(empty) = 1;
-  for (int i = empty - 1; i >= 0; --i) {
-    Real s = 0;
-    for (int j = i + 1; j <= empty; ++j) s -= Rm(i, j) * v(j);
-    v(i) = s / Rm(i, i);
-  }
-  const Real n = std::sqrt(v.squaredNorm());
-  if (!is_finite(n) || !(n > 0)) return Status::NumericalFailure;
-  f = v / n;
-  return Status::Ok;
-}
-
 namespace {
 
 // Lower bound of sigma_min(A'), A' = R (upper triangular) without column c: A' is upper
@@ -323,6 +292,46 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
 }
 
 }  // namespace
+
+Status LeastSquares9::solve_minimal(Vec9& f) const {
+  const Mat9 Rm = R();  // R, formed from (D, U)
+  f.setZero();
+  if (!all_finite(Rm)) return Status::NumericalFailure;
+  int empty = -1;
+  for (int k = 0; k < 9; ++k) {
+    if (Rm(k, k) != 0) continue;
+    if (empty >= 0) return Status::Degenerate;  // two empty rows: rank < 8, or fewer rows
+    empty = k;
+  }
+  if (empty < 0) return Status::Degenerate;  // more than 8 rows folded: not minimal
+  // ||B^-1||_F over the rows/cols != z (their diagonal entries are not 0: checked above).
+  const Real inv_norm2 = triangular_inverse_norm2(Rm, 9, empty);
+  const Real r_norm2 = Rm.squaredNorm();
+  const bool certified_without_z = is_finite(inv_norm2) && inv_norm2 > 0 &&
+                                   inv_norm2 * r_norm2 * kDegeneracyTolerance * kDegeneracyTolerance < 1;
+  // The null vector: f(z) = 1, f(j > z) = 0, rows above z by back-substitution.
+  Vec9 v = Vec9::Zero();
+  v(empty) = 1;
+  for (int i = empty - 1; i >= 0; --i) {
+    Real s = 0;
+    for (int j = i + 1; j <= empty; ++j) s -= Rm(i, j) * v(j);
+    v(i) = s / Rm(i, i);
+  }
+  const Real n = std::sqrt(v.squaredNorm());
+  if (!is_finite(n) || !(n > 0)) return certified_without_z ? Status::NumericalFailure : Status::Degenerate;
+  if (!certified_without_z) {
+    // Removing column z bounds sigma_7 loosely when f(z) is small (B nearly holds the null
+    // direction): the same bound without the column of f's largest component instead.
+    int c = 0;
+    for (int k = 1; k < 9; ++k)
+      if (std::abs(v(k)) > std::abs(v(c))) c = k;
+    if (c == empty) return Status::Degenerate;  // that was the bound just failed
+    const Real lb = sigma_min_lower_bound_without_column(Rm, c);
+    if (!(lb > kDegeneracyTolerance * std::sqrt(r_norm2))) return Status::Degenerate;
+  }
+  f = v / n;
+  return Status::Ok;
+}
 
 Status LeastSquares9::solve_rank8(bool minimal, Vec9& f) const {
   // Each fast solver's certificate implies the rank test below; otherwise the SVD decides.

@@ -55,7 +55,9 @@ bool normalize_epipole(Vec3& v) {
 
 namespace {
 
-Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFundamental& out) {
+// hypothesis: a RANSAC sample (n = 8), taken only where solve_minimal() certifies rank 8.
+Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFundamental& out,
+                       bool hypothesis = false) {
   out = ConditionedFundamental{};
   Status s = validate_correspondences(xa, xb, n, 8);
   if (s != Status::Ok) return s;
@@ -88,7 +90,7 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFunda
   // rotations give rank <= 6 (a 3-parameter family F = [c_b]x H). The minimal sample
   // (RANSAC's) by back-substitution, more points by certified inverse iteration.
   Vec9 f;
-  s = ls.solve_rank8(n == 8, f);
+  s = hypothesis ? ls.solve_minimal(f) : ls.solve_rank8(n == 8, f);
   if (s != Status::Ok) return s;
 
   Mat3 F;
@@ -122,6 +124,14 @@ Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& b
   bFa.setZero();
   ConditionedFundamental cf;
   const Status s = fundamental_8pt(xa, xb, n, cf);
+  if (s != Status::Ok) return s;
+  return decondition_fundamental(cf, bFa);
+}
+
+Status estimate_fundamental_hypothesis(const Vec2* xa, const Vec2* xb, Mat3& bFa) {
+  bFa.setZero();
+  ConditionedFundamental cf;
+  const Status s = fundamental_8pt(xa, xb, 8, cf, true);
   if (s != Status::Ok) return s;
   return decondition_fundamental(cf, bFa);
 }

@@ -198,6 +198,48 @@ TEST(FundamentalDegenerate, AllPointsOnOnePlane) {
   }
 }
 
+// RANSAC's hypotheses (estimate_fundamental_hypothesis): where rank 8 is certified, exactly
+// estimate_fundamental_8pt()'s F, bit for bit; otherwise Degenerate, never an F that the
+// 8-point estimate would refuse; generic samples are almost all certified; samples with 7 of
+// their 8 points on one plane (rank 7, noise-free) are refused.
+TEST(FundamentalHypothesis, TheEightPointEstimateWhereCertifiedElseDegenerate) {
+  Rng rng(331);
+  int generic = 0, certified = 0;
+  while (generic < kCases) {
+    TwoViewScene s;
+    if (!make_general_scene(rng, 8, 0, s)) continue;
+    ++generic;
+    Mat3 F8, Fh = Mat3::Identity();
+    const Status s8 = estimate_fundamental_8pt(s.xa.data(), s.xb.data(), 8, F8);
+    const Status sh = estimate_fundamental_hypothesis(s.xa.data(), s.xb.data(), Fh);
+    if (sh == Status::Ok) {
+      ++certified;
+      ASSERT_EQ(s8, Status::Ok) << generic;
+      for (int k = 0; k < 9; ++k) ASSERT_EQ(Fh(k), F8(k)) << generic;  // bit for bit
+    } else {
+      EXPECT_EQ(sh, Status::Degenerate) << generic;
+      expect_zero(Fh);
+    }
+  }
+  EXPECT_GE(certified, kCases * 99 / 100);
+  int planar = 0;
+  while (planar < kCases) {
+    TwoViewScene s;
+    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    std::vector<Vec3> pts = random_points_on_plane(rng, Vec3(0.2, -0.1, -1).normalized(), 0.1, 7, 1.0);
+    const std::vector<Vec3> off = random_points_in_box(rng, 1, 1.0);
+    pts.insert(pts.begin() + rng.integer(0, 7), off[0]);
+    if (!project_all(a, b, pts, 8, s)) continue;
+    ++planar;
+    Mat3 Fh = Mat3::Identity();
+    EXPECT_EQ(estimate_fundamental_hypothesis(s.xa.data(), s.xb.data(), Fh), Status::Degenerate) << planar;
+    expect_zero(Fh);
+  }
+  std::printf("[fundamental] hypotheses: %d of %d generic 8-point samples certified; %d samples with "
+              "7 coplanar refused\n", certified, kCases, planar);
+}
+
 TEST(FundamentalDegenerate, PureRotation) {
   Rng rng(312);
   const Intrinsics K;

@@ -639,6 +639,61 @@ TEST(LeastSquares9, MinimalSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
   EXPECT_EQ(near.solve_minimal(f), Status::Degenerate);
 }
 
+// A null vector with a tiny component on z (the row left empty, column 8 for generic rows):
+// B = R without row and column z then nearly holds the null direction and its bound fails
+// although A is far from rank 7; the bound without the column of f's largest component
+// certifies it, with the SVD's null vector. Rows at rank 7 stay refused.
+TEST(LeastSquares9, MinimalSolveCertifiesANullVectorAlmostOrthogonalToItsEmptyColumn) {
+  Rng rng(919);
+  int certified_only_by_the_second_bound = 0;
+  for (int c = 0; c < 200; ++c) {
+    Vec9 f_true;
+    for (int k = 0; k < 9; ++k) f_true(k) = rng.uniform(-1, 1);
+    f_true(8) = (c % 2 == 0 ? 1e-9 : 1e-6) * f_true(8);
+    f_true.normalize();
+    LeastSquares9 ls;
+    Eigen::Matrix<Real, 8, 9> A;
+    for (int r = 0; r < 8; ++r) {
+      Vec9 row;
+      for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+      row -= row.dot(f_true) * f_true;  // A f_true = 0
+      A.row(r) = row.transpose();
+      ls.add_row(row);
+    }
+    const Mat9 R = ls.R();
+    ASSERT_EQ(R(8, 8), 0) << c;  // z = 8
+    // The first bound alone (1 / ||B^-1||_F with B = R(0:8, 0:8)) fails here:
+    const Eigen::Matrix<Real, 8, 8> B = R.topLeftCorner<8, 8>();
+    const Real b_inv_norm = B.inverse().norm();
+    const Eigen::JacobiSVD<Eigen::Matrix<Real, 8, 9>> svd(A);
+    const Real sv0 = svd.singularValues()(0), sv7 = svd.singularValues()(7);
+    ASSERT_GT(sv7, 1e-6 * sv0) << c;  // far from rank 7 (kDegeneracyTolerance 1e-8)
+    Vec9 f;
+    ASSERT_EQ(ls.solve_minimal(f), Status::Ok) << c;
+    const Real d = std::min((f - f_true).norm(), (f + f_true).norm());
+    EXPECT_LT(d, 1e-13 * sv0 / sv7) << c;
+    if (!(b_inv_norm * R.norm() * kDegeneracyTolerance < 1)) ++certified_only_by_the_second_bound;
+  }
+  // Checked to fail without the second bound (every case with f(8) ~ 1e-9 is refused then).
+  EXPECT_GE(certified_only_by_the_second_bound, 90);
+  // Rank 7 with the same tiny z component: refused by both bounds.
+  Vec9 f1, f2;
+  for (int k = 0; k < 9; ++k) f1(k) = rng.uniform(-1, 1), f2(k) = rng.uniform(-1, 1);
+  f1(8) = 1e-9;
+  f2(8) = 0;
+  LeastSquares9 rank7;
+  for (int r = 0; r < 8; ++r) {
+    Vec9 row;
+    for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
+    const Eigen::Matrix<Real, 9, 2> N = (Eigen::Matrix<Real, 9, 2>() << f1, f2).finished().householderQr().householderQ() * Eigen::Matrix<Real, 9, 2>::Identity();
+    row -= N * (N.transpose() * row);
+    rank7.add_row(row);
+  }
+  Vec9 f;
+  EXPECT_EQ(rank7.solve_minimal(f), Status::Degenerate);
+  EXPECT_TRUE(f.isZero(0));
+}
+
 // LeastSquares9::solve_certified (every overdetermined fit): the SVD's null vector (up to
 // sign) whenever it accepts; it accepts the systems of the estimators (a clear null direction
 // plus noise, exact or not) and refuses what it cannot certify: a double null space, a

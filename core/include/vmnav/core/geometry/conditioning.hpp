@@ -133,9 +133,14 @@ class LeastSquares9 {
   /// (removing a column never raises a singular value) and sigma_0(A) <= ||R||_F, so
   /// ||B^-1||_F ||R||_F < 1 / kDegeneracyTolerance implies sigma_7 > kDegeneracyTolerance
   /// sigma_0. B^-1 costs 8 more back-substitutions (~300 flops).
-  /// Returns Degenerate when not exactly one row is empty or the bound does not pass (the
-  /// caller then decides with solve() and its singular values), NumericalFailure if not
-  /// finite. f = 0 on failure.
+  /// That bound is loose when f(z) is small (B then nearly holds the null direction); where it
+  /// fails, the same test with A' = R without the column c of f's largest component instead
+  /// (as solve_certified(): R' re-triangularized by <= 8 Givens rotations, 1 / ||R'^-1||_F >
+  /// kDegeneracyTolerance ||R||_F). exp1 and exp3 noise-free: every sample this no longer
+  /// sends to the SVD had sigma_7 / sigma_0 <= ~1e-7 (at the tolerance) or was now certified.
+  /// Returns Degenerate when not exactly one row is empty or neither bound passes (the
+  /// caller then decides with solve() and its singular values, or skips the sample),
+  /// NumericalFailure if not finite. f = 0 on failure.
   Status solve_minimal(Vec9& f) const;
 
   /// The overdetermined case (the refits, every tick's estimates): the same null vector as

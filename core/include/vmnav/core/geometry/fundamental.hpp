@@ -57,6 +57,18 @@ struct ConditionedFundamental {
 /// On failure bFa = 0.
 Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bFa);
 
+/// RANSAC's hypothesis from a minimal sample of exactly 8 correspondences xa[0..7] <-> xb[0..7]:
+/// estimate_fundamental_8pt(), except that rank 8 of the design matrix is taken only where
+/// LeastSquares9::solve_minimal() certifies it (a bound, ~2 k instructions); where the bound
+/// cannot, the sample is reported Degenerate instead of being decided by the 9x9 SVD (~80 k
+/// instructions). A fixed cost a sample, whatever the scene: noise-free, samples with 7 of
+/// their 8 points on one plane have sigma_7 / sigma_0 ~ 1e-8, at the tolerance, and each took
+/// the SVD (exp1: ~200 in a run, up to 3 in one tick, 27 % of it). The bound fails only near
+/// the tolerance (sigma_7 / sigma_0 below ~1e-7 in exp1 and exp3), where the sample's F is
+/// determined by rounding, not by the scene: RANSAC draws the next one.
+/// Same statuses as estimate_fundamental_8pt() (TooFewPoints cannot occur); bFa = 0 on failure.
+Status estimate_fundamental_hypothesis(const Vec2* xa, const Vec2* xb, Mat3& bFa);
+
 /// Same algorithm, result left in the conditioned frames (see ConditionedFundamental).
 /// Same statuses; on failure out = ConditionedFundamental{} (F_hat = 0).
 Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Count n,

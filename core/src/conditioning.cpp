@@ -219,8 +219,9 @@ void LeastSquares9::add_row(const Vec9& row) {
     if (xk == 0) continue;
     const Real dk = d_[k];
     const Real dn = dk + w * xk * xk;
-    const Real c = dk / dn;
-    const Real s = w * xk / dn;
+    const Real inv_dn = 1 / dn;  // one division a step, not two (the divisions bound a row)
+    const Real c = dk * inv_dn;
+    const Real s = w * xk * inv_dn;
     w *= c;
     d_[k] = dn;
     Real* u = u_[k];

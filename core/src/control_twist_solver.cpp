@@ -5,6 +5,17 @@
 #include <limits>
 
 namespace vmnav::control {
+namespace {
+constexpr Real pow2(int e) {
+  Real v = 1;
+  for (int i = 0; i < (e < 0 ? -e : e); ++i) v = e < 0 ? v / 2 : v * 2;
+  return v;
+}
+// max(|a|, |b|) = m in (kHypotDirectMin, kHypotDirectMax): a^2 + b^2 is a normal number, no
+// scaling needed (double: 2^-509 .. 2^511; float: 2^-61 .. 2^63).
+constexpr Real kHypotDirectMin = pow2((std::numeric_limits<Real>::min_exponent + 2) / 2);
+constexpr Real kHypotDirectMax = pow2((std::numeric_limits<Real>::max_exponent - 2) / 2);
+}  // namespace
 
 Count dof_indices(DofSelection dof, Count (&indices)[6]) {
   for (Count i = 0; i < 6; ++i) indices[i] = 0;
@@ -50,11 +61,19 @@ void RowAccumulator::add_row(const RowVec6& L_row, Real e, Real weight) {
     const Real a = R_(j, j);
     const Real b = r[j];
     const Real m = std::abs(a) > std::abs(b) ? std::abs(a) : std::abs(b);
-    const Real an = a / m;
-    const Real bn = b / m;
-    const Real rr = m * std::sqrt(an * an + bn * bn);
-    const Real c = a / rr;
-    const Real s = b / rr;
+    // rr = hypot(a, b): directly where a^2 + b^2 can neither overflow nor underflow (every
+    // row of the law), scaled by m otherwise; then one division (c, s share 1 / rr).
+    Real rr;
+    if (m > kHypotDirectMin && m < kHypotDirectMax) {
+      rr = std::sqrt(a * a + b * b);
+    } else {
+      const Real an = a / m;
+      const Real bn = b / m;
+      rr = m * std::sqrt(an * an + bn * bn);
+    }
+    const Real inv_rr = 1 / rr;
+    const Real c = a * inv_rr;
+    const Real s = b * inv_rr;
     R_(j, j) = rr;
     for (Count l = j + 1; l < k_; ++l) {
       const Real t = R_(j, l);
@@ -90,7 +109,9 @@ Status RowAccumulator::solve(const SolverParams& params, Vec6& x, Count& rank) c
     ++rank;
     Real uz = 0;
     for (Count r = 0; r < 6; ++r) uz += U(r, i) * z_(r);
-    const Real inv = si / (si * si + d2);
+    // si / (si^2 + d^2), written so that no square of si is formed: no overflow or underflow
+    // for any row scale (the rows' weights are the caller's).
+    const Real inv = 1 / (si + d2 / si);
     for (Count r = 0; r < 6; ++r) xs(r) += V(r, i) * (inv * uz);
   }
   if (rank == 0) return Status::Degenerate;

@@ -188,6 +188,36 @@ TEST(Ibvs, DegenerateInputsGiveZeroVelocity) {
   }
 }
 
+// The Givens update's hypot is direct for ordinary magnitudes and scaled beyond 2^+-509: rows
+// scaled by 1e200 or 1e-200 (whose squares overflow or underflow) give the least-squares
+// solution of the unscaled rows (x does not depend on a common row scale), to rounding; the
+// direct path agrees with the normal equations.
+TEST(TwistSolver, ExtremeRowScalesGiveTheSameSolution) {
+  test::Rng rng(77);
+  for (int c = 0; c < 50; ++c) {
+    RowVec6 rows[12];
+    Real e[12];
+    Eigen::Matrix<Real, 12, 6> L;
+    Eigen::Matrix<Real, 12, 1> ev;
+    for (int r = 0; r < 12; ++r) {
+      for (int k = 0; k < 6; ++k) rows[r](k) = rng.uniform(-1, 1);
+      e[r] = rng.uniform(-1, 1);
+      L.row(r) = rows[r];
+      ev(r) = e[r];
+    }
+    const Vec6 x_ls = (L.transpose() * L).ldlt().solve(L.transpose() * ev);
+    for (const Real scale : {1.0, 1e200, 1e-200}) {
+      RowAccumulator acc(DofSelection::All6);
+      for (int r = 0; r < 12; ++r) acc.add_row(rows[r], e[r], scale);
+      Vec6 x;
+      Count rank = 0;
+      ASSERT_EQ(acc.solve(SolverParams{}, x, rank), Status::Ok) << c << " scale " << scale;
+      EXPECT_EQ(rank, 6);
+      EXPECT_LT((x - x_ls).norm(), 1e-10 * (1 + x_ls.norm())) << c << " scale " << scale;
+    }
+  }
+}
+
 TEST(TwistSolver, RankZeroAndDamping) {
   RowAccumulator acc(DofSelection::ZAndYaw);
   Vec6 x;

@@ -107,6 +107,14 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFunda
     for (int c = 0; c < 3; ++c) F2(r, c) = U(r, 0) * fs(0) * V(c, 0) + U(r, 1) * fs(1) * V(c, 1);
   }
   if (!normalize_fundamental(F2)) return Status::NumericalFailure;
+  // Its epipoles, the null vectors of F2 (scaling and the sign of F2 do not change them).
+  Vec3 c_a = V.col(2);
+  Vec3 c_b = U.col(2);
+  out.has_epipoles = normalize_epipole(c_a) && normalize_epipole(c_b);
+  if (out.has_epipoles) {
+    out.c_hat_a = c_a;
+    out.c_hat_b = c_b;
+  }
   out.F_hat = F2;
   out.ca = ca;
   out.cb = cb;

@@ -51,9 +51,13 @@ bool refs_valid(const Count ref[4], Count n) {
 // Outputs H_hat (unit Frobenius) and c_hat_b (unit).
 Status conditioned_plane(const ConditionedFundamental& cf, const Vec2* xa, const Vec2* xb,
                          const Count tri[3], Mat3& H_hat, Vec3& c_hat_b) {
-  Vec3 c_hat_a;
-  Status s = epipoles(cf.F_hat, c_hat_a, c_hat_b);
-  if (s != Status::Ok) return s;
+  if (cf.has_epipoles) {
+    c_hat_b = cf.c_hat_b;  // the estimate's own (ConditionedFundamental)
+  } else {
+    Vec3 c_hat_a;
+    const Status s = epipoles(cf.F_hat, c_hat_a, c_hat_b);
+    if (s != Status::Ok) return s;
+  }
   Vec2 pa[3], pb[3];
   for (int i = 0; i < 3; ++i) {
     pa[i] = cf.ca.apply(xa[tri[i]]);

@@ -198,6 +198,32 @@ TEST(FundamentalDegenerate, AllPointsOnOnePlane) {
   }
 }
 
+// The epipoles an estimate carries (from the rank-2 enforcement's SVD) are epipoles(F_hat):
+// the same convention, to rounding, and null vectors of F_hat.
+TEST(Fundamental, ConditionedEstimateCarriesItsEpipoles) {
+  Rng rng(341);
+  int done = 0;
+  while (done < kCases) {
+    TwoViewScene s;
+    const int n = rng.integer(8, 40);
+    if (!make_general_scene(rng, n, 0, s)) continue;
+    ConditionedFundamental cf;
+    ASSERT_EQ(estimate_fundamental_8pt_conditioned(s.xa.data(), s.xb.data(), n, cf), Status::Ok) << done;
+    ASSERT_TRUE(cf.has_epipoles) << done;
+    Vec3 ca, cb;
+    ASSERT_EQ(epipoles(cf.F_hat, ca, cb), Status::Ok) << done;
+    EXPECT_LT((cf.c_hat_a - ca).norm(), 1e-12) << done;
+    EXPECT_LT((cf.c_hat_b - cb).norm(), 1e-12) << done;
+    EXPECT_LT((cf.F_hat * cf.c_hat_a).norm(), 1e-14) << done;
+    EXPECT_LT((cf.c_hat_b.transpose() * cf.F_hat).norm(), 1e-14) << done;
+    ++done;
+  }
+  ConditionedFundamental failed;
+  std::vector<Vec2> few(7, Vec2(0.1, 0.2));
+  EXPECT_NE(estimate_fundamental_8pt_conditioned(few.data(), few.data(), 7, failed), Status::Ok);
+  EXPECT_FALSE(failed.has_epipoles);
+}
+
 // RANSAC's hypotheses (estimate_fundamental_hypothesis): where rank 8 is certified, exactly
 // estimate_fundamental_8pt()'s F, bit for bit; otherwise Degenerate, never an F that the
 // 8-point estimate would refuse; generic samples are almost all certified; samples with 7 of

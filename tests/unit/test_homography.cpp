@@ -652,12 +652,10 @@ TEST(LeastSquares9, MinimalSolveCertifiesANullVectorAlmostOrthogonalToItsEmptyCo
     f_true(8) = (c % 2 == 0 ? 1e-9 : 1e-6) * f_true(8);
     f_true.normalize();
     LeastSquares9 ls;
-    Eigen::Matrix<Real, 8, 9> A;
     for (int r = 0; r < 8; ++r) {
       Vec9 row;
       for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
       row -= row.dot(f_true) * f_true;  // A f_true = 0
-      A.row(r) = row.transpose();
       ls.add_row(row);
     }
     const Mat9 R = ls.R();
@@ -665,8 +663,9 @@ TEST(LeastSquares9, MinimalSolveCertifiesANullVectorAlmostOrthogonalToItsEmptyCo
     // The first bound alone (1 / ||B^-1||_F with B = R(0:8, 0:8)) fails here:
     const Eigen::Matrix<Real, 8, 8> B = R.topLeftCorner<8, 8>();
     const Real b_inv_norm = B.inverse().norm();
-    const Eigen::JacobiSVD<Eigen::Matrix<Real, 8, 9>> svd(A);
-    const Real sv0 = svd.singularValues()(0), sv7 = svd.singularValues()(7);
+    Vec9 f_svd, sv;  // the singular values of R are A's
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok) << c;
+    const Real sv0 = sv(0), sv7 = sv(7);
     ASSERT_GT(sv7, 1e-6 * sv0) << c;  // far from rank 7 (kDegeneracyTolerance 1e-8)
     Vec9 f;
     ASSERT_EQ(ls.solve_minimal(f), Status::Ok) << c;

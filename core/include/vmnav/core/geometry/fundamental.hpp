@@ -30,6 +30,13 @@ struct ConditionedFundamental {
   Mat3 F_hat{Mat3::Zero()};     ///< rank 2, ||F_hat||_F = 1, sign as bFa's convention.
   Conditioning ca;              ///< Hartley conditioning of the points of a.
   Conditioning cb;              ///< Hartley conditioning of the points of b.
+  /// The epipoles of F_hat (F_hat c_hat_a = 0, c_hat_b^T F_hat = 0; epipoles()' scale and
+  /// sign), from the SVD of the rank-2 enforcement: F_hat = U diag(s0, s1, 0) V^T has them as
+  /// V's and U's last columns, so no second SVD is needed. Set by the 8-point estimate; where
+  /// has_epipoles is false (a hand-made value) users compute epipoles(F_hat).
+  Vec3 c_hat_a{Vec3::Zero()};
+  Vec3 c_hat_b{Vec3::Zero()};
+  bool has_epipoles{false};
 };
 
 /// Normalized 8-point algorithm (Hartley 1997): conditioning, homogeneous least squares of the

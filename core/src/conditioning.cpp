@@ -208,37 +208,49 @@ void LeastSquares9::add_row(const Vec9& row) {
   //   d' = d + w x_k^2,  c = d / d',  s = w x_k / d',  w <- c w,
   //   x_j <- x_j - x_k u_kj,  u_kj <- c u_kj + s x_j (the old x_j),   j > k,
   // the same R as rotations with square roots, to rounding, without a square root and with
-  // 4 instead of 6 flops an entry (~10 % of a 64-point tick's time: the square roots and
-  // divisions are what a row waits for).
+  // 4 instead of 6 flops an entry. Written with q = 1/w and D^-1 kept (inv_d_), so that the
+  // chain from one k to the next is one multiply-add and the division waits for nobody:
+  //   t = x_k / d = x_k inv_d,  q' = q + x_k t,  c = q / q',  s = t / q',  inv_d' = c inv_d
+  // (the same c, s, d' as above, to rounding; the division by d' of the form above was on the
+  // chain: ~20 % of a 64-point tick's time went to this function).
   Real x[9];
   for (int k = 0; k < 9; ++k) x[k] = row(k);
-  Real w = 1;
+  Real q = 1;
 #pragma GCC unroll 9
   for (int k = 0; k < 9; ++k) {
     const Real xk = x[k];
     if (xk == 0) continue;
-    const Real dk = d_[k];
-    const Real dn = dk + w * xk * xk;
-    const Real inv_dn = 1 / dn;  // one division a step, not two (the divisions bound a row)
-    const Real c = dk * inv_dn;
-    const Real s = w * xk * inv_dn;
-    w *= c;
-    d_[k] = dn;
     Real* u = u_[k];
+    if (!placed_[k]) {  // an empty row of R (d = 0): c = 0, the row lands here whole, w' = 0
+      placed_[k] = true;
+      inv_d_[k] = q / (xk * xk);  // d' = w x_k^2
+      const Real inv_xk = 1 / xk;  // s = w x_k / d' = 1 / x_k
+#pragma GCC unroll 8
+      for (int j = k + 1; j < 9; ++j) u[j] = x[j] * inv_xk;
+      return;  // nothing of the row is left
+    }
+    const Real inv_dk = inv_d_[k];
+    const Real t = xk * inv_dk;
+    const Real q_next = q + xk * t;
+    const Real r = 1 / q_next;
+    const Real c = q * r;
+    const Real s = t * r;
+    inv_d_[k] = inv_dk * c;
+    q = q_next;
 #pragma GCC unroll 8
     for (int j = k + 1; j < 9; ++j) {
-      const Real t = x[j];
-      x[j] = t - xk * u[j];
-      u[j] = c * u[j] + s * t;
+      const Real tj = x[j];
+      x[j] = tj - xk * u[j];
+      u[j] = c * u[j] + s * tj;
     }
-    if (w == 0) break;  // placed on an empty row (d was 0): nothing of it is left
   }
 }
 
 Mat9 LeastSquares9::R() const {
   Mat9 R = Mat9::Zero();
   for (int k = 0; k < 9; ++k) {
-    const Real sk = std::sqrt(d_[k]);
+    if (!placed_[k]) continue;  // an empty row
+    const Real sk = std::sqrt(1 / inv_d_[k]);  // inv_d_ = 0 (d overflowed): inf, not finite
     R(k, k) = sk;
     for (int j = k + 1; j < 9; ++j) R(k, j) = sk * u_[k][j];
   }

@@ -171,8 +171,9 @@ class LeastSquares9 {
   Status solve_rank8(bool minimal, Vec9& f) const;
 
  private:
-  Real d_[9]{};     ///< D: R(k, k)^2 (0: no row on k yet)
-  Real u_[9][9]{};  ///< U above its unit diagonal, row by row (square-root-free Givens)
+  Real inv_d_[9]{};      ///< D^-1: 1 / R(k, k)^2 where placed_[k]
+  bool placed_[9]{};     ///< a row of A has been placed on row k of R (else R's row k is 0)
+  Real u_[9][9]{};       ///< U above its unit diagonal, row by row (square-root-free Givens)
 };
 
 }  // namespace vmnav

@@ -55,6 +55,18 @@ bool normalize_epipole(Vec3& v) {
 
 namespace {
 
+// The epipoles from an SVD F = U S V^T of a rank-2 F: c_a = V's last column (F c_a = 0),
+// c_b = U's (c_b^T F = 0), in epipoles()' convention. False (both 0) when either is not
+// finite or zero.
+bool epipoles_of_svd(const Mat3& U, const Mat3& V, Vec3& c_a, Vec3& c_b) {
+  c_a = V.col(2);
+  c_b = U.col(2);
+  if (normalize_epipole(c_a) && normalize_epipole(c_b)) return true;
+  c_a.setZero();
+  c_b.setZero();
+  return false;
+}
+
 // hypothesis: a RANSAC sample (n = 8), taken only where solve_minimal() certifies rank 8.
 Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFundamental& out,
                        bool hypothesis = false) {
@@ -108,13 +120,7 @@ Status fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, ConditionedFunda
   }
   if (!normalize_fundamental(F2)) return Status::NumericalFailure;
   // Its epipoles, the null vectors of F2 (scaling and the sign of F2 do not change them).
-  Vec3 c_a = V.col(2);
-  Vec3 c_b = U.col(2);
-  out.has_epipoles = normalize_epipole(c_a) && normalize_epipole(c_b);
-  if (out.has_epipoles) {
-    out.c_hat_a = c_a;
-    out.c_hat_b = c_b;
-  }
+  out.has_epipoles = epipoles_of_svd(U, V, out.c_hat_a, out.c_hat_b);
   out.F_hat = F2;
   out.ca = ca;
   out.cb = cb;
@@ -128,20 +134,22 @@ Status estimate_fundamental_8pt_conditioned(const Vec2* xa, const Vec2* xb, Coun
   return fundamental_8pt(xa, xb, n, out);
 }
 
-Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bFa) {
+namespace {
+Status fundamental_8pt_deconditioned(const Vec2* xa, const Vec2* xb, Count n, bool hypothesis, Mat3& bFa) {
   bFa.setZero();
   ConditionedFundamental cf;
-  const Status s = fundamental_8pt(xa, xb, n, cf);
+  const Status s = fundamental_8pt(xa, xb, n, cf, hypothesis);
   if (s != Status::Ok) return s;
   return decondition_fundamental(cf, bFa);
 }
+}  // namespace
+
+Status estimate_fundamental_8pt(const Vec2* xa, const Vec2* xb, Count n, Mat3& bFa) {
+  return fundamental_8pt_deconditioned(xa, xb, n, false, bFa);
+}
 
 Status estimate_fundamental_hypothesis(const Vec2* xa, const Vec2* xb, Mat3& bFa) {
-  bFa.setZero();
-  ConditionedFundamental cf;
-  const Status s = fundamental_8pt(xa, xb, 8, cf, true);
-  if (s != Status::Ok) return s;
-  return decondition_fundamental(cf, bFa);
+  return fundamental_8pt_deconditioned(xa, xb, 8, true, bFa);
 }
 
 Status decondition_fundamental(const ConditionedFundamental& cf, Mat3& bFa) {
@@ -165,12 +173,7 @@ Status epipoles(const Mat3& bFa, Vec3& c_a, Vec3& c_b) {
   const Vec3& fs = svd.singularValues();
   if (!all_finite(fs)) return Status::NumericalFailure;
   if (!(fs(0) > 0) || fs(1) <= kDegeneracyTolerance * fs(0)) return Status::Degenerate;
-  Vec3 a = svd.matrixV().col(2);  // F c_a = 0
-  Vec3 b = svd.matrixU().col(2);  // c_b^T F = 0
-  if (!normalize_epipole(a) || !normalize_epipole(b)) return Status::NumericalFailure;
-  c_a = a;
-  c_b = b;
-  return Status::Ok;
+  return epipoles_of_svd(svd.matrixU(), svd.matrixV(), c_a, c_b) ? Status::Ok : Status::NumericalFailure;
 }
 
 }  // namespace vmnav

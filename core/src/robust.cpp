@@ -16,8 +16,9 @@ Status estimate(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, Mat3&
     // The minimal sample in closed form; refits (n > 4) by the DLT.
     return n == 4 ? estimate_homography_4pt(xa, xb, M) : estimate_homography_dlt(xa, xb, n, M);
   }
-  // The minimal sample: a hypothesis, rank 8 certified or skipped (no SVD; see fundamental.hpp).
-  if (cf == nullptr) return n == 8 ? estimate_fundamental_hypothesis(xa, xb, M) : estimate_fundamental_8pt(xa, xb, n, M);
+  // The minimal sample (n = 8, the only call without cf): a hypothesis, rank 8 certified or
+  // skipped (no SVD; see fundamental.hpp). Refits keep the conditioned F.
+  if (cf == nullptr) return estimate_fundamental_hypothesis(xa, xb, M);
   const Status s = estimate_fundamental_8pt_conditioned(xa, xb, n, *cf);
   return s == Status::Ok ? decondition_fundamental(*cf, M) : s;
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The run hashes of experiments 1 and 3 against the pinned ones (tests/replay/run_hashes.txt):
 # records each scenario with vmnav-sim, replays it with vmnav-replay (which must MATCH its own
-# recording), and compares the run hash with the pinned value.
+# recording), and compares the run hash with the pinned value, which README.md must list too.
 # Usage: pinned_run_hashes.sh VMNAV_SIM VMNAV_REPLAY SOURCE_DIR WORK_DIR
 set -euo pipefail
 sim=$1; replay=$2; src=$3; work=$4
@@ -19,6 +19,8 @@ while read -r scenario pinned; do
   got=$(grep -o 'run hash [0-9a-f]*' "$work/replay-$scenario.txt" | cut -d' ' -f3)
   if [ "$got" = "$pinned" ]; then
     echo "$scenario: run hash $got (pinned)"
+    # README's table of the hashes is a copy of the pins: kept in step by this test.
+    grep -q "$pinned" "$src/README.md" || { echo "$scenario: README.md does not list the pinned hash $pinned"; status=1; }
   else
     echo "$scenario: run hash $got, pinned $pinned: the navigator's outputs changed." \
          "If that is meant, update $pins and README.md, and re-run the Monte Carlo."

@@ -680,11 +680,12 @@ TEST(LeastSquares9, MinimalSolveCertifiesANullVectorAlmostOrthogonalToItsEmptyCo
   for (int k = 0; k < 9; ++k) f1(k) = rng.uniform(-1, 1), f2(k) = rng.uniform(-1, 1);
   f1(8) = 1e-9;
   f2(8) = 0;
+  // N: an orthonormal basis of span(f1, f2); the rows are projected off it.
+  const Eigen::Matrix<Real, 9, 2> N = (Eigen::Matrix<Real, 9, 2>() << f1, f2).finished().householderQr().householderQ() * Eigen::Matrix<Real, 9, 2>::Identity();
   LeastSquares9 rank7;
   for (int r = 0; r < 8; ++r) {
     Vec9 row;
     for (int k = 0; k < 9; ++k) row(k) = rng.uniform(-1, 1);
-    const Eigen::Matrix<Real, 9, 2> N = (Eigen::Matrix<Real, 9, 2>() << f1, f2).finished().householderQr().householderQ() * Eigen::Matrix<Real, 9, 2>::Identity();
     row -= N * (N.transpose() * row);
     rank7.add_row(row);
   }

@@ -153,8 +153,10 @@ MemoryStatus verify_matches(const KeypointList& a, const KeypointList& b, std::u
   if (params.model != GeometryModel::Fundamental)
     h = geometry::ransac_fit(RobustModel::Homography, ws.xa, ws.xb, n, rp, rng, scratch);
   // F's run overwrites ws.best_inlier; if h wins, its flags are recomputed below (cheaper
-  // than a second flag array).
-  if (params.model != GeometryModel::Homography)
+  // than a second flag array). A homography with every match an inlier cannot lose (F must
+  // have more): F is not run.
+  const bool h_took_all = params.model == GeometryModel::Best && h.inliers == n;
+  if (params.model != GeometryModel::Homography && !h_took_all)
     f = geometry::ransac_fit(RobustModel::Fundamental, ws.xa, ws.xb, n, rp, rng, scratch);
   result.iterations = h.iterations + f.iterations;
   // The homography wins ties: it is the stronger constraint (a point, not a line).

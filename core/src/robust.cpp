@@ -109,6 +109,9 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
         for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
       }
     }
+    // Every point an inlier: no later sample can replace this model (that takes strictly more
+    // inliers), so the rest of the budget, min_iterations included, would end with this one.
+    if (fit.inliers == n) break;
     if (it + 1 >= p.min_iterations && fit.inliers > 0 &&
         confident(static_cast<Real>(fit.inliers) / static_cast<Real>(n), s, it + 1, p.confidence))
       break;

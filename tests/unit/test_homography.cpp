@@ -888,6 +888,54 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
   EXPECT_GE(scenes, 5);
 }
 
+TEST(RansacFit, StopsAtTheFirstSampleWhoseModelHasEveryPointAnInlier) {
+  // Noise-free, no outlier: the first sample's model explains all n points and no later one
+  // can replace it (that takes more inliers), so the run ends there, below min_iterations
+  // (20), and the result is the least-squares refit on all n points, bit for bit. With
+  // outliers, the budget runs as before (at least min_iterations).
+  Rng rng(79);
+  int planar = 0, general = 0;
+  for (int c = 0; c < 40 && (planar < 5 || general < 5); ++c) {
+    PlanarScene sc;
+    if (planar < 5 && make_planar_scene(rng, 30, 0, sc)) {
+      ++planar;
+      geometry::RobustWorkspace<64> ws;
+      const geometry::RobustFit h = run_ransac(geometry::RobustModel::Homography, sc.xa, sc.xb, 300 + c, ws);
+      EXPECT_EQ(h.inliers, 30) << c;
+      EXPECT_EQ(h.iterations, 1) << c;
+      Mat3 H_all;
+      ASSERT_EQ(estimate_homography_dlt(sc.xa.data(), sc.xb.data(), 30, H_all), Status::Ok);
+      EXPECT_TRUE((H_all.array() == h.M.array()).all()) << c;
+      std::vector<Vec2> xb = sc.xb;
+      corrupt_tracks(rng, 5, xb);
+      const geometry::RobustFit ho = run_ransac(geometry::RobustModel::Homography, sc.xa, xb, 300 + c, ws);
+      EXPECT_LT(ho.inliers, 30) << c;
+      EXPECT_GE(ho.iterations, geometry::RobustParams{}.min_iterations) << c;
+    }
+    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const std::vector<Vec3> X = random_points_in_box(rng, 40, 1.0);
+    std::vector<Vec2> xa(40), xb(40);
+    bool ok = true;
+    for (int i = 0; i < 40; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
+    if (general >= 5 || !ok) continue;
+    ++general;
+    geometry::RobustWorkspace<64> ws;
+    const geometry::RobustFit f = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 400 + c, ws);
+    EXPECT_EQ(f.inliers, 40) << c;
+    EXPECT_EQ(f.iterations, 1) << c;
+    Mat3 F_all;
+    ASSERT_EQ(estimate_fundamental_8pt(xa.data(), xb.data(), 40, F_all), Status::Ok);
+    EXPECT_TRUE((F_all.array() == f.M.array()).all()) << c;
+    corrupt_tracks(rng, 6, xb);
+    const geometry::RobustFit fo = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 400 + c, ws);
+    EXPECT_LT(fo.inliers, 40) << c;
+    EXPECT_GE(fo.iterations, geometry::RobustParams{}.min_iterations) << c;
+  }
+  EXPECT_EQ(planar, 5);
+  EXPECT_EQ(general, 5);
+}
+
 TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   // RobustFit::cf, when cf_is_of_the_inliers, is estimate_fundamental_8pt_conditioned() of
   // the flagged correspondences bit for bit (the navigator's affine structure takes it instead

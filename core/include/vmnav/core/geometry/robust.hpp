@@ -70,9 +70,12 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
 
 /// RANSAC of one model on xa <-> xb [0, n): minimal samples drawn by `rng` (partial Fisher-
 /// Yates), at most max_iterations, stopping early once min_iterations ran and
-/// (1 - w^s)^k <= 1 - confidence (w the best inlier share, s the sample size, k the iterations);
+/// (1 - w^s)^k <= 1 - confidence (w the best inlier share, s the sample size, k the iterations),
+/// or as soon as a sample's model has all n points as inliers (a model is replaced only by one
+/// with more inliers: the full budget would end with the same one; only `iterations` differs);
 /// then the best model is refit on its inliers (least squares), twice at most, keeping a refit
-/// only when it has at least as many inliers (no refit below params.refit_min_inliers). Degenerate samples count against the budget.
+/// only when it has at least as many inliers (no refit below params.refit_min_inliers).
+/// Degenerate samples count against the budget.
 /// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
 /// sample size or above ws.capacity.
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,

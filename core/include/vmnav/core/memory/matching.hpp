@@ -103,7 +103,8 @@ struct VerifyResult {
 /// Geometric verification of `matches` between a and b: RANSAC over the chosen model(s) with
 /// minimal samples drawn by Pcg32(mix64(seed ^ pair_key)), at most max_iterations per model,
 /// stopping early once min_iterations ran and (1 - w^s)^k <= 1 - confidence (w the best
-/// inlier share, s the sample size, k the iterations run). The best model is refit on all its
+/// inlier share, s the sample size, k the iterations run) or at the first model with every
+/// match an inlier (with model Best, F is then not run: it could not win). The best model is refit on all its
 /// inliers (least squares) and the inliers recomputed, twice at most, keeping the refit only
 /// when it has at least as many inliers. Degenerate samples count against the budget.
 /// On Ok, `matches` keeps only the verified matches (order kept).

@@ -205,6 +205,28 @@ TEST(MemoryMatching, HomographyVerificationOnAPlane) {
   EXPECT_EQ(m.count, right);
 }
 
+TEST(MemoryMatching, BestStopsAtAHomographyThatTakesEveryMatch) {
+  // A plane and right matches only: the first homography sample explains every match, RANSAC
+  // stops there (below min_iterations), and F is not run (it would need more inliers to win).
+  World w = make_world(3);
+  w.X.resize(120);
+  auto a = std::make_unique<KeypointList>(), b = std::make_unique<KeypointList>();
+  render_view(w, camera_at(0), 21, ViewOptions{}, *a);
+  render_view(w, camera_at(0.6, -0.1), 22, ViewOptions{}, *b);
+  auto ws = std::make_unique<MatchWorkspace>();
+  MatchSet m;
+  ASSERT_EQ(match_descriptors(*a, *b, MatchParams{}, *ws, m), MemoryStatus::Ok);
+  ASSERT_EQ(wrong_matches(*a, *b, m), 0);
+  const Count matched = m.count;
+  VerifyParams vp;  // model Best
+  ASSERT_EQ(vp.model, GeometryModel::Best);
+  VerifyResult r;
+  ASSERT_EQ(verify_matches(*a, *b, 2, vp, *ws, m, r), MemoryStatus::Ok);
+  EXPECT_EQ(r.model, GeometryModel::Homography);
+  EXPECT_EQ(m.count, matched);
+  EXPECT_LT(r.iterations, vp.min_iterations);
+}
+
 TEST(MemoryMatching, VerificationIsDeterministicAndFailsOnRandomMatches) {
   const World w = make_world(4);
   auto a = std::make_unique<KeypointList>(), b = std::make_unique<KeypointList>();

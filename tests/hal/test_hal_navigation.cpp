@@ -8,6 +8,15 @@
 #include <cstdio>
 #include <unistd.h>
 
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <type_traits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
 #include "fakes.hpp"
 #include "sim_fixture.hpp"
 #include "vmnav/hal/can_velocity_sink.hpp"
@@ -276,6 +285,149 @@ TEST(ImagePathFile, RoundTripGivesTheSamePathAndParams) {
   EXPECT_EQ(q.lambda, 0.75);
   EXPECT_EQ(q.dof, DofSelection::ZAndYaw);
   EXPECT_EQ(q.v_max, p.v_max);
+}
+
+// The bytes of NavigatorParams that are fields, told from padding by default-constructing it
+// over two fill patterns (as Replay.EveryByteOfTheParametersIsRecorded does).
+struct ParamBytes {
+  static constexpr std::size_t n = sizeof(NavigatorParams);
+  alignas(NavigatorParams) unsigned char fill_a[n];
+  std::vector<std::size_t> fields;
+  ParamBytes() {
+    static_assert(std::is_trivially_copyable<NavigatorParams>::value, "compared byte by byte");
+    alignas(NavigatorParams) unsigned char fill_b[n];
+    std::memset(fill_a, 0xAA, n);
+    std::memset(fill_b, 0x55, n);
+    new (fill_a) NavigatorParams;
+    new (fill_b) NavigatorParams;
+    for (std::size_t i = 0; i < n; ++i)
+      if (fill_a[i] == fill_b[i]) fields.push_back(i);
+  }
+  // The defaults with the lowest bit of byte i flipped.
+  NavigatorParams flipped(std::size_t i) const {
+    unsigned char bytes[n];
+    std::memcpy(bytes, fill_a, n);
+    bytes[i] ^= 1u;
+    NavigatorParams q;
+    std::memcpy(&q, bytes, n);
+    return q;
+  }
+  // The first field byte where a and b differ, or n.
+  std::size_t first_difference(const NavigatorParams& a, const NavigatorParams& b) const {
+    unsigned char x[n], y[n];
+    std::memcpy(x, &a, n);
+    std::memcpy(y, &b, n);
+    for (const std::size_t k : fields)
+      if (x[k] != y[k]) return k;
+    return n;
+  }
+};
+
+std::string read_text(const std::string& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Every byte of NavigatorParams travels through the image-path file (save -> load), without a
+// list of fields to keep in step with the struct: each field byte in turn has its lowest bit
+// flipped, is written and read back: it must come back flipped, or be refused by the writer
+// (an enum outside its values) or the reader (a count above kMaxParamCount): then each looked
+// at it. A field the file format forgets fails here (7 of them did: skip_needs_progress,
+// skip_scale_margin, final_servo and the ground servo's 4 gains, so a ground robot's file
+// loaded with the image-based final servo).
+TEST(ImagePathFile, EveryByteOfTheParametersIsWritten) {
+  const ParamBytes pb;
+  ASSERT_GT(pb.fields.size(), pb.n / 2);
+  const auto& e = exp1();
+  char name[] = "/tmp/vmnav-path-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  auto loaded = std::make_unique<ImagePath>();
+  int refused = 0;
+  for (const std::size_t i : pb.fields) {
+    const NavigatorParams flipped = pb.flipped(i);
+    std::string msg;
+    if (!linux_impl::save_image_path_file(name, *e.path.path, e.scenario.nav.alpha_px, flipped, msg)) {
+      EXPECT_NE(msg.find("not written"), std::string::npos) << msg;
+      ++refused;
+      continue;
+    }
+    NavigatorParams q;  // the defaults: a field the file does not name stays unflipped
+    if (!linux_impl::load_image_path_file(name, *loaded, q, msg)) {
+      EXPECT_NE(msg.find("bad value"), std::string::npos) << msg;
+      ++refused;
+      continue;
+    }
+    const std::size_t k = pb.first_difference(q, flipped);
+    ASSERT_EQ(k, pb.n) << "byte " << k << " of NavigatorParams (flipped: byte " << i
+                       << ") does not survive the image-path file: a field save or load misses";
+  }
+  std::remove(name);
+  std::printf("NavigatorParams: %zu field bytes through the image-path file (%d flips refused)\n", pb.fields.size(),
+              refused);
+  EXPECT_LT(refused, static_cast<int>(pb.fields.size()) / 2);
+}
+
+// The scenario's "controller" object names the same parameters as the image-path file (and
+// so, by the test above, every field): each flipped parameter set is written as a path file,
+// its param lines become the controller object of experiment 1's scenario, and the parsed
+// scenario's parameters must be the flipped ones (or the parser refuses the value by name).
+TEST(ImagePathFile, TheScenarioControllerReadsEveryParameter) {
+  const ParamBytes pb;
+  const auto& e = exp1();
+  const nlohmann::json base =
+      nlohmann::json::parse(read_text(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json"));
+  char name[] = "/tmp/vmnav-path-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  int refused = 0, checked = 0;
+  for (const std::size_t i : pb.fields) {
+    const NavigatorParams flipped = pb.flipped(i);
+    std::string msg;
+    if (!linux_impl::save_image_path_file(name, *e.path.path, e.scenario.nav.alpha_px, flipped, msg)) continue;
+    nlohmann::json controller = nlohmann::json::object();
+    std::istringstream lines(read_text(name));
+    std::string line;
+    while (std::getline(lines, line)) {
+      std::istringstream w(line);
+      std::string key, pname, value;
+      if (!(w >> key >> pname >> value) || key != "param") continue;
+      const linux_impl::ParamName* pn = nullptr;
+      for (std::size_t k = 0; (pn = linux_impl::param_name(k)) != nullptr; ++k)
+        if (pname == pn->name) break;
+      ASSERT_NE(pn, nullptr) << pname;
+      switch (pn->kind) {
+        case linux_impl::ParamKind::Real: controller[pname] = std::strtod(value.c_str(), nullptr); break;
+        case linux_impl::ParamKind::Count: controller[pname] = std::strtol(value.c_str(), nullptr, 10); break;
+        case linux_impl::ParamKind::Bool: controller[pname] = value == "1"; break;
+        case linux_impl::ParamKind::Dof:
+        case linux_impl::ParamKind::FinalServo: controller[pname] = value; break;
+      }
+    }
+    nlohmann::json j = base;
+    j["controller"] = controller;
+    sim::Scenario sc;
+    try {
+      sc = sim::parse_scenario(j.dump(), "flipped");
+    } catch (const std::exception& ex) {  // a value out of the parser's range, named
+      const std::string what = ex.what();
+      ASSERT_EQ(what.find("unknown key"), std::string::npos) << "the scenario parser does not read a parameter: " << what;
+      EXPECT_NE(what.find("controller"), std::string::npos) << what;
+      ++refused;
+      continue;
+    }
+    ++checked;
+    const std::size_t k = pb.first_difference(sc.nav, flipped);
+    ASSERT_EQ(k, pb.n) << "byte " << k << " of NavigatorParams (flipped: byte " << i
+                       << ") does not survive the scenario's controller object";
+  }
+  std::remove(name);
+  std::printf("NavigatorParams: %d flipped sets through the scenario parser (%d refused)\n", checked, refused);
+  EXPECT_GT(checked, static_cast<int>(pb.fields.size()) / 2);
 }
 
 TEST(ImagePathFile, ErrorsNameTheLine) {

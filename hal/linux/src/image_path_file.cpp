@@ -10,61 +10,77 @@
 namespace vmnav::hal::linux_impl {
 namespace {
 
-enum class Kind { Real, Count, Bool, Dof };
+using Kind = ParamKind;
 struct ParamField {
-  const char* name;
-  Kind kind;
+  ParamName id;
   Real NavigatorParams::*real_field;
   Count NavigatorParams::*count_field;
   bool NavigatorParams::*bool_field;
 };
 
-// Every NavigatorParams field the file may set, by its C++ name.
+// Every NavigatorParams field, by its C++ name (test ImagePathFile.EveryByteOfTheParametersIsWritten
+// fails on a field missing here).
 const ParamField kParamFields[] = {
-    {"lambda", Kind::Real, &NavigatorParams::lambda, nullptr, nullptr},
-    {"p", Kind::Real, &NavigatorParams::p, nullptr, nullptr},
-    {"alpha_px", Kind::Real, &NavigatorParams::alpha_px, nullptr, nullptr},
-    {"k", Kind::Real, &NavigatorParams::k, nullptr, nullptr},
-    {"p_theta", Kind::Real, &NavigatorParams::p_theta, nullptr, nullptr},
-    {"z_star", Kind::Real, &NavigatorParams::z_star, nullptr, nullptr},
-    {"d_plane", Kind::Real, &NavigatorParams::d_plane, nullptr, nullptr},
-    {"use_eps", Kind::Bool, nullptr, nullptr, &NavigatorParams::use_eps},
-    {"weight_rows", Kind::Bool, nullptr, nullptr, &NavigatorParams::weight_rows},
-    {"dof", Kind::Dof, nullptr, nullptr, nullptr},
-    {"select_fraction", Kind::Real, &NavigatorParams::select_fraction, nullptr, nullptr},
-    {"satisfied_tolerance", Kind::Real, &NavigatorParams::satisfied_tolerance, nullptr, nullptr},
-    {"min_visible_points", Kind::Count, nullptr, &NavigatorParams::min_visible_points, nullptr},
-    {"lost_ticks_to_fault", Kind::Count, nullptr, &NavigatorParams::lost_ticks_to_fault, nullptr},
-    {"resume_good_ticks", Kind::Count, nullptr, &NavigatorParams::resume_good_ticks, nullptr},
-    {"selection_lookahead", Kind::Count, nullptr, &NavigatorParams::selection_lookahead, nullptr},
-    {"final_lambda", Kind::Real, &NavigatorParams::final_lambda, nullptr, nullptr},
-    {"final_threshold", Kind::Real, &NavigatorParams::final_threshold, nullptr, nullptr},
-    {"final_converged_ticks", Kind::Count, nullptr, &NavigatorParams::final_converged_ticks, nullptr},
-    {"v_max", Kind::Real, &NavigatorParams::v_max, nullptr, nullptr},
-    {"w_max", Kind::Real, &NavigatorParams::w_max, nullptr, nullptr},
-    {"dv_max", Kind::Real, &NavigatorParams::dv_max, nullptr, nullptr},
-    {"dw_max", Kind::Real, &NavigatorParams::dw_max, nullptr, nullptr},
-    {"transition_time_s", Kind::Real, &NavigatorParams::transition_time_s, nullptr, nullptr},
-    {"max_frame_gap_s", Kind::Real, &NavigatorParams::max_frame_gap_s, nullptr, nullptr},
-    {"frozen_frames_to_fault", Kind::Count, nullptr, &NavigatorParams::frozen_frames_to_fault, nullptr},
-    {"reject_outliers", Kind::Bool, nullptr, nullptr, &NavigatorParams::reject_outliers},
-    {"outlier_threshold_px", Kind::Real, &NavigatorParams::outlier_threshold_px, nullptr, nullptr},
-    {"robust_iterations", Kind::Count, nullptr, &NavigatorParams::robust_iterations, nullptr},
-    {"final_pose_all_points", Kind::Bool, nullptr, nullptr, &NavigatorParams::final_pose_all_points},
-    {"final_pose_gain", Kind::Real, &NavigatorParams::final_pose_gain, nullptr, nullptr},
-    {"final_pose_gate_m", Kind::Real, &NavigatorParams::final_pose_gate_m, nullptr, nullptr},
-    {"final_pose_gate_rad", Kind::Real, &NavigatorParams::final_pose_gate_rad, nullptr, nullptr},
-    {"final_position_tolerance_m", Kind::Real, &NavigatorParams::final_position_tolerance_m, nullptr, nullptr},
-    {"final_heading_tolerance_rad", Kind::Real, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
+    {{"lambda", Kind::Real}, &NavigatorParams::lambda, nullptr, nullptr},
+    {{"p", Kind::Real}, &NavigatorParams::p, nullptr, nullptr},
+    {{"alpha_px", Kind::Real}, &NavigatorParams::alpha_px, nullptr, nullptr},
+    {{"k", Kind::Real}, &NavigatorParams::k, nullptr, nullptr},
+    {{"p_theta", Kind::Real}, &NavigatorParams::p_theta, nullptr, nullptr},
+    {{"z_star", Kind::Real}, &NavigatorParams::z_star, nullptr, nullptr},
+    {{"d_plane", Kind::Real}, &NavigatorParams::d_plane, nullptr, nullptr},
+    {{"use_eps", Kind::Bool}, nullptr, nullptr, &NavigatorParams::use_eps},
+    {{"weight_rows", Kind::Bool}, nullptr, nullptr, &NavigatorParams::weight_rows},
+    {{"dof", Kind::Dof}, nullptr, nullptr, nullptr},
+    {{"select_fraction", Kind::Real}, &NavigatorParams::select_fraction, nullptr, nullptr},
+    {{"satisfied_tolerance", Kind::Real}, &NavigatorParams::satisfied_tolerance, nullptr, nullptr},
+    {{"min_visible_points", Kind::Count}, nullptr, &NavigatorParams::min_visible_points, nullptr},
+    {{"lost_ticks_to_fault", Kind::Count}, nullptr, &NavigatorParams::lost_ticks_to_fault, nullptr},
+    {{"resume_good_ticks", Kind::Count}, nullptr, &NavigatorParams::resume_good_ticks, nullptr},
+    {{"selection_lookahead", Kind::Count}, nullptr, &NavigatorParams::selection_lookahead, nullptr},
+    {{"skip_needs_progress", Kind::Bool}, nullptr, nullptr, &NavigatorParams::skip_needs_progress},
+    {{"skip_scale_margin", Kind::Real}, &NavigatorParams::skip_scale_margin, nullptr, nullptr},
+    {{"final_lambda", Kind::Real}, &NavigatorParams::final_lambda, nullptr, nullptr},
+    {{"final_threshold", Kind::Real}, &NavigatorParams::final_threshold, nullptr, nullptr},
+    {{"final_converged_ticks", Kind::Count}, nullptr, &NavigatorParams::final_converged_ticks, nullptr},
+    {{"final_servo", Kind::FinalServo}, nullptr, nullptr, nullptr},
+    {{"base_offset_m", Kind::Real}, &NavigatorParams::base_offset_m, nullptr, nullptr},
+    {{"final_k_bearing", Kind::Real}, &NavigatorParams::final_k_bearing, nullptr, nullptr},
+    {{"final_h_approach", Kind::Real}, &NavigatorParams::final_h_approach, nullptr, nullptr},
+    {{"final_ibvs_distance_m", Kind::Real}, &NavigatorParams::final_ibvs_distance_m, nullptr, nullptr},
+    {{"v_max", Kind::Real}, &NavigatorParams::v_max, nullptr, nullptr},
+    {{"w_max", Kind::Real}, &NavigatorParams::w_max, nullptr, nullptr},
+    {{"dv_max", Kind::Real}, &NavigatorParams::dv_max, nullptr, nullptr},
+    {{"dw_max", Kind::Real}, &NavigatorParams::dw_max, nullptr, nullptr},
+    {{"transition_time_s", Kind::Real}, &NavigatorParams::transition_time_s, nullptr, nullptr},
+    {{"max_frame_gap_s", Kind::Real}, &NavigatorParams::max_frame_gap_s, nullptr, nullptr},
+    {{"frozen_frames_to_fault", Kind::Count}, nullptr, &NavigatorParams::frozen_frames_to_fault, nullptr},
+    {{"reject_outliers", Kind::Bool}, nullptr, nullptr, &NavigatorParams::reject_outliers},
+    {{"outlier_threshold_px", Kind::Real}, &NavigatorParams::outlier_threshold_px, nullptr, nullptr},
+    {{"robust_iterations", Kind::Count}, nullptr, &NavigatorParams::robust_iterations, nullptr},
+    {{"final_pose_all_points", Kind::Bool}, nullptr, nullptr, &NavigatorParams::final_pose_all_points},
+    {{"final_pose_gain", Kind::Real}, &NavigatorParams::final_pose_gain, nullptr, nullptr},
+    {{"final_pose_gate_m", Kind::Real}, &NavigatorParams::final_pose_gate_m, nullptr, nullptr},
+    {{"final_pose_gate_rad", Kind::Real}, &NavigatorParams::final_pose_gate_rad, nullptr, nullptr},
+    {{"final_position_tolerance_m", Kind::Real}, &NavigatorParams::final_position_tolerance_m, nullptr, nullptr},
+    {{"final_heading_tolerance_rad", Kind::Real}, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
 };
 
+// nullptr: not a value of the enum (the writer refuses it rather than write another one).
 const char* dof_name(DofSelection d) {
   switch (d) {
     case DofSelection::All6: return "all6";
     case DofSelection::NoOpticalAxisRotation: return "no_optical_axis_rotation";
     case DofSelection::ZAndYaw: return "z_and_yaw";
   }
-  return "all6";
+  return nullptr;
+}
+
+const char* final_servo_name(FinalServoKind k) {
+  switch (k) {
+    case FinalServoKind::ImageBased: return "image_based";
+    case FinalServoKind::GroundRobot: return "ground_robot";
+  }
+  return nullptr;
 }
 
 bool parse_real(const std::string& s, Real& out) {
@@ -88,6 +104,10 @@ bool parse_count(const std::string& s, long max_value, Count& out) {
 }
 
 }  // namespace
+
+const ParamName* param_name(std::size_t i) {
+  return i < sizeof(kParamFields) / sizeof(kParamFields[0]) ? &kParamFields[i].id : nullptr;
+}
 
 bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorParams& params,
                           std::string& message) {
@@ -141,12 +161,12 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
       if (n != 2) return fail("'param NAME VALUE'");
       bool known = false;
       for (const ParamField& f : kParamFields) {
-        if (a[0] != f.name) continue;
+        if (a[0] != f.id.name) continue;
         known = true;
         bool ok = false;
-        switch (f.kind) {
+        switch (f.id.kind) {
           case Kind::Real: ok = parse_real(a[1], p.*(f.real_field)); break;
-          case Kind::Count: ok = parse_count(a[1], 1000000, p.*(f.count_field)); break;
+          case Kind::Count: ok = parse_count(a[1], kMaxParamCount, p.*(f.count_field)); break;
           case Kind::Bool:
             ok = a[1] == "0" || a[1] == "1";
             if (ok) p.*(f.bool_field) = a[1] == "1";
@@ -156,6 +176,12 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
             if (a[1] == "all6") p.dof = DofSelection::All6;
             else if (a[1] == "no_optical_axis_rotation") p.dof = DofSelection::NoOpticalAxisRotation;
             else if (a[1] == "z_and_yaw") p.dof = DofSelection::ZAndYaw;
+            else ok = false;
+            break;
+          case Kind::FinalServo:
+            ok = true;
+            if (a[1] == "image_based") p.final_servo = FinalServoKind::ImageBased;
+            else if (a[1] == "ground_robot") p.final_servo = FinalServoKind::GroundRobot;
             else ok = false;
             break;
         }
@@ -211,6 +237,20 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
 
 bool save_image_path_file(const std::string& file, const ImagePath& path, Real margin_px,
                           const NavigatorParams& p, std::string& message) {
+  // Refused before the file is touched: what the reader would not read back as written.
+  if (dof_name(p.dof) == nullptr || final_servo_name(p.final_servo) == nullptr) {
+    message = file + ": not written: dof or final_servo is not a value of its enum";
+    return false;
+  }
+  for (const ParamField& pf : kParamFields) {
+    const bool bad = (pf.id.kind == Kind::Real && !is_finite(p.*(pf.real_field))) ||
+                     (pf.id.kind == Kind::Count && !(p.*(pf.count_field) >= 0 && p.*(pf.count_field) <= kMaxParamCount));
+    if (bad) {
+      message = file + ": not written: param " + pf.id.name + " cannot be read back (not finite, or a count outside 0.." +
+                std::to_string(kMaxParamCount) + ")";
+      return false;
+    }
+  }
   // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; f is closed below on every path
   std::FILE* f = std::fopen(file.c_str(), "w");
   if (f == nullptr) {
@@ -223,11 +263,12 @@ bool save_image_path_file(const std::string& file, const ImagePath& path, Real m
   (void)std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
   (void)std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
   for (const ParamField& pf : kParamFields) {
-    switch (pf.kind) {
-      case Kind::Real: (void)std::fprintf(f, "param %s %.17g\n", pf.name, double(p.*(pf.real_field))); break;
-      case Kind::Count: (void)std::fprintf(f, "param %s %d\n", pf.name, int(p.*(pf.count_field))); break;
-      case Kind::Bool: (void)std::fprintf(f, "param %s %d\n", pf.name, p.*(pf.bool_field) ? 1 : 0); break;
-      case Kind::Dof: (void)std::fprintf(f, "param %s %s\n", pf.name, dof_name(p.dof)); break;
+    switch (pf.id.kind) {
+      case Kind::Real: (void)std::fprintf(f, "param %s %.17g\n", pf.id.name, double(p.*(pf.real_field))); break;
+      case Kind::Count: (void)std::fprintf(f, "param %s %d\n", pf.id.name, int(p.*(pf.count_field))); break;
+      case Kind::Bool: (void)std::fprintf(f, "param %s %d\n", pf.id.name, p.*(pf.bool_field) ? 1 : 0); break;
+      case Kind::Dof: (void)std::fprintf(f, "param %s %s\n", pf.id.name, dof_name(p.dof)); break;
+      case Kind::FinalServo: (void)std::fprintf(f, "param %s %s\n", pf.id.name, final_servo_name(p.final_servo)); break;
     }
   }
   (void)std::fprintf(f, "images %d\n", int(path.image_count));

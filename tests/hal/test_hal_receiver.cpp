@@ -219,3 +219,54 @@ TEST(CommandReceiver, TheLastCommandBeforeTheDeadmanNeverUnlatches) {
   EXPECT_EQ(rx.state(), ReceiverState::Active);
   EXPECT_NEAR(rx.update(t)[0], 0.2, 1e-12);
 }
+
+// The receiver's own limits hold whatever the sender was configured with: a command beyond
+// them is refused and latches the receiver (zero), until a fresh in-range stream resyncs it.
+// A command at the limit (the encoder clamps to it, then rounds) passes.
+TEST(CommandReceiver, ACommandBeyondTheReceiversLimitsLatchesIt) {
+  CommandReceiver rx;
+  ReceiverConfig c = config();
+  c.wire.max_linear = 0.5;
+  c.wire.max_angular = 0.33335;  // not on the 0.0001 grid: the encoder rounds it to 0.3334
+  ASSERT_EQ(rx.configure(c), WireStatus::Ok);
+  WireConfig sender;  // another robot's limits (2 m/s, 2 rad/s)
+  StatusReport r;
+  r.state = NavState::Navigating;
+  r.fault = FaultReason::None;
+  std::uint8_t counter = 0;
+  auto send = [&](const Vec6& v, std::int64_t t) {
+    TickFrames f;
+    EXPECT_EQ(encode_tick(sender, v, r, counter++, OutputGuard::None, f), WireStatus::Ok);
+    return feed(rx, f, t);
+  };
+  Vec6 at_limit;
+  at_limit << 0.5, -0.5, 0, 0, 0, -0.33335;
+  std::int64_t t = 0;
+  for (int k = 0; k < 4; ++k, t += kMs) EXPECT_EQ(send(at_limit, t), RxVerdict::Accepted) << k;
+  ASSERT_EQ(rx.state(), ReceiverState::Active);
+  EXPECT_EQ(rx.update(t)[0], 0.5);
+  EXPECT_EQ(rx.update(t)[5], -0.3334);
+
+  Vec6 fast = at_limit;
+  fast[0] = 0.5001;  // one LSB beyond
+  EXPECT_EQ(send(fast, t), RxVerdict::OutOfRange);
+  EXPECT_EQ(rx.counters().out_of_range, 1u);
+  EXPECT_EQ(rx.state(), ReceiverState::Latched);
+  EXPECT_TRUE(rx.update(t).isZero(0));
+  Vec6 spin = Vec6::Zero();
+  spin[4] = -0.3335;
+  t += kMs;
+  EXPECT_EQ(send(spin, t), RxVerdict::OutOfRange);
+  EXPECT_EQ(rx.counters().out_of_range, 2u);
+
+  // In range again: resync_commands (3) consecutive commands unlatch it.
+  for (int k = 0; k < 3; ++k) {
+    t += kMs;
+    EXPECT_EQ(send(twist(0.1), t), RxVerdict::Accepted) << k;
+    EXPECT_EQ(rx.state(), k < 2 ? ReceiverState::Latched : ReceiverState::Active) << k;
+  }
+  EXPECT_EQ(rx.update(t)[0], 0.1);
+  EXPECT_EQ(max_raw_of_limit(0.33335), 3334);
+  EXPECT_EQ(max_raw_of_limit(0.5), 5000);
+  EXPECT_EQ(max_raw_of_limit(-1), 0);
+}

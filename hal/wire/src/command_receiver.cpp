@@ -13,6 +13,7 @@ const char* to_string(RxVerdict v) {
     case RxVerdict::InvalidValue: return "invalid value";
     case RxVerdict::Duplicate: return "duplicate";
     case RxVerdict::OutOfOrder: return "out of order";
+    case RxVerdict::OutOfRange: return "out of range";
   }
   return "unknown";
 }
@@ -93,12 +94,24 @@ RxVerdict CommandReceiver::on_frame(const CanFrame& frame, std::int64_t rx_ns) {
 RxVerdict CommandReceiver::complete(std::int64_t rx_ns) {
   const std::uint8_t c = linear_.frame.counter;
   Vec6 v;
+  bool in_range = true;
+  const std::int32_t max_linear = max_raw_of_limit(config_.wire.max_linear);
+  const std::int32_t max_angular = max_raw_of_limit(config_.wire.max_angular);
   for (int k = 0; k < 3; ++k) {
     v[k] = linear_.frame.value[k];
     v[3 + k] = angular_.frame.value[k];
+    const std::int32_t lin = linear_.frame.raw[k], ang = angular_.frame.raw[k];  // never -32768
+    in_range = in_range && lin <= max_linear && -lin <= max_linear && ang <= max_angular && -ang <= max_angular;
   }
   linear_.valid = false;
   angular_.valid = false;
+  if (!in_range) {
+    // Not this motor controller's limits: the sender is configured for another robot (or is
+    // not ours). Applying it is unsafe, holding the previous command too: zero, latched.
+    ++counters_.out_of_range;
+    latch();
+    return RxVerdict::OutOfRange;
+  }
 
   if (has_last_) {
     const auto step = static_cast<std::uint8_t>(c - last_counter_);  // modulo 256

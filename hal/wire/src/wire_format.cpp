@@ -113,6 +113,11 @@ std::uint8_t frame_crc(std::uint32_t id, const std::uint8_t data[kCanMaxDataLeng
   return static_cast<std::uint8_t>(reg ^ kCrc8AutosarXorOut);
 }
 
+std::int16_t max_raw_of_limit(Real limit) {
+  if (!is_valid_limit(limit)) return 0;
+  return quantize(limit);
+}
+
 WireStatus encode_tick(const WireConfig& c, const Vec6& v_in, const StatusReport& report,
                        std::uint8_t counter, OutputGuard forced_guard, TickFrames& out) {
   if (validate(c) != WireStatus::Ok) return WireStatus::InvalidConfig;

@@ -9,6 +9,9 @@
 //   - command counters must advance: same counter again = duplicate (rejected); a step of
 //     1..max_counter_step is accepted (step - 1 commands counted as lost); anything else is
 //     out of order / replayed (rejected);
+//   - limits: a command with a component beyond the receiver's own wire.max_linear /
+//     max_angular (as the encoder rounds the limit: max_raw_of_limit) is refused and latches
+//     the receiver (zero): the sender is not configured like this motor controller;
 //   - deadman: no accepted command for deadman_ns -> zero velocity, latched; it unlatches
 //     only after resync_commands consecutive commands (counter steps of exactly 1).
 // The CRC and counter protect against corruption and stale data, not against an attacker.
@@ -40,6 +43,7 @@ enum class RxVerdict : std::uint8_t {
   InvalidValue,
   Duplicate,       ///< command counter equal to the last accepted one
   OutOfOrder,      ///< counter behind the last accepted one, or too far ahead
+  OutOfRange,      ///< a component beyond the receiver's limits: refused, receiver latched
 };
 
 const char* to_string(RxVerdict v);
@@ -52,6 +56,7 @@ struct ReceiverCounters {
   std::uint32_t invalid_value{0};
   std::uint32_t duplicates{0};
   std::uint32_t out_of_order{0};
+  std::uint32_t out_of_range{0};    ///< commands beyond the limits (each latched the receiver)
   std::uint32_t lost{0};            ///< counter values skipped by accepted commands
   std::uint32_t stale_halves{0};    ///< halves dropped: partner missing or too late
   std::uint32_t deadman_trips{0};

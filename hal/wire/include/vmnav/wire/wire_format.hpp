@@ -98,6 +98,11 @@ WireStatus validate(const WireConfig& config);
 /// and within the limits, else sets v to zero and returns NonFinite or OutOfRange.
 OutputGuard guard_velocity(const WireConfig& config, Vec6& v);
 
+/// The largest raw value (|raw|, in LSB) an encoder with this limit can send: the limit
+/// rounded to the 0.0001 grid as the encoder rounds (half away from zero), so a command
+/// clamped to the limit never exceeds it. The receiver refuses anything larger.
+std::int16_t max_raw_of_limit(Real limit);
+
 /// Encodes one tick: guard (unless `forced_guard` is not None, which forces zero and is
 /// reported as such), then the linear, angular and status frames with `counter`.
 /// Returns InvalidConfig (out untouched) or Ok (out filled, always three valid frames).

@@ -430,6 +430,50 @@ TEST(ImagePathFile, TheScenarioControllerReadsEveryParameter) {
   EXPECT_GT(checked, static_cast<int>(pb.fields.size()) / 2);
 }
 
+// A file without the camera, the image size or the margin is refused (a default camera would
+// skew every normalized coordinate silently), and so is a keyword or a param given twice (the
+// last one winning silently is how a ground robot's final_servo got lost).
+TEST(ImagePathFile, RequiredLinesAndNothingTwice) {
+  const auto& e = exp1();
+  char name[] = "/tmp/vmnav-path-XXXXXX";
+  const int fd = mkstemp(name);
+  ASSERT_GE(fd, 0);
+  close(fd);
+  std::string msg;
+  ASSERT_TRUE(linux_impl::save_image_path_file(name, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg));
+  const std::string good = read_text(name);
+  auto edited = [&](const std::string& drop_prefix, const std::string& add_after_header) {
+    std::istringstream in(good);
+    std::string line, out;
+    bool first = true;
+    while (std::getline(in, line)) {
+      if (!drop_prefix.empty() && line.rfind(drop_prefix, 0) == 0) continue;
+      out += line + "\n";
+      if (first) out += add_after_header;
+      first = false;
+    }
+    return out;
+  };
+  auto load_text = [&](const std::string& text, std::string& message) {
+    std::ofstream(name) << text;
+    auto path = std::make_unique<ImagePath>();
+    NavigatorParams q;
+    return linux_impl::load_image_path_file(name, *path, q, message);
+  };
+  ASSERT_TRUE(load_text(good, msg)) << msg;
+  for (const char* required : {"intrinsics", "image_size", "set_margin_px"}) {
+    EXPECT_FALSE(load_text(edited(std::string(required) + " ", ""), msg)) << required;
+    EXPECT_NE(msg.find(std::string("missing '") + required + "'"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(load_text(edited("", "intrinsics 500 500 320 240\n"), msg));
+  EXPECT_NE(msg.find("'intrinsics' given twice"), std::string::npos) << msg;
+  EXPECT_FALSE(load_text(edited("", "image_size 640 480\n"), msg));
+  EXPECT_NE(msg.find("'image_size' given twice"), std::string::npos) << msg;
+  EXPECT_FALSE(load_text(good + "param final_servo ground_robot\n", msg));
+  EXPECT_NE(msg.find("param final_servo given twice"), std::string::npos) << msg;
+  std::remove(name);
+}
+
 TEST(ImagePathFile, ErrorsNameTheLine) {
   char name[] = "/tmp/vmnav-path-XXXXXX";
   const int fd = mkstemp(name);

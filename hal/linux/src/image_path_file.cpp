@@ -118,8 +118,12 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   }
   path = ImagePath{};
   NavigatorParams p = params;
-  Real margin = p.alpha_px;
-  bool header = false, have_images = false;
+  Real margin = 0;
+  // The camera, the image size and the margin are required (a default camera would skew every
+  // normalized coordinate without a word), and nothing may be given twice (the last one
+  // silently winning is how a ground robot's final_servo got lost).
+  bool header = false, have_images = false, have_K = false, have_size = false, have_margin = false;
+  bool param_seen[sizeof(kParamFields) / sizeof(kParamFields[0])] = {};
   Count current = -1, remaining = 0, declared_images = 0, next_image = 0;
   std::string line;
   int line_no = 0;
@@ -145,24 +149,33 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
       continue;
     }
     if (remaining > 0 && key != "point") return fail("expected 'point ID U V' (" + std::to_string(remaining) + " left in image " + std::to_string(current) + ")");
+    if ((key == "intrinsics" && have_K) || (key == "image_size" && have_size) ||
+        (key == "set_margin_px" && have_margin))
+      return fail("'" + key + "' given twice");
     if (key == "intrinsics") {
+      have_K = true;
       Intrinsics K;
       if (n != 4 || !parse_real(a[0], K.fx) || !parse_real(a[1], K.fy) || !parse_real(a[2], K.cx) ||
           !parse_real(a[3], K.cy) || K.fx <= 0 || K.fy <= 0)
         return fail("'intrinsics FX FY CX CY' with FX, FY > 0");
       path.K = K;
     } else if (key == "image_size") {
+      have_size = true;
       if (n != 2 || !parse_real(a[0], path.width) || !parse_real(a[1], path.height) ||
           path.width <= 0 || path.height <= 0)
         return fail("'image_size WIDTH HEIGHT' with positive sizes");
     } else if (key == "set_margin_px") {
+      have_margin = true;
       if (n != 1 || !parse_real(a[0], margin) || margin < 0) return fail("'set_margin_px M' with M >= 0");
     } else if (key == "param") {
       if (n != 2) return fail("'param NAME VALUE'");
       bool known = false;
-      for (const ParamField& f : kParamFields) {
+      for (std::size_t fi = 0; fi < sizeof(kParamFields) / sizeof(kParamFields[0]); ++fi) {
+        const ParamField& f = kParamFields[fi];
         if (a[0] != f.id.name) continue;
         known = true;
+        if (param_seen[fi]) return fail("param " + a[0] + " given twice");
+        param_seen[fi] = true;
         bool ok = false;
         switch (f.id.kind) {
           case Kind::Real: ok = parse_real(a[1], p.*(f.real_field)); break;
@@ -225,6 +238,11 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
     }
   }
   if (!header) { line_no = 0; return fail("empty file"); }
+  if (!have_K || !have_size || !have_margin) {
+    line_no = 0;
+    return fail(std::string("missing '") + (!have_K ? "intrinsics" : !have_size ? "image_size" : "set_margin_px") +
+                "' (required)");
+  }
   if (remaining > 0) return fail("image " + std::to_string(current) + " is missing points");
   if (!have_images || next_image != declared_images)
     return fail("expected " + std::to_string(declared_images) + " images, found " + std::to_string(next_image));

@@ -32,7 +32,8 @@ constexpr long kMaxParamCount = 1000000;
 
 /// Parses `file`; fills `path` (sets M_i built by build_point_sets with the file's margin)
 /// and overrides the `params` fields the file names. Returns false with `message` (file:line:
-/// what) on any error: unknown keyword, bad number, counts out of capacity, failed sets.
+/// what) on any error: unknown keyword, bad number, counts out of capacity, failed sets,
+/// `intrinsics` / `image_size` / `set_margin_px` missing, a keyword or a param given twice.
 bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorParams& params,
                           std::string& message);
 

@@ -1,7 +1,10 @@
 // vmnav-fw -- the controller program: image path + feature source -> Navigator at a fixed
 // rate -> velocity and status on a CAN interface (docs/wire-format.md). Run --help.
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -54,15 +57,18 @@ Input:
                             then its resume rule; default 3; 0: off, e.g. under emulation)
 
 Timing:
-  --rate HZ                 tick rate (default 25, i.e. 40 ms, the paper's dt)
+  --rate HZ                 tick rate, 0.001..100000 (default 25, i.e. 40 ms, the paper's dt)
   --ticks N                 stop after N ticks (default 0: until SIGINT/SIGTERM or end of input)
   --send-budget-us US       a frame not queued within US of the tick's release time is dropped
-                            and counted (default: one period)
+                            and counted; 0..10000000 (10 s), resolution 1 ns (default and 0:
+                            one period)
   --rt-priority P           SCHED_FIFO priority 1..99 (default: none); refused -> a message,
                             the run continues with normal scheduling
   --mlock                   mlockall(MCL_CURRENT|MCL_FUTURE) (refused -> a message)
   --watchdog-ms MS          SIGALRM watchdog: the process dies if a tick stalls for MS
                             (default 0: off)
+  Counts and durations (N, P, MS, T) are decimal, 0..4294967295: no sign, no 0x, and a leading
+  0 is not octal (010 is ten). Rates and limits are decimal reals (no nan, inf or hex).
 
 CAN:
   --linear-id ID            id of the linear-velocity frame (default 0x120)
@@ -81,7 +87,8 @@ Output:
 Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' is sent);
 SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
 execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
-Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source, 5 clock.
+Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source,
+5 clock / watchdog.
 )";
 
 PeriodicExecutive* g_executive = nullptr;
@@ -92,19 +99,57 @@ void on_stop_signal(int) {
 }
 void on_stats_signal(int) { g_print_stats = 1; }
 
-bool parse_u32(const char* s, std::uint32_t& out) {
+// Tick rate range: 10 us .. 1000 s periods, so 1e9 / rate always fits Nanoseconds and the
+// executive's release arithmetic (start + k * period) has decades of margin.
+constexpr double kMinRateHz = 1e-3;
+constexpr double kMaxRateHz = 1e5;
+// Send budget: beyond 10 s a deadline protects nothing; the bound keeps us * 1e3 in range.
+constexpr double kMaxSendBudgetUs = 1e7;
+
+bool is_digit(char c, bool hex) {
+  const int u = static_cast<unsigned char>(c);
+  return (hex ? std::isxdigit(u) : std::isdigit(u)) != 0;
+}
+bool is_decimal_real_char(char c) {
+  return is_digit(c, false) || c == '.' || c == 'e' || c == 'E' || c == '+' || c == '-';
+}
+
+// Counts and durations: decimal digits only. strtoul(s, .., 0) read "010" as octal 8, took
+// "0x10" as 16, skipped leading blanks and accepted a sign ("-1" wraps modulo 2^64).
+// allow_hex: also 0x/0X + hex digits (CAN ids, written in hex in the DBC and the docs).
+bool parse_u32(const char* s, std::uint32_t& out, bool allow_hex = false) {
+  std::string digits = s;
+  int base = 10;
+  if (allow_hex && digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) {
+    digits.erase(0, 2);
+    base = 16;
+  }
+  if (digits.empty()) return false;
+  for (const char c : digits)
+    if (!is_digit(c, base == 16)) return false;
   char* end = nullptr;
   errno = 0;
-  const unsigned long v = std::strtoul(s, &end, 0);
-  if (errno != 0 || end == s || *end != '\0' || v > 0xFFFFFFFFul) return false;
+  const unsigned long long v = std::strtoull(digits.c_str(), &end, base);
+  if (errno != 0 || *end != '\0' || v > 0xFFFFFFFFull) return false;
   out = static_cast<std::uint32_t>(v);
   return true;
 }
+bool parse_can_id(const char* s, std::uint32_t& out) { return parse_u32(s, out, true); }
+
+// Reals: decimal text only, finite. strtod alone takes "nan", "inf", hex floats ("0x1p3"),
+// leading blanks and a leading sign; every real option here is positive or zero, so a sign is
+// refused too. A value out of double's range (1e400, 1e-400) sets ERANGE: refused.
 bool parse_double(const char* s, double& out) {
+  const std::string text = s;
+  if (text.empty() || !(is_digit(text[0], false) || text[0] == '.')) return false;
+  for (const char c : text)
+    if (!is_decimal_real_char(c)) return false;
   char* end = nullptr;
   errno = 0;
-  out = std::strtod(s, &end);
-  return errno == 0 && end != s && *end == '\0';
+  const double v = std::strtod(text.c_str(), &end);
+  if (errno != 0 || end == text.c_str() || *end != '\0' || !std::isfinite(v)) return false;
+  out = v;
+  return true;
 }
 
 struct Options {
@@ -125,6 +170,10 @@ struct Options {
 int usage_error(const std::string& what) {
   (void)std::fprintf(stderr, "vmnav-fw: %s (see --help)\n", what.c_str());
   return 1;
+}
+// "OPTION: RULE, not 'VALUE'": the refused text quoted as given (blanks and signs visible).
+int bad_value(const std::string& option, const char* value, const char* rule) {
+  return usage_error(option + ": " + rule + ", not '" + value + "'");
 }
 
 // The firmware's tick: CAN housekeeping around the portable NavigationTask.
@@ -300,39 +349,45 @@ int main(int argc, char** argv) {
     } else if (a == "--features") {
       o.features = v;
     } else if (a == "--rate") {
-      if (!parse_double(v, o.rate_hz) || !(o.rate_hz > 0) || o.rate_hz > 100000) return usage_error("--rate: 0 < HZ <= 100000");
+      // Also refuses nan: a period that llround cannot represent would reach the executive.
+      if (!parse_double(v, o.rate_hz) || !(o.rate_hz >= kMinRateHz && o.rate_hz <= kMaxRateHz))
+        return bad_value(a, v, "a decimal rate in 0.001..100000 Hz");
     } else if (a == "--ticks") {
-      if (!parse_u32(v, u)) return usage_error("--ticks: a count");
+      if (!parse_u32(v, u)) return bad_value(a, v, "a decimal count 0..4294967295");
       o.ticks = u;
     } else if (a == "--input-timeout-ticks") {
-      if (!parse_u32(v, o.input_timeout_ticks)) return usage_error("--input-timeout-ticks: a count");
+      if (!parse_u32(v, o.input_timeout_ticks)) return bad_value(a, v, "a decimal count 0..4294967295");
     } else if (a == "--overrun-streak") {
-      if (!parse_u32(v, o.overrun_streak)) return usage_error("--overrun-streak: a count");
+      if (!parse_u32(v, o.overrun_streak)) return bad_value(a, v, "a decimal count 0..4294967295");
     } else if (a == "--send-budget-us") {
-      if (!parse_double(v, o.send_budget_us) || o.send_budget_us < 0) return usage_error("--send-budget-us: >= 0");
+      // The bound keeps us * 1e3 inside Nanoseconds (the cast of nan / 1e16 was undefined);
+      // a positive budget under 1 ns would round to 0, i.e. silently to "one period".
+      if (!parse_double(v, o.send_budget_us) || o.send_budget_us > kMaxSendBudgetUs ||
+          (o.send_budget_us > 0 && o.send_budget_us < 1e-3))
+        return bad_value(a, v, "decimal microseconds, 0 (one period) or 0.001..10000000");
     } else if (a == "--rt-priority") {
-      if (!parse_u32(v, u) || u < 1 || u > 99) return usage_error("--rt-priority: 1..99");
+      if (!parse_u32(v, u) || u < 1 || u > 99) return bad_value(a, v, "a decimal priority 1..99");
       o.rt_priority = static_cast<int>(u);
     } else if (a == "--watchdog-ms") {
-      if (!parse_u32(v, o.watchdog_ms)) return usage_error("--watchdog-ms: milliseconds");
+      if (!parse_u32(v, o.watchdog_ms)) return bad_value(a, v, "decimal milliseconds 0..4294967295");
     } else if (a == "--linear-id") {
-      if (!parse_u32(v, o.wire.linear_id)) return usage_error("--linear-id: an id");
+      if (!parse_can_id(v, o.wire.linear_id)) return bad_value(a, v, "an id, decimal or 0x hex");
     } else if (a == "--angular-id") {
-      if (!parse_u32(v, o.wire.angular_id)) return usage_error("--angular-id: an id");
+      if (!parse_can_id(v, o.wire.angular_id)) return bad_value(a, v, "an id, decimal or 0x hex");
     } else if (a == "--status-id") {
-      if (!parse_u32(v, o.wire.status_id)) return usage_error("--status-id: an id");
+      if (!parse_can_id(v, o.wire.status_id)) return bad_value(a, v, "an id, decimal or 0x hex");
     } else if (a == "--max-linear") {
-      if (!parse_double(v, d)) return usage_error("--max-linear: a number");
+      if (!parse_double(v, d)) return bad_value(a, v, "a decimal number in (0, 3.2767]");
       o.wire.max_linear = d;
     } else if (a == "--max-angular") {
-      if (!parse_double(v, d)) return usage_error("--max-angular: a number");
+      if (!parse_double(v, d)) return bad_value(a, v, "a decimal number in (0, 3.2767]");
       o.wire.max_angular = d;
     } else if (a == "--inject-enobufs") {
       const std::string s = v;
       const auto colon = s.find(':');
       if (colon == std::string::npos || !parse_u32(s.substr(0, colon).c_str(), o.inject_tick) ||
           !parse_u32(s.substr(colon + 1).c_str(), o.inject_count))
-        return usage_error("--inject-enobufs: TICK:COUNT");
+        return bad_value(a, v, "TICK:COUNT, two decimal counts");
     } else {
       return usage_error("unknown option: " + a);
     }
@@ -406,12 +461,13 @@ int main(int argc, char** argv) {
   const RealtimeOutcome rt = apply_realtime({o.rt_priority, o.mlock});
   if (!rt.message.empty()) (void)std::fputs(rt.message.c_str(), stderr);
 
+  // In range by the --rate and --send-budget-us checks: 1e4..1e12 ns and 0..1e13 ns.
   const auto period = static_cast<Nanoseconds>(std::llround(1e9 / o.rate_hz));
   CanVelocitySink sink(*port, o.wire);
   NavigationTaskConfig nav_cfg;
   nav_cfg.input_timeout_ticks = o.input_timeout_ticks;
   nav_cfg.overrun_streak_to_fault = o.overrun_streak;
-  nav_cfg.send_budget = static_cast<Nanoseconds>(o.send_budget_us * 1e3);
+  nav_cfg.send_budget = static_cast<Nanoseconds>(std::llround(o.send_budget_us * 1e3));
   NavigationTask nav_task(g_navigator, *source, sink, nav_cfg);
 
   SignalWatchdog watchdog;
@@ -430,10 +486,17 @@ int main(int argc, char** argv) {
   (void)std::signal(SIGTERM, on_stop_signal);
   (void)std::signal(SIGUSR1, on_stats_signal);
 
-  if (!o.quiet)
+  if (!o.quiet) {
     (void)std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X)\n", o.rate_hz,
                        o.can.c_str(), static_cast<unsigned>(o.wire.linear_id), static_cast<unsigned>(o.wire.angular_id),
                        static_cast<unsigned>(o.wire.status_id));
+    // The values as read: a count taken in another base would show here.
+    (void)std::fprintf(stderr, "[vmnav-fw] period %lld ns, input timeout %lu ticks, overrun streak %lu, "
+                       "send budget %lld ns, watchdog %lu ms\n", static_cast<long long>(period),
+                       static_cast<unsigned long>(o.input_timeout_ticks), static_cast<unsigned long>(o.overrun_streak),
+                       static_cast<long long>(nav_cfg.send_budget > 0 ? nav_cfg.send_budget : period),
+                       static_cast<unsigned long>(o.watchdog_ms));
+  }
   StatsObserver observer(period);
   const ExecutiveStatus es = executive.run(task, {period, o.ticks}, &observer);
   if (wd != nullptr) wd->stop();
@@ -460,5 +523,11 @@ int main(int argc, char** argv) {
                      static_cast<unsigned long long>(nc.overrun_faults), static_cast<unsigned long long>(nc.watchdog_faults),
                      to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
   g_executive = nullptr;
+  // --rate is range-checked above, so a refused period is a bug here: never exit 0 on it.
+  if (es == ExecutiveStatus::InvalidPeriod) {
+    (void)std::fprintf(stderr, "vmnav-fw: the executive refused the period %lld ns (--rate %g): nothing ran\n",
+                       static_cast<long long>(period), o.rate_hz);
+    return 1;
+  }
   return es == ExecutiveStatus::ClockError ? 5 : 0;
 }

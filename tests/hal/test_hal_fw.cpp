@@ -93,3 +93,102 @@ TEST(VmnavFwCli, Sigusr1PrintsStatisticsAndSigtermStops) {
   ASSERT_NE(first, std::string::npos) << r.output;
   EXPECT_NE(r.output.find("tick statistics:", first + 1), std::string::npos) << r.output;
 }
+
+// Counts and durations are decimal: strtoul(.., 0) read "010" as octal 8 and "0x10" as 16.
+// The start line reports what was read.
+TEST(VmnavFwCli, CountsAreDecimalNotOctalOrHex) {
+  const FwRun r = run_fw({"--can", "null", "--rate", "1000", "--ticks", "010", "--input-timeout-ticks", "010",
+                          "--overrun-streak", "09", "--watchdog-ms", "0100", "--linear-id", "0100"});
+  EXPECT_EQ(exit_code(r), 0) << r.output;
+  EXPECT_NE(r.output.find("tick statistics: 10 ticks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("input timeout 10 ticks, overrun streak 9,"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("watchdog 100 ms"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ids 0x064 0x121 0x122"), std::string::npos) << r.output;  // decimal 100
+  for (const char* opt : {"--ticks", "--input-timeout-ticks", "--overrun-streak", "--watchdog-ms", "--rt-priority"}) {
+    const FwRun hex = run_fw({"--can", "null", "--rate", "1000", "--ticks", "3", opt, "0x10"});
+    EXPECT_EQ(exit_code(hex), 1) << opt << ": " << hex.output;
+    EXPECT_NE(hex.output.find(std::string(opt) + ": "), std::string::npos) << hex.output;
+  }
+  // CAN ids keep 0x hex.
+  const FwRun id = run_fw({"--can", "null", "--ticks", "1", "--rate", "1000", "--status-id", "0x7FF"});
+  EXPECT_EQ(exit_code(id), 0) << id.output;
+  EXPECT_NE(id.output.find("ids 0x120 0x121 0x7FF"), std::string::npos) << id.output;
+}
+
+// strtoul accepts a sign ("-18446744073709551615" wraps to 1), leading blanks and "+5".
+TEST(VmnavFwCli, SignedBlankOrMalformedCountsAreUsageErrors) {
+  const std::vector<std::vector<std::string>> bad = {
+      {"--ticks", "+5"},
+      {"--ticks", "-18446744073709551615"},
+      {"--ticks", " 5"},
+      {"--ticks", ""},
+      {"--ticks", "5x"},
+      {"--ticks", "4294967296"},
+      {"--overrun-streak", "-0"},
+      {"--input-timeout-ticks", "+1"},
+      {"--watchdog-ms", "-1"},
+      {"--rt-priority", "+10"},
+      {"--linear-id", "-0x100"},
+      {"--angular-id", "0x"},
+      {"--status-id", "+0x100"},
+      {"--inject-enobufs", "-0:3"},
+      {"--inject-enobufs", "1:+3"},
+      {"--inject-enobufs", "1:"},
+  };
+  for (const auto& opt : bad) {
+    std::vector<std::string> args = {"--can", "null", "--rate", "1000", "--ticks", "2"};
+    args.insert(args.end(), opt.begin(), opt.end());
+    const FwRun r = run_fw(args);
+    EXPECT_EQ(exit_code(r), 1) << opt[0] << " '" << opt[1] << "': " << r.output;
+    EXPECT_NE(r.output.find(opt[0] + ": "), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("tick statistics"), std::string::npos) << r.output;  // nothing ran
+  }
+}
+
+// nan / inf / 1e16 passed the "< 0" check, then the cast to int64 nanoseconds was undefined.
+TEST(VmnavFwCli, SendBudgetMustBeFiniteAndBounded) {
+  for (const char* us : {"nan", "inf", "-inf", "1e16", "10000001", "-1", "0.0001", "1e-400", "0x10", "1e400"}) {
+    const FwRun r = run_fw({"--can", "null", "--rate", "1000", "--ticks", "2", "--send-budget-us", us});
+    EXPECT_EQ(exit_code(r), 1) << us << ": " << r.output;
+    EXPECT_NE(r.output.find("--send-budget-us: "), std::string::npos) << us << ": " << r.output;
+  }
+  const FwRun max = run_fw({"--can", "null", "--rate", "1000", "--ticks", "2", "--send-budget-us", "10000000"});
+  EXPECT_EQ(exit_code(max), 0) << max.output;
+  EXPECT_NE(max.output.find("send budget 10000000000 ns"), std::string::npos) << max.output;
+  const FwRun def = run_fw({"--can", "null", "--rate", "1000", "--ticks", "2", "--send-budget-us", "0"});
+  EXPECT_EQ(exit_code(def), 0) << def.output;
+  EXPECT_NE(def.output.find("send budget 1000000 ns"), std::string::npos) << def.output;  // one period
+}
+
+// --rate 1e-10 passed "> 0", llround(1e19) overflowed, the executive refused "invalid period"
+// after 0 ticks, and the program exited 0.
+TEST(VmnavFwCli, RateOutsideItsRangeIsAUsageError) {
+  for (const char* hz : {"1e-10", "0.0009", "0", "-25", "100001", "nan", "inf", "0x19", " 25", "25Hz"}) {
+    // SIGTERM: a slow rate that is (wrongly) accepted would sleep ~1000 s before its tick.
+    const FwRun r = run_fw({"--can", "null", "--ticks", "1", "--rate", hz}, {SIGTERM}, 200);
+    EXPECT_EQ(exit_code(r), 1) << hz << ": " << r.output;
+    EXPECT_NE(r.output.find("--rate: "), std::string::npos) << hz << ": " << r.output;
+    EXPECT_EQ(r.output.find("tick statistics"), std::string::npos) << r.output;
+  }
+  const FwRun fast = run_fw({"--can", "null", "--ticks", "3", "--rate", "1e5"});
+  EXPECT_EQ(exit_code(fast), 0) << fast.output;
+  EXPECT_NE(fast.output.find("period 10000 ns"), std::string::npos) << fast.output;
+}
+
+TEST(VmnavFwCli, RealLimitsRejectNonDecimalText) {
+  for (const char* v : {"nan", "inf", "0x1p0", "+1", " 1"}) {
+    for (const char* opt : {"--max-linear", "--max-angular"}) {
+      const FwRun r = run_fw({"--can", "null", "--ticks", "1", opt, v});
+      EXPECT_EQ(exit_code(r), 1) << opt << " " << v << ": " << r.output;
+      EXPECT_NE(r.output.find(std::string(opt) + ": "), std::string::npos) << r.output;
+    }
+  }
+}
+
+TEST(VmnavFwCli, HelpDocumentsTheExitStatusAndRanges) {
+  const FwRun r = run_fw({"--help"});
+  EXPECT_EQ(exit_code(r), 0);
+  EXPECT_NE(r.output.find("5 clock / watchdog"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0.001..100000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0..10000000"), std::string::npos) << r.output;
+}

@@ -19,7 +19,8 @@ enum class RobustModel : std::uint8_t {
 
 struct RobustParams {
   Count max_iterations{200};    ///< the fixed budget, >= 1
-  Count min_iterations{20};     ///< never stop earlier than this (adaptive stop)
+  Count min_iterations{20};     ///< the adaptive stop waits for this many (a sample whose
+                                ///< model takes every point still ends the run at once)
   Real confidence{Real(0.999)}; ///< adaptive stop: P(an all-inlier sample was drawn), in (0, 1)
   Real threshold{2};            ///< inlier: transfer error (H) / Sampson distance (F) below this,
                                 ///< in the units of the coordinates

@@ -1,7 +1,7 @@
 // vmnav/core/math/elementary.hpp -- the core's own elementary functions.
 //
 // Why: libm (glibc, newlib, vendor libs) gives different bits for atan/sin/cos/acos on
-// different targets (PLATFORM.md, "Determinism"). These functions use only + - * /,
+// different targets (../shared/notes/PLATFORM.md, "Determinism"). These use only + - * /,
 // std::sqrt (correctly rounded IEEE) and exact bit operations, in a fixed order, so with
 // -ffp-contract=off they return the same bits on every IEEE-754 target.
 //

@@ -80,7 +80,8 @@ enum class GeometryModel : std::uint8_t {
 struct VerifyParams {
   GeometryModel model{GeometryModel::Best};
   Count max_iterations{200};   ///< per model; the fixed budget, in [1, 100000]
-  Count min_iterations{20};    ///< never stop earlier than this (adaptive stop), <= max
+  Count min_iterations{20};    ///< the adaptive stop waits for this many, <= max (a model
+                               ///< with every match an inlier ends a model's run at once)
   Real confidence{Real(0.999)};///< adaptive stop: P(an all-inlier sample was drawn), in (0, 1)
   Real threshold_px{2};        ///< inlier: transfer error (H) / Sampson distance (F) < this [px]
   Count min_inliers{12};       ///< fewer verified matches: VerificationFailed, >= 4 (>= 8 for F)

@@ -96,9 +96,10 @@ struct KeypointList {
 
 /// An undirected edge a - b of the graph.
 /// weight (> 0, finite) is the cost Dijkstra adds when the path crosses the edge. The learning
-/// stage (vmnav::sim::learn_memory) writes w = 1 + (1 - s), s = verified / min(|a|, |b|) in
-/// [0, 1] the share of the smaller image that is matched: a hop costs 1 to 2, so the path uses
-/// the fewest images and, among equally short paths, the best-overlapping ones.
+/// stage (vmnav::sim::learn_memory) writes w = c + m^2 + u^2: c the per-hop cost (hop_cost),
+/// m the mean image motion of the verified matches (/ f_x), u the share of the two views'
+/// keypoints they do not share (Jaccard distance, < 1): Dijkstra trades the number of images
+/// against overlap and image motion (docs/memory-format.md).
 struct MemoryEdge {
   std::uint16_t a{0};                 ///< node index (a != b)
   std::uint16_t b{0};                 ///< node index

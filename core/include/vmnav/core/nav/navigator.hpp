@@ -96,7 +96,8 @@ struct NavigatorParams {
   // tracked point off the model is treated as not tracked (its position is transferred).
   bool reject_outliers{true};
   Real outlier_threshold_px{2};    ///< inlier: transfer error / Sampson distance below this [px]
-  Count robust_iterations{20};     ///< RANSAC budget per model (adaptive stop after 5) [1, 1000]
+  Count robust_iterations{20};     ///< RANSAC budget per model (stops at the first sample with
+                                   ///< every point an inlier, else adaptively after 5) [1, 1000]
 
   // Continuity when the law changes (another interest set, the final servo, the ground servo's
   // switch to eq. 7): the jump between the last command and the next law's value is faded out
@@ -300,7 +301,7 @@ class Navigator {
   NavOutput fault(FaultReason reason, Status detail);
   Vec6 limit(const Vec6& v);
   Vec6 with_transition(const Vec6& v_law, bool switched, Real t);
-  /// Index in the current frame of the tracked point `id`, or -1 (binary search).
+  /// Index in the current frame of the tracked point `id`, or -1 (the id table below).
   Count find_tracked(PointId id) const;
 
   const ImagePath* path_{nullptr};

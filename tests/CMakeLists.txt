@@ -58,6 +58,10 @@ if(TARGET vmnav::sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_memory.sh $<TARGET_FILE:vmnav-sim>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_memory)
   set_tests_properties(cli_memory_commands PROPERTIES LABELS sim)
+  add_test(NAME cli_record_refusals
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_record_refusals.sh $<TARGET_FILE:vmnav-sim>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_record)
+  set_tests_properties(cli_record_refusals PROPERTIES LABELS sim)
   if(TARGET test_sim_noheap_run)
     target_sources(test_sim_noheap_run PRIVATE $<TARGET_OBJECTS:vmnav_alloc_counter>)
   endif()

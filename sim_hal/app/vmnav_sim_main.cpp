@@ -29,7 +29,8 @@ void usage(std::ostream& o) {
        "      hardware path (hal::NavigationTask, CAN wire format on a simulated bus, the\n"
        "      reference receiver feeding the robot), as vmnav-fw runs it on the robot.\n"
        "      --record: also write the navigator's inputs and output hashes of the run (a golden\n"
-       "      replay for vmnav-replay on other targets; needs --from-path).\n"
+       "      replay for vmnav-replay on other targets; needs --from-path, not with --hal or a\n"
+       "      scenario with \"faults\").\n"
        "  vmnav-sim memory build --scenario FILE --out FILE.vmm [--png FILE.png]\n"
        "      Learns the scenario's memory and writes the memory file (docs/memory-format.md).\n"
        "  vmnav-sim memory inspect FILE.vmm [--png FILE.png]\n"
@@ -216,6 +217,11 @@ int cmd_run(Args& a) {
               "(--from-path, no --hal)");
   using namespace vmnav;
   const Scenario sc = sim::load_scenario(scenario_file);
+  // A scenario with faults runs through the HAL path (runner.cpp): a recording of it would
+  // hold the receiver's side, not the navigator's own inputs and outputs, and never replay.
+  if (!record_file.empty() && !sc.faults.empty())
+    bad_usage("--record: the scenario has \"faults\", which run through the HAL path; a recording "
+              "holds the navigator's own inputs and outputs only (remove the faults to record)");
   const sim::RenderedPath rp = sim::render_path(sc);
   if (!opt.quiet) {
     std::cout << "scenario " << sc.name << ": " << sc.scene.planes.size() << " planes, "

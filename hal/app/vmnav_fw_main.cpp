@@ -515,6 +515,16 @@ int main(int argc, char** argv) {
   (void)std::fprintf(stderr, "[vmnav-fw] stopped: %s\n", to_string(es));
   print_tick_statistics(stderr, executive.statistics(), period);
   print_can_counters(stderr, port->counters(), port->bus_state());
+  if (source == &unix_source) {
+    const FeatureSourceCounters& fc = unix_source.counters();
+    (void)std::fprintf(stderr, "features: %llu datagrams, %llu frames handed out, %llu superseded in a poll, "
+                       "%llu malformed, %llu missing by sequence, %llu not ahead by sequence, %llu receive errors\n",
+                       static_cast<unsigned long long>(fc.datagrams), static_cast<unsigned long long>(fc.frames),
+                       static_cast<unsigned long long>(fc.dropped_older), static_cast<unsigned long long>(fc.malformed),
+                       static_cast<unsigned long long>(fc.sequence_gaps),
+                       static_cast<unsigned long long>(fc.sequence_not_ahead),
+                       static_cast<unsigned long long>(fc.errors));
+  }
   const NavigationTaskCounters& nc = nav_task.counters();
   (void)std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
                      "%llu sink failures, %llu overrun-streak faults, %llu watchdog faults; final state %s (fault: %s)\n",

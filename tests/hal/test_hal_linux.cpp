@@ -156,6 +156,56 @@ TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
 }
 
+// A nonzero reserved field is another format: Malformed. Sequence numbers are counted: the
+// values skipped between frames, and frames not ahead of the previous one.
+TEST(UnixFeatureSource, ReservedFieldRefusedSequenceGapsCounted) {
+  const std::string path = temp_socket_path("features-seq");
+  UnixFeatureSource source;
+  std::string msg;
+  ASSERT_TRUE(source.open(path, msg)) << msg;
+  UnixFeatureSender sender;
+  ASSERT_TRUE(sender.open(path, msg)) << msg;
+  auto frame = std::make_unique<TrackedFrame>();
+  Nanoseconds t = 0;
+  std::uint8_t buf[kFeatureMaxBytes];
+  const std::size_t n = encode_feature_datagram(sample_frame(4, 1), 7, 700, false, buf, sizeof(buf));
+  ASSERT_GT(n, 0u);
+  buf[18] = 0xEF;
+  buf[19] = 0xBE;
+  std::uint32_t seq_out = 0;
+  EXPECT_EQ(decode_feature_datagram(buf, n, *frame, seq_out, t), FeatureResult::Malformed);
+  {
+    const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+    ASSERT_EQ(sendto(fd, buf, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)), static_cast<ssize_t>(n));
+    close(fd);
+  }
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::Malformed);
+  EXPECT_EQ(source.counters().malformed, 1u);
+  // 10, 11, then 15 (12, 13, 14 missing: 3), then 15 again and 9 (not ahead), then 16 (after
+  // a frame not ahead: no gap counted, 10..15 did arrive).
+  for (const std::uint32_t seq : {10u, 11u, 15u, 15u, 9u, 16u}) {
+    ASSERT_TRUE(sender.send(sample_frame(4, static_cast<double>(seq)), seq, 1000 + seq));
+    EXPECT_EQ(source.poll(*frame, t), FeatureResult::NewFrame) << seq;
+  }
+  EXPECT_EQ(source.counters().sequence_gaps, 3u);
+  EXPECT_EQ(source.counters().sequence_not_ahead, 2u);
+  EXPECT_EQ(source.counters().frames, 6u);
+  // Across the 32-bit wrap: 0xFFFFFFFE is behind 16 (a restart), 0xFFFFFFFF is ahead of it,
+  // and 0xFFFFFFFF -> 1 skips one value (0).
+  for (const std::uint32_t seq : {0xFFFFFFFEu, 0xFFFFFFFFu}) {
+    ASSERT_TRUE(sender.send(sample_frame(4, 1), seq, 5000));
+    EXPECT_EQ(source.poll(*frame, t), FeatureResult::NewFrame);
+  }
+  EXPECT_EQ(source.counters().sequence_not_ahead, 3u);
+  EXPECT_EQ(source.counters().sequence_gaps, 3u);
+  ASSERT_TRUE(sender.send(sample_frame(4, 1), 1u, 5001));
+  EXPECT_EQ(source.poll(*frame, t), FeatureResult::NewFrame);
+  EXPECT_EQ(source.counters().sequence_gaps, 4u);
+}
+
 TEST(SignalWatchdog, KillsAStalledProcessAndSparesAKickedOne) {
   SignalWatchdog unused;
   EXPECT_EQ(unused.kick(), WatchdogResult::NotStarted);

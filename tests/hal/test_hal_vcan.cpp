@@ -372,6 +372,11 @@ TEST(VmnavFw, FramesInOrderOneSetPerTickDecodedWithTheDbc) {
   while (fw.running()) collect(listen, clock, clock.now() + 50 * kMs, got);
   collect(listen, clock, clock.now() + 100 * kMs, got);
   ASSERT_EQ(WEXITSTATUS(fw.wait()), 0) << fw.log();
+  // The feature source's counters are reported at exit: one datagram, handed out, none lost.
+  EXPECT_NE(fw.log().find("features: 1 datagrams, 1 frames handed out, 0 superseded in a poll, 0 malformed, "
+                          "0 missing by sequence, 0 not ahead by sequence, 0 receive errors"),
+            std::string::npos)
+      << fw.log();
 
   // ticks + the final stop tick, three frames each, in order.
   ASSERT_EQ(got.size(), static_cast<std::size_t>(3 * (ticks + 1))) << fw.log();

@@ -82,6 +82,7 @@ FeatureResult decode_feature_datagram(const std::uint8_t* buffer, std::size_t si
                                       Nanoseconds& capture_time) {
   if (buffer == nullptr || size < kFeatureHeaderBytes || get_u32(buffer) != kFeatureMagic)
     return FeatureResult::Malformed;
+  if (buffer[18] != 0 || buffer[19] != 0) return FeatureResult::Malformed;  // reserved: another format
   const std::uint16_t count = static_cast<std::uint16_t>(buffer[16] | (buffer[17] << 8));
   if (count == kFeatureEndOfStream) {
     if (size != kFeatureHeaderBytes) return FeatureResult::Malformed;
@@ -159,6 +160,16 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
       if (result == FeatureResult::NewFrame) ++counters_.dropped_older;
       result = FeatureResult::NewFrame;
       capture_time = t;
+      // Counted, not acted on: the navigator checks the capture times (a frame not after the
+      // last one is its BadInput), and a restarted camera may start its sequence anew.
+      // After a frame not ahead, the next step spans a discontinuity: its skipped values are
+      // not known to be missing (they may have arrived before), so they are not counted.
+      const std::uint32_t step = seq - last_sequence_;  // modulo 2^32
+      const bool ahead = step != 0 && step <= 0x7FFFFFFFu;
+      if (has_sequence_ && !ahead) ++counters_.sequence_not_ahead;
+      if (has_sequence_ && ahead && sequence_continuous_) counters_.sequence_gaps += step - 1;
+      sequence_continuous_ = !has_sequence_ || ahead;
+      has_sequence_ = true;
       last_sequence_ = seq;
     } else if (r == FeatureResult::EndOfStream) {
       ended_ = true;

@@ -16,8 +16,14 @@ struct FeatureSourceCounters {
   std::uint64_t datagrams{0};
   std::uint64_t frames{0};          ///< frames returned by poll()
   std::uint64_t dropped_older{0};   ///< valid frames superseded by a newer one in one poll
-  std::uint64_t malformed{0};
+  std::uint64_t malformed{0};       ///< wrong size, magic or reserved field (dropped)
   std::uint64_t errors{0};
+  /// Sequence numbers of the valid frames: values skipped between consecutive frames (frames
+  /// the sender sent or meant to send that never arrived), and frames whose number is not
+  /// ahead of the previous one (a duplicate, a reordering, a restarted sender; the step after
+  /// such a frame counts no gap). Counted only.
+  std::uint64_t sequence_gaps{0};
+  std::uint64_t sequence_not_ahead{0};
 };
 
 class UnixFeatureSource final : public FeatureSource {
@@ -35,6 +41,8 @@ class UnixFeatureSource final : public FeatureSource {
   std::string path_;
   FeatureSourceCounters counters_{};
   std::uint32_t last_sequence_{0};
+  bool has_sequence_{false};
+  bool sequence_continuous_{false};  ///< the last frame was ahead of the one before
   bool ended_{false};
 };
 

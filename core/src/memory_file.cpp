@@ -44,6 +44,10 @@ MemoryStatus write_memory_file(const VisualMemory& memory, std::uint8_t* buffer,
   written = 0;
   if (buffer == nullptr) return MemoryStatus::InvalidArgument;
   if (!memory.valid) return MemoryStatus::NotLoaded;
+  // Checked again, not trusted: a memory changed after seal_memory() keeps valid = true, and
+  // a count beyond its capacity would be written past the size computed below (clamped).
+  const MemoryStatus vs = validate_memory(memory);
+  if (vs != MemoryStatus::Ok) return vs;
   const std::size_t total = memory_file_size(memory);
   if (capacity < total) return MemoryStatus::BufferTooSmall;
 

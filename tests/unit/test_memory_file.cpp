@@ -148,6 +148,18 @@ TEST(MemoryFile, WriterErrors) {
   EXPECT_EQ(write_memory_file(*m, b.data(), b.size() - 1, written), MemoryStatus::BufferTooSmall);
   m->valid = false;
   EXPECT_EQ(write_memory_file(*m, b.data(), b.size(), written), MemoryStatus::NotLoaded);
+  // Changed after seal_memory(): valid is still true, the writer checks again and writes
+  // nothing (a count beyond the capacity was written past the computed size).
+  m->valid = true;
+  const Bytes before = b;
+  m->images[0].count = kMaxKeypointsPerImage + 1;
+  EXPECT_EQ(write_memory_file(*m, b.data(), b.size(), written), MemoryStatus::KeypointCapacityExceeded);
+  EXPECT_EQ(written, 0u);
+  EXPECT_EQ(b, before);
+  m = small_memory();
+  m->edges[0].b = static_cast<std::uint16_t>(m->image_count);
+  EXPECT_EQ(write_memory_file(*m, b.data(), b.size(), written), MemoryStatus::EdgeToMissingNode);
+  EXPECT_EQ(written, 0u);
 }
 
 TEST(MemoryFile, HeaderErrorsEachHaveTheirStatus) {

@@ -42,6 +42,8 @@ std::size_t memory_file_size(const VisualMemory& memory);
 /// Returns:
 ///   - Ok              written = memory_file_size(memory).
 ///   - NotLoaded       memory.valid is false (seal_memory() a memory built in RAM).
+///   - validate_memory()'s status when the memory no longer passes it (changed after
+///     seal_memory(): e.g. KeypointCapacityExceeded, EdgeToMissingNode); nothing written.
 ///   - InvalidArgument buffer null.
 ///   - BufferTooSmall  capacity < memory_file_size(memory) (nothing written).
 /// On failure written = 0.

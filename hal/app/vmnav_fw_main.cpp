@@ -66,7 +66,7 @@ Timing:
                             the run continues with normal scheduling
   --mlock                   mlockall(MCL_CURRENT|MCL_FUTURE) (refused -> a message)
   --watchdog-ms MS          SIGALRM watchdog: the process dies if a tick stalls for MS
-                            (default 0: off)
+                            (default 0: off; else longer than one period)
   Counts and durations (N, P, MS, T) are decimal, 0..4294967295: no sign, no 0x, and a leading
   0 is not octal (010 is ten). Rates and limits are decimal reals (no nan, inf or hex).
 
@@ -393,6 +393,11 @@ int main(int argc, char** argv) {
     }
   }
   if (o.can.empty()) return usage_error("--can IFACE is required");
+  // A watchdog at or under one period fires on every healthy tick: the process would die on
+  // the first one.
+  if (o.watchdog_ms > 0 && static_cast<double>(o.watchdog_ms) * 1e-3 <= 1.0 / o.rate_hz)
+    return usage_error("--watchdog-ms " + std::to_string(o.watchdog_ms) + " is not longer than one period (" +
+                       std::to_string(1e3 / o.rate_hz) + " ms at --rate " + std::to_string(o.rate_hz) + ")");
   if (wire::validate(o.wire) != wire::WireStatus::Ok)
     return usage_error("CAN ids must be distinct 11-bit ids and limits in (0, 3.2767]");
 

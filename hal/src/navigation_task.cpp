@@ -25,21 +25,21 @@ void NavigationTask::update(const TickContext& tick) {
     case FeatureResult::EndOfStream:
       end_of_stream_ = true;
       ++counters_.no_frame_ticks;
-      ++ticks_without_input_;
+      count_tick_without_input();
       break;
     case FeatureResult::Malformed:
       ++counters_.malformed_frames;
       ++counters_.no_frame_ticks;
-      ++ticks_without_input_;
+      count_tick_without_input();
       break;
     case FeatureResult::Error:
       ++counters_.source_errors;
       ++counters_.no_frame_ticks;
-      ++ticks_without_input_;
+      count_tick_without_input();
       break;
     case FeatureResult::NoNewFrame:
       ++counters_.no_frame_ticks;
-      ++ticks_without_input_;
+      count_tick_without_input();
       break;
   }
   // Overrun streak: the previous tick overran if the executive's count grew. A few in a row

@@ -192,3 +192,12 @@ TEST(VmnavFwCli, HelpDocumentsTheExitStatusAndRanges) {
   EXPECT_NE(r.output.find("0.001..100000"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("0..10000000"), std::string::npos) << r.output;
 }
+
+// A watchdog not longer than one period would kill a healthy process on its first tick.
+TEST(VmnavFwCli, AWatchdogNotLongerThanAPeriodIsAUsageError) {
+  const FwRun r = run_fw({"--can", "null", "--rate", "25", "--ticks", "2", "--watchdog-ms", "40"});
+  EXPECT_EQ(exit_code(r), 1) << r.output;
+  EXPECT_NE(r.output.find("--watchdog-ms 40 is not longer than one period"), std::string::npos) << r.output;
+  const FwRun ok = run_fw({"--can", "null", "--rate", "25", "--ticks", "2", "--watchdog-ms", "1000"});
+  EXPECT_EQ(exit_code(ok), 0) << ok.output;
+}

@@ -77,6 +77,10 @@ class NavigationTask final : public PeriodicTask {
   /// "stepped" stays set until it is (a dropped tick does not hide the answer to a frame).
   bool undelivered_{false};
   std::uint32_t ticks_without_input_{0};
+  // Saturates: a counter that wrapped (2^32 ticks, 12 h at 100 kHz) would lift the timeout.
+  void count_tick_without_input() {
+    if (ticks_without_input_ != UINT32_MAX) ++ticks_without_input_;
+  }
   std::uint64_t overruns_seen_{0};     ///< tick.overrun_ticks at the previous tick
   std::uint32_t overrun_streak_{0};    ///< consecutive ticks that followed an overrun
   bool watchdog_reported_{false};      ///< this input timeout was reported (once per episode)

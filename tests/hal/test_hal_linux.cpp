@@ -118,6 +118,18 @@ TEST(FeatureDatagram, RoundTripIsExact) {
   EXPECT_EQ(decode_feature_datagram(buf.data(), e, *g, seq, t), FeatureResult::EndOfStream);
 }
 
+// Bytes sent as one datagram to the source bound at `path`, past UnixFeatureSender's encoder.
+bool send_raw_datagram(const std::string& path, const std::uint8_t* data, std::size_t size) {
+  const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+  const bool ok = sendto(fd, data, size, 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == static_cast<ssize_t>(size);
+  close(fd);
+  return ok;
+}
+
 TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
   const std::string path = temp_socket_path("features");
   UnixFeatureSource source;
@@ -136,15 +148,8 @@ TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
   EXPECT_EQ(source.last_sequence(), 2u);
   EXPECT_EQ(source.counters().dropped_older, 1u);
   // A garbage datagram: Malformed, counted, the frame untouched.
-  {
-    const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
-    const char junk[5] = {1, 2, 3, 4, 5};
-    ASSERT_EQ(sendto(fd, junk, sizeof(junk), 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 5);
-    close(fd);
-  }
+  const std::uint8_t junk[5] = {1, 2, 3, 4, 5};
+  ASSERT_TRUE(send_raw_datagram(path, junk, sizeof(junk)));
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::Malformed);
   EXPECT_EQ(frame->count, 20);
   EXPECT_EQ(source.counters().malformed, 1u);
@@ -174,14 +179,7 @@ TEST(UnixFeatureSource, ReservedFieldRefusedSequenceGapsCounted) {
   buf[19] = 0xBE;
   std::uint32_t seq_out = 0;
   EXPECT_EQ(decode_feature_datagram(buf, n, *frame, seq_out, t), FeatureResult::Malformed);
-  {
-    const int fd = socket(AF_UNIX, SOCK_DGRAM, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
-    ASSERT_EQ(sendto(fd, buf, n, 0, reinterpret_cast<sockaddr*>(&a), sizeof(a)), static_cast<ssize_t>(n));
-    close(fd);
-  }
+  ASSERT_TRUE(send_raw_datagram(path, buf, n));
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::Malformed);
   EXPECT_EQ(source.counters().malformed, 1u);
   // 10, 11, then 15 (12, 13, 14 missing: 3), then 15 again and 9 (not ahead), then 16 (after

@@ -251,12 +251,30 @@ TEST(CanVelocitySink, StopsATickAtTheFirstFailureAndKeepsCounting) {
   EXPECT_EQ(bad_sink.write(Vec6::Zero(), r, wire::OutputGuard::None, clock.t + 10), SinkResult::InvalidConfig);
 }
 
+// A file in /tmp for one test, removed when the test ends (also on a failed ASSERT).
+struct TempFile {
+  std::string path;
+  TempFile() {
+    char name[] = "/tmp/vmnav-path-XXXXXX";
+    const int fd = mkstemp(name);
+    if (fd >= 0) {
+      close(fd);
+      path = name;
+    }
+  }
+  ~TempFile() {
+    if (!path.empty()) std::remove(path.c_str());
+  }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  bool ok() const { return !path.empty(); }
+};
+
 TEST(ImagePathFile, RoundTripGivesTheSamePathAndParams) {
   const auto& e = exp1();
-  char name[] = "/tmp/vmnav-path-XXXXXX";
-  const int fd = mkstemp(name);
-  ASSERT_GE(fd, 0);
-  close(fd);
+  const TempFile tmp;
+  ASSERT_TRUE(tmp.ok());
+  const char* name = tmp.path.c_str();
   std::string msg;
   NavigatorParams p = e.scenario.nav;
   p.lambda = 0.75;
@@ -265,7 +283,6 @@ TEST(ImagePathFile, RoundTripGivesTheSamePathAndParams) {
   auto loaded = std::make_unique<ImagePath>();
   NavigatorParams q;
   ASSERT_TRUE(linux_impl::load_image_path_file(name, *loaded, q, msg)) << msg;
-  std::remove(name);
   const ImagePath& a = *e.path.path;
   const ImagePath& b = *loaded;
   ASSERT_EQ(a.image_count, b.image_count);
@@ -341,10 +358,9 @@ TEST(ImagePathFile, EveryByteOfTheParametersIsWritten) {
   const ParamBytes pb;
   ASSERT_GT(pb.fields.size(), pb.n / 2);
   const auto& e = exp1();
-  char name[] = "/tmp/vmnav-path-XXXXXX";
-  const int fd = mkstemp(name);
-  ASSERT_GE(fd, 0);
-  close(fd);
+  const TempFile tmp;
+  ASSERT_TRUE(tmp.ok());
+  const char* name = tmp.path.c_str();
   auto loaded = std::make_unique<ImagePath>();
   int refused = 0;
   for (const std::size_t i : pb.fields) {
@@ -365,7 +381,6 @@ TEST(ImagePathFile, EveryByteOfTheParametersIsWritten) {
     ASSERT_EQ(k, pb.n) << "byte " << k << " of NavigatorParams (flipped: byte " << i
                        << ") does not survive the image-path file: a field save or load misses";
   }
-  std::remove(name);
   std::printf("NavigatorParams: %zu field bytes through the image-path file (%d flips refused)\n", pb.fields.size(),
               refused);
   EXPECT_LT(refused, static_cast<int>(pb.fields.size()) / 2);
@@ -380,10 +395,9 @@ TEST(ImagePathFile, TheScenarioControllerReadsEveryParameter) {
   const auto& e = exp1();
   const nlohmann::json base =
       nlohmann::json::parse(read_text(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json"));
-  char name[] = "/tmp/vmnav-path-XXXXXX";
-  const int fd = mkstemp(name);
-  ASSERT_GE(fd, 0);
-  close(fd);
+  const TempFile tmp;
+  ASSERT_TRUE(tmp.ok());
+  const char* name = tmp.path.c_str();
   int refused = 0, checked = 0;
   for (const std::size_t i : pb.fields) {
     const NavigatorParams flipped = pb.flipped(i);
@@ -425,7 +439,6 @@ TEST(ImagePathFile, TheScenarioControllerReadsEveryParameter) {
     ASSERT_EQ(k, pb.n) << "byte " << k << " of NavigatorParams (flipped: byte " << i
                        << ") does not survive the scenario's controller object";
   }
-  std::remove(name);
   std::printf("NavigatorParams: %d flipped sets through the scenario parser (%d refused)\n", checked, refused);
   EXPECT_GT(checked, static_cast<int>(pb.fields.size()) / 2);
 }
@@ -435,10 +448,9 @@ TEST(ImagePathFile, TheScenarioControllerReadsEveryParameter) {
 // last one winning silently is how a ground robot's final_servo got lost).
 TEST(ImagePathFile, RequiredLinesAndNothingTwice) {
   const auto& e = exp1();
-  char name[] = "/tmp/vmnav-path-XXXXXX";
-  const int fd = mkstemp(name);
-  ASSERT_GE(fd, 0);
-  close(fd);
+  const TempFile tmp;
+  ASSERT_TRUE(tmp.ok());
+  const char* name = tmp.path.c_str();
   std::string msg;
   ASSERT_TRUE(linux_impl::save_image_path_file(name, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg));
   const std::string good = read_text(name);
@@ -471,7 +483,6 @@ TEST(ImagePathFile, RequiredLinesAndNothingTwice) {
   EXPECT_NE(msg.find("'image_size' given twice"), std::string::npos) << msg;
   EXPECT_FALSE(load_text(good + "param final_servo ground_robot\n", msg));
   EXPECT_NE(msg.find("param final_servo given twice"), std::string::npos) << msg;
-  std::remove(name);
 }
 
 TEST(ImagePathFile, ErrorsNameTheLine) {

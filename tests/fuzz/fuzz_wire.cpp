@@ -172,7 +172,10 @@ struct Stream {
     }
     check_vector_reencodes(f, lin, vf);
     VMNAV_FUZZ_CHECK(v == RxVerdict::HalfStored || v == RxVerdict::Accepted || v == RxVerdict::Duplicate ||
-                     v == RxVerdict::OutOfOrder);
+                     v == RxVerdict::OutOfOrder || v == RxVerdict::OutOfRange);
+    VMNAV_FUZZ_CHECK(after.out_of_range == before.out_of_range + (v == RxVerdict::OutOfRange ? 1u : 0u));
+    // Beyond the receiver's own limits: refused, and nothing moves until a fresh stream.
+    if (v == RxVerdict::OutOfRange) VMNAV_FUZZ_CHECK(rx.state() == ReceiverState::Latched && rx.update(t_ns).isZero(0));
     VMNAV_FUZZ_CHECK(after.accepted == before.accepted + (v == RxVerdict::Accepted ? 1u : 0u));
     VMNAV_FUZZ_CHECK(after.duplicates == before.duplicates + (v == RxVerdict::Duplicate ? 1u : 0u));
     VMNAV_FUZZ_CHECK(after.out_of_order == before.out_of_order + (v == RxVerdict::OutOfOrder ? 1u : 0u));
@@ -191,6 +194,9 @@ struct Stream {
     for (int k = 0; k < 6; ++k) {
       VMNAV_FUZZ_CHECK(std::isfinite(static_cast<double>(out[k])));
       VMNAV_FUZZ_CHECK(std::fabs(static_cast<double>(out[k])) <= static_cast<double>(kVelocityRepresentable));
+      // Never beyond the receiver's limits, whatever was sent (the limit as the encoder rounds it).
+      const Real limit = k < 3 ? config.wire.max_linear : config.wire.max_angular;
+      VMNAV_FUZZ_CHECK(std::fabs(static_cast<double>(out[k])) * kVelocityScale <= max_raw_of_limit(limit));
     }
     if (rx.state() == ReceiverState::Latched) VMNAV_FUZZ_CHECK(out.isZero(0));
     else VMNAV_FUZZ_CHECK(has_command && (out.array() == last_command.array()).all());

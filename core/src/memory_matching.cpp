@@ -154,7 +154,7 @@ MemoryStatus verify_matches(const KeypointList& a, const KeypointList& b, std::u
     h = geometry::ransac_fit(RobustModel::Homography, ws.xa, ws.xb, n, rp, rng, scratch);
   // F's run overwrites ws.best_inlier; if h wins, its flags are recomputed below (cheaper
   // than a second flag array). A homography with every match an inlier cannot lose (F must
-  // have more): F is not run.
+  // have more): F is not run, and ws.best_inlier still holds h's flags (all set).
   const bool h_took_all = params.model == GeometryModel::Best && h.inliers == n;
   if (params.model != GeometryModel::Homography && !h_took_all)
     f = geometry::ransac_fit(RobustModel::Fundamental, ws.xa, ws.xb, n, rp, rng, scratch);
@@ -164,7 +164,7 @@ MemoryStatus verify_matches(const KeypointList& a, const KeypointList& b, std::u
                      (params.model == GeometryModel::Best && f.inliers > h.inliers);
   const geometry::RobustFit& best = use_f ? f : h;
   if (best.inliers < params.min_inliers) return fail(MemoryStatus::VerificationFailed);
-  if (!use_f && params.model == GeometryModel::Best) {
+  if (!use_f && params.model == GeometryModel::Best && !h_took_all) {
     geometry::score_model(RobustModel::Homography, h.M, ws.xa, ws.xb, n, params.threshold_px, ws.inlier);  // h's flags
     for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
   }

@@ -65,23 +65,46 @@ const ParamField kParamFields[] = {
     {{"final_heading_tolerance_rad", Kind::Real}, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
 };
 
+// The enums' names in the file, one table each: the writer and the parser read the same one.
+struct DofName {
+  DofSelection value;
+  const char* name;
+};
+constexpr DofName kDofNames[] = {
+    {DofSelection::All6, "all6"},
+    {DofSelection::NoOpticalAxisRotation, "no_optical_axis_rotation"},
+    {DofSelection::ZAndYaw, "z_and_yaw"},
+};
+struct FinalServoName {
+  FinalServoKind value;
+  const char* name;
+};
+constexpr FinalServoName kFinalServoNames[] = {
+    {FinalServoKind::ImageBased, "image_based"},
+    {FinalServoKind::GroundRobot, "ground_robot"},
+};
+
 // nullptr: not a value of the enum (the writer refuses it rather than write another one).
-const char* dof_name(DofSelection d) {
-  switch (d) {
-    case DofSelection::All6: return "all6";
-    case DofSelection::NoOpticalAxisRotation: return "no_optical_axis_rotation";
-    case DofSelection::ZAndYaw: return "z_and_yaw";
-  }
+template <typename Enum, typename Entry, std::size_t N>
+const char* name_of(Enum value, const Entry (&table)[N]) {
+  for (const Entry& e : table)
+    if (e.value == value) return e.name;
   return nullptr;
 }
 
-const char* final_servo_name(FinalServoKind k) {
-  switch (k) {
-    case FinalServoKind::ImageBased: return "image_based";
-    case FinalServoKind::GroundRobot: return "ground_robot";
-  }
-  return nullptr;
+// false: not a name of the table (the parser refuses the line).
+template <typename Enum, typename Entry, std::size_t N>
+bool value_of(const std::string& name, const Entry (&table)[N], Enum& out) {
+  for (const Entry& e : table)
+    if (name == e.name) {
+      out = e.value;
+      return true;
+    }
+  return false;
 }
+
+const char* dof_name(DofSelection d) { return name_of(d, kDofNames); }
+const char* final_servo_name(FinalServoKind k) { return name_of(k, kFinalServoNames); }
 
 bool parse_real(const std::string& s, Real& out) {
   if (s.empty()) return false;
@@ -184,19 +207,8 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
             ok = a[1] == "0" || a[1] == "1";
             if (ok) p.*(f.bool_field) = a[1] == "1";
             break;
-          case Kind::Dof:
-            ok = true;
-            if (a[1] == "all6") p.dof = DofSelection::All6;
-            else if (a[1] == "no_optical_axis_rotation") p.dof = DofSelection::NoOpticalAxisRotation;
-            else if (a[1] == "z_and_yaw") p.dof = DofSelection::ZAndYaw;
-            else ok = false;
-            break;
-          case Kind::FinalServo:
-            ok = true;
-            if (a[1] == "image_based") p.final_servo = FinalServoKind::ImageBased;
-            else if (a[1] == "ground_robot") p.final_servo = FinalServoKind::GroundRobot;
-            else ok = false;
-            break;
+          case Kind::Dof: ok = value_of(a[1], kDofNames, p.dof); break;
+          case Kind::FinalServo: ok = value_of(a[1], kFinalServoNames, p.final_servo); break;
         }
         if (!ok) return fail("bad value '" + a[1] + "' for param " + a[0]);
       }

@@ -24,6 +24,8 @@ WireStatus CommandReceiver::configure(const ReceiverConfig& c) {
       c.max_counter_step == 0 || c.max_counter_step > 127 || c.resync_commands == 0)
     return WireStatus::InvalidConfig;
   config_ = c;
+  max_raw_linear_ = max_raw_of_limit(c.wire.max_linear);
+  max_raw_angular_ = max_raw_of_limit(c.wire.max_angular);
   configured_ = true;
   return WireStatus::Ok;
 }
@@ -95,8 +97,7 @@ RxVerdict CommandReceiver::complete(std::int64_t rx_ns) {
   const std::uint8_t c = linear_.frame.counter;
   Vec6 v;
   bool in_range = true;
-  const std::int32_t max_linear = max_raw_of_limit(config_.wire.max_linear);
-  const std::int32_t max_angular = max_raw_of_limit(config_.wire.max_angular);
+  const std::int32_t max_linear = max_raw_linear_, max_angular = max_raw_angular_;
   for (int k = 0; k < 3; ++k) {
     v[k] = linear_.frame.value[k];
     v[3 + k] = angular_.frame.value[k];

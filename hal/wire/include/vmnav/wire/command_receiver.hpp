@@ -98,6 +98,8 @@ class CommandReceiver {
   void latch();
 
   ReceiverConfig config_{};
+  std::int16_t max_raw_linear_{0};   ///< max_raw_of_limit(config_.wire.max_linear), set by configure()
+  std::int16_t max_raw_angular_{0};  ///< ... of max_angular
   bool configured_{false};
   ReceiverState state_{ReceiverState::Latched};
   ReceiverCounters counters_{};

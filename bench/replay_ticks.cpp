@@ -93,6 +93,10 @@ int main(int argc, char** argv) {
     at += n;
     ticks.push_back(std::move(tk));
   }
+  if (bytes.size() != at + 8) {  // the trailer (the run hash), then the end of the file
+    std::fprintf(stderr, "%s: %s after the ticks\n", argv[1], bytes.size() < at + 8 ? "no trailer" : "bytes after the trailer");
+    return 2;
+  }
 
   // The navigator is ~100 kB: heap objects here (static storage on the firmware).
   const auto nav = std::make_unique<Navigator>();

@@ -114,6 +114,7 @@ const char* to_string(ReplayStatus s) {
     case ReplayStatus::BadVersion: return "bad version";
     case ReplayStatus::CapacityExceeded: return "count beyond capacity";
     case ReplayStatus::BadValue: return "bad value";
+    case ReplayStatus::TrailingBytes: return "bytes after the trailer";
   }
   return "unknown";
 }
@@ -347,6 +348,10 @@ Result run(ByteSource& src, Workspace& ws, TickObserver* observer) {
   std::uint8_t tail[8];
   if (!src.read(tail, sizeof tail)) return fail("trailer", ReplayStatus::Truncated);
   res.recorded_run_hash = load_u64(tail);
+  // A file that goes on is not the file the header describes (two recordings joined, a tick
+  // count written short): its match would cover only part of it.
+  std::uint8_t extra = 0;
+  if (src.read(&extra, 1)) return fail("trailer", ReplayStatus::TrailingBytes);
   return res;
 }
 

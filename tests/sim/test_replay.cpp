@@ -262,4 +262,28 @@ TEST(Replay, CorruptionsGiveAStatusNeverACrash) {
   EXPECT_EQ(st, replay::ReplayStatus::BadValue);
 }
 
+// A file must end at its trailer: a byte more, or a second recording joined to the first, is
+// refused after the whole first run replayed (its match would cover only part of the file).
+TEST(Replay, BytesAfterTheTrailerAreRefused) {
+  const Recording& r = exp1_recording();
+  static replay::Workspace* ws = new replay::Workspace;
+  std::vector<std::uint8_t> one_more = r.bytes;
+  one_more.push_back(0);
+  std::vector<std::uint8_t> joined = r.bytes;
+  joined.insert(joined.end(), r.bytes.begin(), r.bytes.end());
+  for (const std::vector<std::uint8_t>* b : {&one_more, &joined}) {
+    replay::MemorySource src(b->data(), b->size());
+    const replay::Result res = replay::run(src, *ws, nullptr);
+    EXPECT_EQ(res.status, replay::ReplayStatus::TrailingBytes);
+    EXPECT_STREQ(res.section, "trailer");
+    EXPECT_EQ(res.ticks_run, r.ticks);
+    EXPECT_EQ(res.mismatches, 0u);
+    EXPECT_FALSE(res.match());
+  }
+  // The file itself still ends where it should.
+  replay::MemorySource whole(r.bytes.data(), r.bytes.size());
+  EXPECT_TRUE(replay::run(whole, *ws, nullptr).match());
+  EXPECT_STREQ(replay::to_string(replay::ReplayStatus::TrailingBytes), "bytes after the trailer");
+}
+
 }  // namespace

@@ -37,6 +37,7 @@ enum class ReplayStatus : std::uint8_t {
   BadVersion,
   CapacityExceeded, ///< a count beyond the core's capacities
   BadValue,         ///< an enum or bool out of range, a size inconsistent with its contents
+  TrailingBytes,    ///< bytes after the trailer (two files joined, or a tick count too small)
 };
 const char* to_string(ReplayStatus s);
 
@@ -125,7 +126,7 @@ struct Workspace {
 
 /// Where a replay stopped, and what it found.
 struct Result {
-  ReplayStatus status{ReplayStatus::Ok};  ///< Ok: the file was read to its end
+  ReplayStatus status{ReplayStatus::Ok};  ///< Ok: the file was read to its end, and ended there
   const char* section{""};                ///< on a file error: "header", "setup", "tick", "trailer"
   Status load{Status::Ok};                ///< Navigator::load on the recorded path and parameters
   std::uint32_t ticks{0};                 ///< ticks in the file (header)
@@ -145,7 +146,8 @@ struct Result {
 
 /// Replays a whole file from src: loads the recorded path and parameters into a fresh
 /// navigator, steps it on every recorded frame and compares each output hash. Stops at the
-/// first file error (status + section). The observer may be null.
+/// first file error (status + section). The source must end at the trailer: one more byte is
+/// TrailingBytes (section "trailer"), not ignored. The observer may be null.
 Result run(ByteSource& src, Workspace& ws, TickObserver* observer);
 
 /// Little-endian decoding helpers (also used by the replay programs for the prefixes).

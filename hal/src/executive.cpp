@@ -50,8 +50,9 @@ ExecutiveStatus PeriodicExecutive::run(PeriodicTask& task, const ExecutiveConfig
 
     release += period;
     if (end > release) {
-      // Overrun: skip every release already past, staying on the start + k * period grid.
-      const Nanoseconds missed = (end - release) / period + 1;
+      // Overrun: skip every release already past (r < end), staying on the start + k * period
+      // grid. A release equal to end is not past: the next tick starts on it, on time.
+      const Nanoseconds missed = (end - release + period - 1) / period;
       ++stats_.overrun_ticks;
       stats_.skipped_releases += static_cast<std::uint64_t>(missed);
       release += missed * period;

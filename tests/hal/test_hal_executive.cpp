@@ -68,6 +68,23 @@ TEST(PeriodicExecutive, OverrunsAreCountedAndSkippedWithoutDrift) {
   EXPECT_EQ(exec.statistics().execution.max, 2 * kPeriod + kPeriod / 2);
 }
 
+// A tick that ends exactly on a later release has not missed that release: the next tick
+// starts on it (on time), and only the releases strictly before the end are skipped.
+TEST(PeriodicExecutive, AReleaseEqualToTheEndOfAnOverrunIsNotSkipped) {
+  FakeClock clock;
+  std::vector<Nanoseconds> d(4, 100000);
+  d[1] = 2 * kPeriod;  // runs from release 2 to release 4 exactly: release 3 is missed
+  ScriptedTask task(clock, d);
+  PeriodicExecutive exec(clock);
+  ASSERT_EQ(exec.run(task, {kPeriod, 4}), ExecutiveStatus::TickLimit);
+  const Nanoseconds start = 1000;
+  const int grid[4] = {1, 2, 4, 5};
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(task.ticks[k].release, start + grid[k] * kPeriod) << "tick " << k;
+  EXPECT_EQ(exec.statistics().overrun_ticks, 1u);
+  EXPECT_EQ(exec.statistics().skipped_releases, 1u);  // 3 only
+  EXPECT_EQ(exec.statistics().latency.max, 0);        // tick 2 woke on its release
+}
+
 TEST(PeriodicExecutive, InterruptedSleepsAreResumedNotCountedAsTicks) {
   FakeClock clock;
   clock.interrupts_before_sleep = 3;

@@ -19,6 +19,7 @@
 #include "vmnav/hal/linux/realtime.hpp"
 #include "vmnav/hal/linux/signal_watchdog.hpp"
 #include "vmnav/hal/linux/socketcan_port.hpp"
+#include "vmnav/hal/linux/statistics_report.hpp"
 #include "vmnav/hal/linux/unix_feature_source.hpp"
 
 using namespace vmnav;
@@ -73,6 +74,34 @@ TEST(SocketCanMapping, ErrorFramesToBusState) {
   EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorPassive, CAN_ERR_FLAG | CAN_ERR_PROT, d),
             CanBusState::ErrorPassive);
   EXPECT_EQ(bus_state_after_error_frame(CanBusState::ErrorActive, CAN_ERR_BUSOFF, d), CanBusState::ErrorActive);
+}
+
+// Every counter of the port reaches the exit summary (receive errors were counted and never
+// printed): each one set to a distinct value must appear, with its name.
+TEST(StatisticsReport, EveryCanCounterIsPrinted) {
+  CanPortCounters c;
+  c.sent = 101;
+  c.would_block = 102;
+  c.deadline_missed = 103;
+  c.rejected_bus_off = 104;
+  c.rejected_down = 105;
+  c.send_errors = 106;
+  c.received = 107;
+  c.receive_errors = 108;
+  c.error_frames = 109;
+  c.bus_off_events = 110;
+  c.error_passive_events = 111;
+  static_assert(sizeof(CanPortCounters) == 11 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  char text[1024] = {};
+  std::FILE* f = fmemopen(text, sizeof text - 1, "w");
+  ASSERT_NE(f, nullptr);
+  print_can_counters(f, c, CanBusState::ErrorActive);
+  std::fclose(f);
+  const std::string s(text);
+  for (const char* field : {"sent 101", "would-block 102", "deadline-missed 103", "rejected bus-off 104",
+                            "rejected down 105", "send errors 106", "received 107", "receive errors 108",
+                            "error frames 109", "bus-off 110", "error-passive 111"})
+    EXPECT_NE(s.find(field), std::string::npos) << field << " missing from: " << s;
 }
 
 TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {

@@ -148,7 +148,8 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
     if (n < 0) {
       if (errno == EAGAIN || errno == EWOULDBLOCK) break;
       ++counters_.errors;
-      return result == FeatureResult::NewFrame ? result : FeatureResult::Error;
+      if (result != FeatureResult::NewFrame) return FeatureResult::Error;
+      break;  // hand out this poll's frame first (counted below, as any frame handed out)
     }
     ++counters_.datagrams;
     std::uint32_t seq = 0;

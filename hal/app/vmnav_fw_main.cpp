@@ -1,6 +1,7 @@
 // vmnav-fw -- the controller program: image path + feature source -> Navigator at a fixed
 // rate -> velocity and status on a CAN interface (docs/wire-format.md). Run --help.
 #include <cctype>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -84,11 +85,12 @@ Output:
   --quiet                   no progress lines (statistics are still printed at exit)
   --help                    this text
 
-Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' is sent);
+Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' is sent,
+retried for a period, at least 20 ms, while the transmit queue is full);
 SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
 execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
 Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source,
-5 clock / watchdog.
+5 clock / watchdog, 6 the last zero tick could not be sent (the receiver's deadman stops it).
 )";
 
 PeriodicExecutive* g_executive = nullptr;
@@ -180,9 +182,9 @@ int bad_value(const std::string& option, const char* value, const char* rule) {
 class FirmwareTask final : public PeriodicTask {
  public:
   /// socketcan: the same port when it is a SocketCAN one (link state, fault injection).
-  FirmwareTask(NavigationTask& nav, CanPort& port, SocketCanPort* socketcan, Watchdog* watchdog,
-               const Options& o)
-      : nav_(nav), port_(port), socketcan_(socketcan), watchdog_(watchdog), opt_(o) {}
+  FirmwareTask(NavigationTask& nav, const CanVelocitySink& sink, CanPort& port, SocketCanPort* socketcan,
+               Watchdog* watchdog, const Options& o)
+      : nav_(nav), sink_out_(sink), port_(port), socketcan_(socketcan), watchdog_(watchdog), opt_(o) {}
 
   void read(const TickContext& t) override {
     // Drain received frames: error frames update the bus state (data frames are not ours).
@@ -211,7 +213,8 @@ class FirmwareTask final : public PeriodicTask {
     const NavStatus& s = nav_.last_output().status;
     const CanBusState bus = port_.bus_state();
     const SinkResult sink = nav_.last_sink_result();
-    const wire::OutputGuard guard = nav_.last_forced_guard();
+    // The guard the sink applied (forced by the task, or its own: non-finite, out of range).
+    const wire::OutputGuard guard = sink_out_.last().guard;
     if (first_ || s.state != state_ || s.fault != fault_ || s.interest_set != set_) {
       (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: navigator %s (fault: %s), interest set %d, visible %d\n",
                          static_cast<unsigned long long>(t.tick), to_string(s.state), to_string(s.fault),
@@ -233,6 +236,7 @@ class FirmwareTask final : public PeriodicTask {
   }
 
   NavigationTask& nav_;
+  const CanVelocitySink& sink_out_;
   CanPort& port_;
   SocketCanPort* socketcan_;
   Watchdog* watchdog_;
@@ -414,6 +418,13 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
+    // The navigator may command up to v_max / w_max; the wire guard sends zero for any
+    // component beyond the bus limits: a robot that stops at speed, so say it before it runs.
+    if (params.v_max > o.wire.max_linear || params.w_max > o.wire.max_angular)
+      (void)std::fprintf(stderr, "[vmnav-fw] warning: the path's v_max %g m/s, w_max %g rad/s exceed --max-linear %g / "
+                         "--max-angular %g: a larger command is sent as zero (guard out-of-range)\n",
+                         static_cast<double>(params.v_max), static_cast<double>(params.w_max),
+                         static_cast<double>(o.wire.max_linear), static_cast<double>(o.wire.max_angular));
   }
 
   MonotonicClock clock;
@@ -484,7 +495,7 @@ int main(int argc, char** argv) {
     }
     wd = &watchdog;
   }
-  FirmwareTask task(nav_task, *port, socketcan_port, wd, o);
+  FirmwareTask task(nav_task, sink, *port, socketcan_port, wd, o);
   PeriodicExecutive executive(clock);
   g_executive = &executive;
   (void)std::signal(SIGINT, on_stop_signal);
@@ -506,18 +517,22 @@ int main(int argc, char** argv) {
   const ExecutiveStatus es = executive.run(task, {period, o.ticks}, &observer);
   if (wd != nullptr) wd->stop();
 
-  // A last zero tick, so the receiver sees an explicit stop before the bus goes silent.
-  nav_task.begin_stop();
+  // A last zero tick, so the receiver sees an explicit stop before the bus goes silent; a full
+  // transmit queue gets a while to drain (a period, at least 20 ms), then it counts as not sent.
+  if (socketcan_port != nullptr) socketcan_port->refresh_link_state();
   TickContext last;
   last.tick = executive.statistics().ticks;
-  last.release = clock.now();
-  last.wake = last.release;
   last.period = period;
   last.overrun_ticks = executive.statistics().overrun_ticks;
-  nav_task.update(last);
-  nav_task.write(last);
+  const Nanoseconds stop_window = std::max<Nanoseconds>(period, 20000000);
+  const StopResult stop = send_stop(nav_task, clock, last, stop_window / 20, clock.now() + stop_window);
 
   (void)std::fprintf(stderr, "[vmnav-fw] stopped: %s\n", to_string(es));
+  if (stop.sink == SinkResult::Ok)
+    (void)std::fprintf(stderr, "[vmnav-fw] stop tick sent (attempt %u)\n", static_cast<unsigned>(stop.attempts));
+  else
+    (void)std::fprintf(stderr, "[vmnav-fw] stop tick NOT sent: %s (%u attempts in %lld ms)\n", to_string(stop.sink),
+                       static_cast<unsigned>(stop.attempts), static_cast<long long>(stop_window / 1000000));
   print_tick_statistics(stderr, executive.statistics(), period);
   print_can_counters(stderr, port->counters(), port->bus_state());
   if (source == &unix_source) {
@@ -530,6 +545,14 @@ int main(int argc, char** argv) {
                        static_cast<unsigned long long>(fc.sequence_not_ahead),
                        static_cast<unsigned long long>(fc.errors));
   }
+  const CanSinkCounters& sc = sink.counters();
+  (void)std::fprintf(stderr, "output: %llu ticks, %llu complete, %llu cut short; %llu sent as zero by the guard "
+                     "(non-finite %llu, out-of-range %llu, no-input %llu, stopped %llu)\n",
+                     static_cast<unsigned long long>(sc.ticks), static_cast<unsigned long long>(sc.complete_ticks),
+                     static_cast<unsigned long long>(sc.incomplete_ticks), static_cast<unsigned long long>(sc.guarded_ticks),
+                     static_cast<unsigned long long>(sc.guard_non_finite),
+                     static_cast<unsigned long long>(sc.guard_out_of_range),
+                     static_cast<unsigned long long>(sc.guard_no_input), static_cast<unsigned long long>(sc.guard_stopped));
   const NavigationTaskCounters& nc = nav_task.counters();
   (void)std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
                      "%llu sink failures, %llu overrun-streak faults, %llu watchdog faults; final state %s (fault: %s)\n",
@@ -544,5 +567,6 @@ int main(int argc, char** argv) {
                        static_cast<long long>(period), o.rate_hz);
     return 1;
   }
-  return es == ExecutiveStatus::ClockError ? 5 : 0;
+  if (es == ExecutiveStatus::ClockError) return 5;
+  return stop.sink == SinkResult::Ok ? 0 : 6;
 }

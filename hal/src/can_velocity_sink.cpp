@@ -7,6 +7,13 @@ SinkResult CanVelocitySink::write(const Vec6& v, const wire::StatusReport& repor
   ++counters_.ticks;
   // The counter advances even if a send below fails: the receiver sees the gap.
   if (encoder_.encode(v, report, forced, last_) != wire::WireStatus::Ok) return SinkResult::InvalidConfig;
+  switch (last_.guard) {
+    case wire::OutputGuard::None: break;
+    case wire::OutputGuard::NonFinite: ++counters_.guard_non_finite; break;
+    case wire::OutputGuard::OutOfRange: ++counters_.guard_out_of_range; break;
+    case wire::OutputGuard::NoInput: ++counters_.guard_no_input; break;
+    case wire::OutputGuard::Stopped: ++counters_.guard_stopped; break;
+  }
   if (last_.guard != wire::OutputGuard::None) ++counters_.guarded_ticks;
 
   const CanFrame* frames[3] = {&last_.linear, &last_.angular, &last_.status};

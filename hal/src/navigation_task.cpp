@@ -96,4 +96,28 @@ void NavigationTask::write(const TickContext& tick) {
   if (end_of_stream_ && config_.stop_at_end_of_stream) running_ = false;
 }
 
+StopResult send_stop(NavigationTask& task, Clock& clock, const TickContext& base, Nanoseconds retry_step,
+                     Nanoseconds give_up_at, std::uint32_t max_attempts) {
+  task.begin_stop();
+  StopResult r;
+  TickContext tick = base;
+  while (r.attempts < max_attempts) {  // bounded: max_attempts ticks at most
+    tick.release = clock.now();
+    tick.wake = tick.release;
+    task.update(tick);
+    task.write(tick);
+    ++r.attempts;
+    ++tick.tick;
+    r.sink = task.last_sink_result();
+    const bool may_pass = r.sink == SinkResult::WouldBlock || r.sink == SinkResult::DeadlineMissed ||
+                          r.sink == SinkResult::BusOff;
+    if (!may_pass || retry_step <= 0) break;
+    const Nanoseconds next = tick.release + retry_step;
+    if (next > give_up_at) break;
+    // An interrupted sleep only makes the next attempt earlier; a failing clock ends the retries.
+    if (clock.sleep_until(next) == SleepResult::Error) break;
+  }
+  return r;
+}
+
 }  // namespace vmnav::hal

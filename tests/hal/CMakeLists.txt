@@ -42,6 +42,10 @@ if(TARGET vmnav::sim AND TARGET vmnav::hal_linux)
   target_link_libraries(test_hal_navigation PRIVATE vmnav::hal_linux vmnav::sim vmnav_hal_test_support)
   target_compile_definitions(test_hal_navigation PRIVATE ${VMNAV_HAL_TEST_DEFS}
                              VMNAV_HAL_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  if(TARGET vmnav-fw)  # the tests of vmnav-fw that need a path file (the sim builds it)
+    target_compile_definitions(test_hal_navigation PRIVATE VMNAV_FW_BIN="$<TARGET_FILE:vmnav-fw>")
+    add_dependencies(test_hal_navigation vmnav-fw)
+  endif()
 endif()
 
 # vcan loopback tests: one ctest entry runs the whole binary where vcan0 exists (native, or

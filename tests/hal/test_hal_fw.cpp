@@ -82,6 +82,12 @@ TEST(VmnavFwCli, RunPrintsStatisticsAtExit) {
   EXPECT_NE(r.output.find("histogram"), std::string::npos);
   EXPECT_NE(r.output.find("output guard no input"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sent 153"), std::string::npos) << r.output;  // 51 ticks x 3 frames
+  // The last zero tick went out, and every zero the guard sent is counted under its reason.
+  EXPECT_NE(r.output.find("stop tick sent (attempt 1)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("output: 51 ticks, 51 complete, 0 cut short; 51 sent as zero by the guard "
+                          "(non-finite 0, out-of-range 0, no-input 50, stopped 1)"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(VmnavFwCli, Sigusr1PrintsStatisticsAndSigtermStops) {

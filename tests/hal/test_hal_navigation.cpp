@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fcntl.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
@@ -18,6 +20,9 @@
 #include <nlohmann/json.hpp>
 
 #include "fakes.hpp"
+#ifdef VMNAV_FW_BIN
+#include "fw_command.hpp"
+#endif
 #include "sim_fixture.hpp"
 #include "vmnav/hal/can_velocity_sink.hpp"
 #include "vmnav/hal/linux/feature_datagram.hpp"
@@ -599,3 +604,125 @@ TEST(NavigationTask, StoppingTicksSendZeroWithoutStepping) {
   EXPECT_EQ(d.st.guard, static_cast<int>(wire::OutputGuard::Stopped));
   for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
 }
+
+// The last tick of a run is retried while the transmit queue is full, and reported when it
+// never went out; a permanent refusal (Down) is not retried.
+TEST(NavigationTask, TheStopTickIsRetriedWhileTheQueueIsFullThenReported) {
+  const auto& e = exp1();
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
+  TickContext base;
+  base.period = kPeriod;
+  {  // full twice (the first frame of each attempt refused), then free: the third attempt
+    FakeClock clock;
+    RecordingCanPort port(clock);
+    CanVelocitySink sink(port, wire::WireConfig{});
+    QueueFeatureSource source;
+    NavigationTask task(*nav, source, sink, NavigationTaskConfig{});
+    port.script = {CanSendResult::WouldBlock, CanSendResult::WouldBlock};
+    const StopResult r = send_stop(task, clock, base, 1000000, clock.t + 20000000);
+    EXPECT_EQ(r.sink, SinkResult::Ok);
+    EXPECT_EQ(r.attempts, 3u);
+    ASSERT_EQ(port.sent.size(), 3u);  // one whole tick: linear, angular, status
+    const Decoded d = decode_tick(port.sent, 0);
+    EXPECT_EQ(d.st.guard, static_cast<int>(wire::OutputGuard::Stopped));
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
+    EXPECT_EQ(d.lin.counter, 2);  // each attempt was a tick of its own
+    ASSERT_EQ(clock.sleeps.size(), 2u);
+    EXPECT_EQ(clock.sleeps[1] - clock.sleeps[0], 1000000);
+    EXPECT_EQ(sink.counters().guard_stopped, 3u);
+  }
+  {  // never free: gives up at the window's end, says so
+    FakeClock clock;
+    RecordingCanPort port(clock);
+    CanVelocitySink sink(port, wire::WireConfig{});
+    QueueFeatureSource source;
+    NavigationTask task(*nav, source, sink, NavigationTaskConfig{});
+    port.script = std::vector<CanSendResult>(100, CanSendResult::WouldBlock);
+    const StopResult r = send_stop(task, clock, base, 1000000, clock.t + 20000000);
+    EXPECT_EQ(r.sink, SinkResult::WouldBlock);
+    EXPECT_EQ(r.attempts, 21u);  // at 0, 1, ..., 20 ms
+    EXPECT_TRUE(port.sent.empty());
+  }
+  {  // the interface is down: one attempt
+    FakeClock clock;
+    RecordingCanPort port(clock);
+    CanVelocitySink sink(port, wire::WireConfig{});
+    QueueFeatureSource source;
+    NavigationTask task(*nav, source, sink, NavigationTaskConfig{});
+    port.script = {CanSendResult::Down};
+    const StopResult r = send_stop(task, clock, base, 1000000, clock.t + 20000000);
+    EXPECT_EQ(r.sink, SinkResult::Down);
+    EXPECT_EQ(r.attempts, 1u);
+    EXPECT_TRUE(clock.sleeps.empty());
+  }
+}
+
+// Every tick the guard sent as zero is counted under its reason (the total alone hid an
+// out-of-range stream behind "output guard none" in vmnav-fw's progress lines).
+TEST(CanVelocitySink, GuardedTicksAreCountedByReason) {
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  wire::WireConfig cfg;
+  cfg.max_linear = 0.3;
+  CanVelocitySink sink(port, cfg);
+  const wire::StatusReport r;
+  Vec6 nan = Vec6::Zero();
+  nan(4) = std::nan("");
+  Vec6 fast = Vec6::Zero();
+  fast(0) = 0.4;
+  EXPECT_EQ(sink.write(Vec6::Constant(0.1), r, wire::OutputGuard::None, clock.t + 10), SinkResult::Ok);
+  EXPECT_EQ(sink.write(nan, r, wire::OutputGuard::None, clock.t + 10), SinkResult::Ok);
+  EXPECT_EQ(sink.last().guard, wire::OutputGuard::NonFinite);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(sink.write(fast, r, wire::OutputGuard::None, clock.t + 10), SinkResult::Ok);
+  EXPECT_EQ(sink.last().guard, wire::OutputGuard::OutOfRange);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(sink.write(Vec6::Constant(0.1), r, wire::OutputGuard::NoInput, clock.t + 10), SinkResult::Ok);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(sink.write(Vec6::Constant(0.1), r, wire::OutputGuard::Stopped, clock.t + 10), SinkResult::Ok);
+  const CanSinkCounters& c = sink.counters();
+  EXPECT_EQ(c.ticks, 11u);
+  EXPECT_EQ(c.guard_non_finite, 1u);
+  EXPECT_EQ(c.guard_out_of_range, 2u);
+  EXPECT_EQ(c.guard_no_input, 3u);
+  EXPECT_EQ(c.guard_stopped, 4u);
+  EXPECT_EQ(c.guarded_ticks, 10u);
+}
+
+#ifdef VMNAV_FW_BIN
+// vmnav-fw says at start when the path lets the navigator command more than the bus limits
+// (the wire guard then sends zero: the robot stops at speed), and counts those ticks.
+TEST(VmnavFwCli, APathFasterThanTheBusLimitsIsWarnedAbout) {
+  const auto& e = exp1();
+  TempFile path;
+  ASSERT_TRUE(path.ok());
+  std::string msg;
+  ASSERT_TRUE(linux_impl::save_image_path_file(path.path, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg))
+      << msg;
+  ASSERT_GT(e.scenario.nav.v_max, 0.1);
+  TempFile log;
+  ASSERT_TRUE(log.ok());
+  const auto run = [&](const char* max_linear) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
+      dup2(fd, 2);
+      dup2(fd, 1);
+      vmnav::test::exec_fw({"--can", "null", "--path", path.path, "--rate", "500", "--ticks", "3", "--quiet",
+                            "--max-linear", max_linear});
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    std::ifstream in(log.path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string slow_bus = run("0.1");
+  EXPECT_NE(slow_bus.find("warning: the path's v_max"), std::string::npos) << slow_bus;
+  const std::string fast_bus = run("3");
+  EXPECT_EQ(fast_bus.find("warning"), std::string::npos) << fast_bus;
+}
+#endif

@@ -17,6 +17,7 @@
 #include <cstdint>
 
 #include "vmnav/core/nav/navigator.hpp"
+#include "vmnav/hal/clock.hpp"
 #include "vmnav/hal/executive.hpp"
 #include "vmnav/hal/feature_source.hpp"
 #include "vmnav/hal/velocity_sink.hpp"
@@ -91,5 +92,22 @@ class NavigationTask final : public PeriodicTask {
   SinkResult last_sink_{SinkResult::Ok};
   NavigationTaskCounters counters_{};
 };
+
+/// What send_stop() did.
+struct StopResult {
+  SinkResult sink{SinkResult::Ok};  ///< the last attempt's result; Ok: the stop tick went out whole
+  std::uint32_t attempts{0};        ///< ticks written (1 when the first one went out)
+};
+
+/// The run's last tick, so that the receiver sees an explicit stop before the bus goes
+/// silent: begin_stop(), then zero with guard Stopped written as a tick at `clock.now()`.
+/// A refusal that can pass (WouldBlock: the transmit queue is full; DeadlineMissed; BusOff,
+/// which the controller's automatic restart may lift) is retried every `retry_step` [ns]
+/// until `give_up_at` [ns, clock time] or max_attempts; one that cannot (Down, Error,
+/// InvalidConfig) is not. Every attempt is a tick of its own: the counter advances, so the
+/// receiver sees a retry as a counter gap, never a duplicate. The caller reports the result
+/// (a stop that never went out is not a clean exit). `base` gives the period and overruns.
+StopResult send_stop(NavigationTask& task, Clock& clock, const TickContext& base, Nanoseconds retry_step,
+                     Nanoseconds give_up_at, std::uint32_t max_attempts = 1000);
 
 }  // namespace vmnav::hal

@@ -2,6 +2,14 @@
 
 namespace vmnav::hal {
 
+Real NavigationTask::seconds_since(Nanoseconds epoch, Nanoseconds t) {
+  // In int64 (exact) where the difference fits, else in double (a source with wild times:
+  // the navigator then refuses what does not increase).
+  const bool fits = (epoch >= 0) == (t >= 0) || (t >= 0 ? t - INT64_MAX <= epoch : t - INT64_MIN >= epoch);
+  const double d = fits ? static_cast<double>(t - epoch) : static_cast<double>(t) - static_cast<double>(epoch);
+  return static_cast<Real>(d / static_cast<double>(kNanosecondsPerSecond));
+}
+
 void NavigationTask::read(const TickContext&) {
   read_result_ = source_.poll(frame_, capture_time_);
 }
@@ -12,9 +20,13 @@ void NavigationTask::update(const TickContext& tick) {
   const FeatureResult input = stopping_ ? FeatureResult::NoNewFrame : read_result_;
   switch (input) {
     case FeatureResult::NewFrame: {
-      // Time of the step = capture time of the frame: the navigator sees camera time.
-      const Real t = static_cast<Real>(capture_time_) / static_cast<Real>(kNanosecondsPerSecond);
-      output_ = nav_.step(frame_, t);
+      // Time of the step = capture time of the frame (the navigator sees camera time), counted
+      // from the first frame's: the clock's own epoch (boot, for CLOCK_MONOTONIC) in seconds
+      // would cost the navigator its resolution with Real = float (a float step is 62.5 ms
+      // at 6 days of uptime: frames 40 ms apart at the same t, each a BadInput fault).
+      if (!has_input_) epoch_ = capture_time_;
+      step_time_ = seconds_since(epoch_, capture_time_);
+      output_ = nav_.step(frame_, step_time_);
       stepped_ = true;
       undelivered_ = true;
       has_input_ = true;

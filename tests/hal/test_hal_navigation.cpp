@@ -726,3 +726,29 @@ TEST(VmnavFwCli, APathFasterThanTheBusLimitsIsWarnedAbout) {
   EXPECT_EQ(fast_bus.find("warning"), std::string::npos) << fast_bus;
 }
 #endif
+
+// The navigator's time starts at the first frame, whatever the clock's epoch: frames a week
+// after boot (CLOCK_MONOTONIC) step at 0, 0.04, 0.08 s... (in seconds since boot a float
+// Real resolves 62.5 ms there: frames 40 ms apart at one t, each a BadInput fault).
+TEST(NavigationTask, StepTimesCountFromTheFirstFrame) {
+  const auto& e = exp1();
+  auto nav = std::make_unique<Navigator>();
+  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
+  FakeClock clock;
+  RecordingCanPort port(clock);
+  CanVelocitySink sink(port, wire::WireConfig{});
+  QueueFeatureSource source;
+  const Nanoseconds week = 7LL * 24 * 3600 * kNanosecondsPerSecond;
+  for (int k = 0; k < 5; ++k) source.items.push_back({FeatureResult::NewFrame, initial_frame(), week + k * kPeriod});
+  NavigationTask task(*nav, source, sink, NavigationTaskConfig{});
+  for (int k = 0; k < 5; ++k) {
+    run_tick(task, clock, static_cast<std::uint64_t>(k));
+    EXPECT_EQ(task.last_step_time(), static_cast<Real>(static_cast<double>(k * kPeriod) / 1e9)) << k;
+    EXPECT_NE(nav->status().fault, FaultReason::BadInput) << k;
+  }
+  // Any two int64 times, no overflow.
+  EXPECT_EQ(NavigationTask::seconds_since(0, 1500000000), static_cast<Real>(1.5));
+  EXPECT_EQ(NavigationTask::seconds_since(-1000000000, 1000000000), static_cast<Real>(2));
+  EXPECT_GT(NavigationTask::seconds_since(INT64_MIN, INT64_MAX), static_cast<Real>(1.8e10));
+  EXPECT_LT(NavigationTask::seconds_since(INT64_MAX, INT64_MIN), static_cast<Real>(-1.8e10));
+}

@@ -62,6 +62,12 @@ class NavigationTask final : public PeriodicTask {
   SinkResult last_sink_result() const { return last_sink_; }
   wire::OutputGuard last_forced_guard() const { return forced_; }
   const NavigationTaskCounters& counters() const { return counters_; }
+  /// The time [s] of the last step: the frame's capture time minus the first frame's (so
+  /// the first step is at 0, whatever the clock's epoch).
+  Real last_step_time() const { return step_time_; }
+
+  /// (t - epoch) [ns] in seconds, without overflow for any two int64 times.
+  static Real seconds_since(Nanoseconds epoch, Nanoseconds t);
 
  private:
   Navigator& nav_;
@@ -70,6 +76,8 @@ class NavigationTask final : public PeriodicTask {
   NavigationTaskConfig config_;
   TrackedFrame frame_{};
   Nanoseconds capture_time_{0};
+  Nanoseconds epoch_{0};               ///< the first frame's capture time
+  Real step_time_{0};
   FeatureResult read_result_{FeatureResult::NoNewFrame};
   NavOutput output_{};
   wire::OutputGuard forced_{wire::OutputGuard::None};

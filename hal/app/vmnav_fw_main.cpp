@@ -187,10 +187,14 @@ class FirmwareTask final : public PeriodicTask {
       : nav_(nav), sink_out_(sink), port_(port), socketcan_(socketcan), watchdog_(watchdog), opt_(o) {}
 
   void read(const TickContext& t) override {
-    // Drain received frames: error frames update the bus state (data frames are not ours).
+    // Drain received frames: error frames update the bus state (the SocketCAN port is opened
+    // for error frames only; another port's data frames are not ours). Bounded: 64 calls,
+    // each of which consumes at most 64 frames.
     CanFrame f;
     Nanoseconds ts;
-    for (int k = 0; k < 64 && port_.receive(f, ts) == CanReceiveResult::Ok; ++k) {
+    for (int k = 0; k < 64; ++k) {
+      const CanReceiveResult r = port_.receive(f, ts);
+      if (r != CanReceiveResult::Ok && r != CanReceiveResult::More) break;
     }
     if (socketcan_ != nullptr) {
       socketcan_->refresh_link_state();
@@ -434,7 +438,7 @@ int main(int argc, char** argv) {
   SocketCanPort* socketcan_port = nullptr;
   if (o.can != "null") {
     std::string msg;
-    if (socketcan.open(o.can.c_str(), msg) != CanOpenResult::Ok) {
+    if (socketcan.open(o.can.c_str(), msg, SocketCanReceive::ErrorFramesOnly) != CanOpenResult::Ok) {
       (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
       return 3;
     }

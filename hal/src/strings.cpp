@@ -35,6 +35,7 @@ const char* to_string(CanReceiveResult r) {
     case CanReceiveResult::Empty: return "empty";
     case CanReceiveResult::Down: return "down";
     case CanReceiveResult::Error: return "error";
+    case CanReceiveResult::More: return "more pending";
   }
   return "unknown";
 }

@@ -23,12 +23,13 @@ endif()
 
 # The VmnavFw.* vcan tests with the aarch64 vmnav-fw (qemu-aarch64 inside user-mode Linux when
 # the host has no vcan), then the exp1 closed loop with the native one: both must converge
-# exactly the same way. Not run: BusOffMidRun. qemu-user 7.2 rejects every SOL_CAN_RAW
-# option (ENOPROTOOPT), so the emulated firmware gets no error frames and cannot see bus-off.
+# exactly the same way. Not run: BusOffMidRun, BusOffBehindAFlood. qemu-user 7.2 rejects every
+# SOL_CAN_RAW option (ENOPROTOOPT), so the emulated firmware gets no error frames and cannot see
+# bus-off.
 if(TARGET test_hal_vcan)
   add_test(NAME hal_vcan_loopback_aarch64
            COMMAND bash ${VMNAV_CROSS_DIR}/aarch64_vcan.sh $<TARGET_FILE:test_hal_vcan> ${VMNAV_CROSS_AARCH64_BIN}
-                   ${PROJECT_SOURCE_DIR} "VmnavFw.*-VmnavFw.BusOffMidRunSilencesTheControllerUntilRestart"
+                   ${PROJECT_SOURCE_DIR} "VmnavFw.*-VmnavFw.BusOffMidRunSilencesTheControllerUntilRestart:VmnavFw.BusOffBehindAFloodOfDataFramesIsSeen"
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(hal_vcan_loopback_aarch64 PROPERTIES LABELS "vcan;cross" SKIP_RETURN_CODE 77 TIMEOUT 1800
                        RUN_SERIAL TRUE)

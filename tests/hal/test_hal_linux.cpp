@@ -91,7 +91,8 @@ TEST(StatisticsReport, EveryCanCounterIsPrinted) {
   c.error_frames = 109;
   c.bus_off_events = 110;
   c.error_passive_events = 111;
-  static_assert(sizeof(CanPortCounters) == 11 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  c.receive_overflows = 112;
+  static_assert(sizeof(CanPortCounters) == 12 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   char text[1024] = {};
   std::FILE* f = fmemopen(text, sizeof text - 1, "w");
   ASSERT_NE(f, nullptr);
@@ -100,7 +101,7 @@ TEST(StatisticsReport, EveryCanCounterIsPrinted) {
   const std::string s(text);
   for (const char* field : {"sent 101", "would-block 102", "deadline-missed 103", "rejected bus-off 104",
                             "rejected down 105", "send errors 106", "received 107", "receive errors 108",
-                            "error frames 109", "bus-off 110", "error-passive 111"})
+                            "error frames 109", "bus-off 110", "error-passive 111", "dropped by the kernel 112"})
     EXPECT_NE(s.find(field), std::string::npos) << field << " missing from: " << s;
 }
 

@@ -283,6 +283,36 @@ TEST(VcanPort, WouldBlockAndPastDeadlineFramesAreDroppedAndCounted) {
   EXPECT_EQ(tx.counters().sent, 1u);
 }
 
+// More error frames than one receive() consumes: More (call again), never Empty while
+// frames remain; an error-frames-only port takes no data frames at all.
+TEST(VcanPort, ManyErrorFramesDrainAcrossCallsAndDataFramesCanBeFilteredOut) {
+  REQUIRE_VCAN();
+  MonotonicClock clock;
+  SocketCanPort port(clock), errors_only(clock);
+  std::string msg;
+  ASSERT_EQ(port.open(kIface, msg), CanOpenResult::Ok) << msg;
+  ASSERT_EQ(errors_only.open(kIface, msg, SocketCanReceive::ErrorFramesOnly), CanOpenResult::Ok) << msg;
+  EXPECT_FALSE(errors_only.degraded()) << msg;
+  RawCan raw;
+  std::uint8_t d[8] = {};
+  for (int k = 0; k < 100; ++k) ASSERT_TRUE(raw.send(CAN_ERR_FLAG | CAN_ERR_RESTARTED, d, 8)) << k;
+  ASSERT_TRUE(raw.send(0x300, d, 8));
+  usleep(20000);
+  CanFrame f;
+  Nanoseconds t;
+  EXPECT_EQ(port.receive(f, t), CanReceiveResult::More);  // 64 error frames consumed
+  EXPECT_EQ(port.counters().error_frames, 64u);
+  EXPECT_EQ(port.receive(f, t), CanReceiveResult::Ok);  // the other 36, then the data frame
+  EXPECT_EQ(f.id, 0x300u);
+  EXPECT_EQ(port.counters().error_frames, 100u);
+  EXPECT_EQ(port.receive(f, t), CanReceiveResult::Empty);
+  EXPECT_EQ(errors_only.receive(f, t), CanReceiveResult::More);
+  EXPECT_EQ(errors_only.receive(f, t), CanReceiveResult::Empty);  // no data frame: filtered out
+  EXPECT_EQ(errors_only.counters().error_frames, 100u);
+  EXPECT_EQ(errors_only.counters().received, 0u);
+  EXPECT_EQ(port.counters().receive_overflows, 0u);
+}
+
 TEST(VcanPort, ErrorFramesSetBusOffErrorPassiveAndRecovery) {
   REQUIRE_VCAN();
   MonotonicClock clock;
@@ -872,6 +902,44 @@ TEST(VmnavFw, BusOffMidRunSilencesTheControllerUntilRestart) {
   EXPECT_NE(log.find("bus bus-off"), std::string::npos) << log;
   EXPECT_NE(log.find("send bus off"), std::string::npos) << log;
   EXPECT_NE(log.find("rejected bus-off"), std::string::npos) << log;
+}
+
+// Other nodes' traffic must not hide the bus state: vmnav-fw reads only error frames (its
+// socket has no data filter), so a bus-off frame that follows a flood of data frames is seen
+// at once. With every data frame queued, the flood filled its receive queue (the firmware
+// drains 64 frames a tick) and the kernel dropped the bus-off frame: the port stayed
+// error-active and went on sending.
+TEST(VmnavFw, BusOffBehindAFloodOfDataFramesIsSeen) {
+  REQUIRE_VCAN();
+  MonotonicClock clock;
+  SocketCanPort port(clock);
+  std::string msg;
+  ASSERT_EQ(port.open(kIface, msg), CanOpenResult::Ok) << msg;
+  wire::CommandReceiver rx;
+  ASSERT_EQ(rx.configure(wire::ReceiverConfig{}), wire::WireStatus::Ok);
+  UnixFeatureSender sender;
+  auto fw = start_holding_fw("flood", sender);
+  ASSERT_TRUE(wait_for_motion(port, clock, rx, 10000 * kMs)) << fw->log();
+  RawCan raw;
+  std::uint8_t d[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  int sent = 0;
+  for (int k = 0; k < 20000 && sent < 3000; ++k) {  // a queue full for a moment: retry
+    if (raw.send(0x300, d, 8)) ++sent;
+    else usleep(50);
+  }
+  ASSERT_EQ(sent, 3000);
+  std::uint8_t e[8] = {};
+  ASSERT_TRUE(raw.send(CAN_ERR_FLAG | CAN_ERR_BUSOFF, e, 8));
+  usleep(300000);  // 30 ticks of the controller
+  ASSERT_TRUE(raw.send(CAN_ERR_FLAG | CAN_ERR_RESTARTED, e, 8));
+  usleep(100000);
+  ASSERT_TRUE(fw->running()) << fw->log();
+  fw->signal(SIGTERM);
+  fw->wait();
+  const std::string log = fw->log();
+  EXPECT_NE(log.find("bus bus-off"), std::string::npos) << log;
+  EXPECT_NE(log.find("dropped by the kernel 0,"), std::string::npos) << log;
+  EXPECT_NE(log.find(", received 0,"), std::string::npos) << "the firmware received data frames: " << log;
 }
 
 // The interface set down mid-run: the controller survives, reports it, and resumes when the

@@ -16,7 +16,7 @@
 namespace vmnav::hal::linux_impl {
 namespace {
 
-constexpr int kMaxFramesPerReceive = 64;  // error frames skipped per receive() call, at most
+constexpr int kMaxFramesPerReceive = 64;  // frames not returned (error frames...) per receive() call, at most
 
 bool is_down_errno(int err) { return err == ENETDOWN || err == ENXIO || err == ENODEV; }
 
@@ -57,7 +57,7 @@ CanOpenResult SocketCanPort::setup_failed(int fd, std::string& message) {
   return CanOpenResult::SocketError;
 }
 
-CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message) {
+CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message, SocketCanReceive receive_what) {
   close();
   state_ = CanBusState::ErrorActive;
   counters_ = CanPortCounters{};
@@ -100,7 +100,13 @@ CanOpenResult SocketCanPort::open(const char* interface_name, std::string& messa
                        "error frames: bus-off and error-passive are not detected"))
     return setup_failed(fd, message);
   const bool error_frames = degraded.empty();
-  if (!optional_option(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), "kernel receive timestamps") ||
+  // No data filter at all: only the error frames (above) reach this socket.
+  if (receive_what == SocketCanReceive::ErrorFramesOnly &&
+      !optional_option(SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0,
+                       "data filter: other nodes' frames queue ahead of the error frames"))
+    return setup_failed(fd, message);
+  if (!optional_option(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on), "count of frames dropped from a full receive queue") ||
+      !optional_option(SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on), "kernel receive timestamps") ||
       bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0)
     return setup_failed(fd, message);
   fd_ = fd;
@@ -176,7 +182,7 @@ CanReceiveResult SocketCanPort::receive(CanFrame& frame, Nanoseconds& rx_time) {
   for (int k = 0; k < kMaxFramesPerReceive; ++k) {
     can_frame in{};
     iovec iov{&in, sizeof(in)};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
     msghdr msg{};
     msg.msg_iov = &iov;
     msg.msg_iovlen = 1;
@@ -193,6 +199,21 @@ CanReceiveResult SocketCanPort::receive(CanFrame& frame, Nanoseconds& rx_time) {
       ++counters_.receive_errors;
       return CanReceiveResult::Error;
     }
+    // The kernel's count of frames it dropped for this socket (cumulative, SO_RXQ_OVFL), on
+    // every frame that follows a drop; and the receive time of this one.
+    Nanoseconds kernel_stamp = 0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level != SOL_SOCKET) continue;
+      if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+        std::uint32_t dropped = 0;
+        std::memcpy(&dropped, CMSG_DATA(c), sizeof(dropped));
+        if (dropped > counters_.receive_overflows) counters_.receive_overflows = dropped;
+      } else if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+        kernel_stamp = static_cast<Nanoseconds>(ts.tv_sec) * kNanosecondsPerSecond + ts.tv_nsec;
+      }
+    }
     if (n != static_cast<ssize_t>(sizeof(in))) {
       ++counters_.receive_errors;
       continue;
@@ -207,14 +228,7 @@ CanReceiveResult SocketCanPort::receive(CanFrame& frame, Nanoseconds& rx_time) {
       continue;
     }
     if (in.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) continue;  // not part of this format
-    kernel_timestamp_ = 0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts{};
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        kernel_timestamp_ = static_cast<Nanoseconds>(ts.tv_sec) * kNanosecondsPerSecond + ts.tv_nsec;
-      }
-    }
+    kernel_timestamp_ = kernel_stamp;
     const Nanoseconds stamp = clock_.now();
     frame = CanFrame{};
     frame.id = in.can_id & CAN_SFF_MASK;
@@ -225,7 +239,7 @@ CanReceiveResult SocketCanPort::receive(CanFrame& frame, Nanoseconds& rx_time) {
     if (state_ == CanBusState::Down) state_ = CanBusState::ErrorActive;
     return CanReceiveResult::Ok;
   }
-  return CanReceiveResult::Empty;  // only error frames so far; the rest next call
+  return CanReceiveResult::More;  // the call's bound reached without a data frame: call again
 }
 
 }  // namespace vmnav::hal::linux_impl

@@ -34,11 +34,11 @@ void print_tick_statistics(std::FILE* out, const TickStatistics& st, Nanoseconds
 void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState state) {
   (void)std::fprintf(out, "can: state %s, sent %" PRIu64 ", would-block %" PRIu64 ", deadline-missed %" PRIu64
                      ", rejected bus-off %" PRIu64 ", rejected down %" PRIu64 ", send errors %" PRIu64
-                     ", received %" PRIu64 ", receive errors %" PRIu64 ", error frames %" PRIu64
-                     " (bus-off %" PRIu64 ", error-passive %" PRIu64 ")\n",
+                     ", received %" PRIu64 ", receive errors %" PRIu64 ", dropped by the kernel %" PRIu64
+                     ", error frames %" PRIu64 " (bus-off %" PRIu64 ", error-passive %" PRIu64 ")\n",
                      to_string(state), c.sent, c.would_block, c.deadline_missed, c.rejected_bus_off,
-                     c.rejected_down, c.send_errors, c.received, c.receive_errors, c.error_frames,
-                     c.bus_off_events, c.error_passive_events);
+                     c.rejected_down, c.send_errors, c.received, c.receive_errors, c.receive_overflows,
+                     c.error_frames, c.bus_off_events, c.error_passive_events);
   (void)std::fflush(out);
 }
 

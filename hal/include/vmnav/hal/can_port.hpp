@@ -25,9 +25,11 @@ enum class CanSendResult : std::uint8_t {
 
 enum class CanReceiveResult : std::uint8_t {
   Ok = 0,   ///< `frame` and `rx_time` hold a received data frame
-  Empty,    ///< no data frame pending
+  Empty,    ///< nothing pending
   Down,     ///< the interface is down
   Error,    ///< receive failed
+  More,     ///< no data frame: the call's bound of error frames was consumed (bus_state()
+            ///< updated) and more frames may be pending; call again to drain them
 };
 
 /// Fault-confinement state, from the controller's error frames (or Down).
@@ -55,6 +57,7 @@ struct CanPortCounters {
   std::uint64_t bus_off_events{0};
   std::uint64_t error_passive_events{0};
   std::uint64_t receive_errors{0};
+  std::uint64_t receive_overflows{0};  ///< frames the kernel dropped from a full receive queue
 };
 
 class CanPort {

@@ -39,6 +39,13 @@ enum class CanOpenResult : std::uint8_t {
   SocketError,     ///< socket / bind / setsockopt failed
 };
 
+/// What the port's socket receives besides the controller's error frames.
+enum class SocketCanReceive : std::uint8_t {
+  DataAndErrorFrames = 0,  ///< every data frame on the bus (a listener, a receiver)
+  ErrorFramesOnly,         ///< none (CAN_RAW_FILTER with no filter): a sender that reads only the
+                           ///< bus state, whose error frames must not queue behind others' traffic
+};
+
 class SocketCanPort final : public CanPort {
  public:
   /// The clock gives the deadline time base and rx_time; it must outlive the port.
@@ -47,12 +54,15 @@ class SocketCanPort final : public CanPort {
   SocketCanPort(const SocketCanPort&) = delete;
   SocketCanPort& operator=(const SocketCanPort&) = delete;
 
-  /// Opens and binds a raw socket on `interface_name`, subscribes to every error class.
-  /// On failure `message` says why (errno text included). A socket layer that does not
-  /// implement CAN_RAW_ERR_FILTER or SO_TIMESTAMPNS (ENOPROTOOPT: qemu-user) still opens,
-  /// degraded: without error frames / kernel timestamps; `message` then says what is missing
-  /// (the caller should warn: degraded()).
-  CanOpenResult open(const char* interface_name, std::string& message);
+  /// Opens and binds a raw socket on `interface_name`, subscribes to every error class, and
+  /// asks the kernel to count what it drops from the full receive queue (SO_RXQ_OVFL:
+  /// counters().receive_overflows). On failure `message` says why (errno text included). A
+  /// socket layer that does not implement CAN_RAW_ERR_FILTER, CAN_RAW_FILTER, SO_RXQ_OVFL or
+  /// SO_TIMESTAMPNS (ENOPROTOOPT: qemu-user) still opens, degraded: without error frames /
+  /// the data filter / the drop count / kernel timestamps; `message` then says what is
+  /// missing (the caller should warn: degraded()).
+  CanOpenResult open(const char* interface_name, std::string& message,
+                     SocketCanReceive what = SocketCanReceive::DataAndErrorFrames);
   void close();
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }
@@ -62,6 +72,8 @@ class SocketCanPort final : public CanPort {
   bool degraded() const { return degraded_; }
 
   CanSendResult send(const CanFrame& frame, Nanoseconds deadline) override;
+  /// Also More, after 64 frames in a row that were not returned (error frames, short reads,
+  /// extended / remote frames): the caller drains by calling again.
   CanReceiveResult receive(CanFrame& frame, Nanoseconds& rx_time) override;
   CanBusState bus_state() const override { return state_; }
   const CanPortCounters& counters() const override { return counters_; }

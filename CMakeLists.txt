@@ -4,8 +4,17 @@ project(vmnav VERSION 0.1.0 LANGUAGES CXX)
 # Options -------------------------------------------------------------------
 option(VMNAV_BUILD_TESTS "Build the test suite (host only)" ON)
 option(VMNAV_BUILD_SIM "Build the host simulation (sim_hal, vmnav-sim)" ON)
-option(VMNAV_REAL_FLOAT "Use float instead of double for vmnav::Real" OFF)
+option(VMNAV_REAL_FLOAT "Use float instead of double for vmnav::Real (not supported yet: refused)" OFF)
 option(VMNAV_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang; preset fuzz)" OFF)
+
+# Real = float does not build, and nothing tests it: the output hashes and the replay format
+# read 64-bit coordinates (static_assert in navigator.cpp), and the parameter defaults are
+# double literals that change value as floats (-Werror=float-conversion). A clear refusal
+# here rather than a wall of compile errors; the switch stays in core/include/vmnav/core/config.hpp.
+if(VMNAV_REAL_FLOAT)
+  message(FATAL_ERROR "VMNAV_REAL_FLOAT=ON (Real = float) is not supported: the core's hashes, the replay "
+                      "format and the parameter defaults assume double. Configure with VMNAV_REAL_FLOAT=OFF.")
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

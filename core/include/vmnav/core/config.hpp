@@ -9,7 +9,8 @@
 
 namespace vmnav {
 
-/// The scalar used throughout the core. double by default; float with -DVMNAV_REAL_FLOAT=1.
+/// The scalar used throughout the core: double. (-DVMNAV_REAL_FLOAT=1 would make it float; that
+/// does not build yet, and CMake refuses the option: see CMakeLists.txt.)
 #if defined(VMNAV_REAL_FLOAT) && VMNAV_REAL_FLOAT
 using Real = float;
 #else

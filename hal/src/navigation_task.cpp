@@ -21,9 +21,9 @@ void NavigationTask::update(const TickContext& tick) {
   switch (input) {
     case FeatureResult::NewFrame: {
       // Time of the step = capture time of the frame (the navigator sees camera time), counted
-      // from the first frame's: the clock's own epoch (boot, for CLOCK_MONOTONIC) in seconds
-      // would cost the navigator its resolution with Real = float (a float step is 62.5 ms
-      // at 6 days of uptime: frames 40 ms apart at the same t, each a BadInput fault).
+      // from the first frame's, so that it does not depend on the clock's epoch (boot, for
+      // CLOCK_MONOTONIC): seconds since boot in a float Real would step by 62.5 ms after 6
+      // days of uptime (frames 40 ms apart at the same t, each a BadInput fault).
       if (!has_input_) epoch_ = capture_time_;
       step_time_ = seconds_since(epoch_, capture_time_);
       output_ = nav_.step(frame_, step_time_);

@@ -64,7 +64,7 @@ trap 'rm -rf "$work"' EXIT
     case "$name" in
       VMNAV_*|GTEST_*|HOME|LANG|LC_ALL|TMPDIR) printf 'export %s=%q\n' "$name" "$value" ;;
     esac
-  done < /proc/self/environ
+  done < <(env -0)  # this shell's environment now (/proc/self/environ is the one it started with)
   printf 'cd %q\n' "$PWD"
   printf '%q ' "$@"
   echo "> $work/out.txt 2>&1 < /dev/null"

@@ -492,9 +492,17 @@ TEST(VmnavFw, WouldBlockTicksAreDroppedNotRetried) {
 // raw values equal the firmware decoder's.
 TEST(VmnavFw, CandumpCaptureDecodesWithCanmatrix) {
   REQUIRE_VCAN();
-  if (run_shell("command -v candump >/dev/null 2>&1") != 0) GTEST_SKIP() << "candump (can-utils) not installed";
-  if (run_shell("/usr/bin/python3 -c 'import canmatrix' >/dev/null 2>&1") != 0)
+  // Under scripts/vcan_run.sh the tools are promised too (scripts/deps.sh installs them): a
+  // skip inside this one ctest entry would pass unseen.
+  const bool required = std::getenv("VMNAV_REQUIRE_VCAN") != nullptr;
+  if (run_shell("command -v candump >/dev/null 2>&1") != 0) {
+    if (required) FAIL() << "candump (can-utils) not installed";
+    GTEST_SKIP() << "candump (can-utils) not installed";
+  }
+  if (run_shell("/usr/bin/python3 -c 'import canmatrix' >/dev/null 2>&1") != 0) {
+    if (required) FAIL() << "python3-canmatrix not importable by /usr/bin/python3 (apt-get install python3-canmatrix)";
     GTEST_SKIP() << "python3-canmatrix not importable by /usr/bin/python3 (apt-get install python3-canmatrix)";
+  }
   const std::string log = temp_path("candump") + ".log";
   const std::string decoded = temp_path("canmatrix") + ".txt";
   const pid_t dump = fork();

@@ -14,10 +14,17 @@ grep -q "edges" "$work/inspect.txt"
 grep -q "plan: ok" "$work/plan.txt"
 head -c 1000 "$work/exp1.vmm" > "$work/truncated.vmm"
 rc=0; "$sim" memory inspect "$work/truncated.vmm" > "$work/truncated.txt" || rc=$?
-[ "$rc" -eq 1 ] && grep -q "refused" "$work/truncated.txt"
+# One check a line: under set -e only the last command of an && list stops the script.
+[ "$rc" -eq 1 ] || { echo "cli_memory: inspect of a truncated file exited $rc, not 1"; exit 1; }
+grep -q "refused" "$work/truncated.txt" || { echo "cli_memory: inspect did not say refused"; exit 1; }
 rc=0; "$sim" --scenario "$sc" --memory "$work/truncated.vmm" --out "$work/run-bad" --quiet 2> "$work/run-bad.txt" || rc=$?
-[ "$rc" -eq 1 ] && grep -q "refused" "$work/run-bad.txt" && [ ! -e "$work/run-bad/summary.json" ]
+[ "$rc" -eq 1 ] || { echo "cli_memory: a run from a truncated file exited $rc, not 1"; exit 1; }
+grep -q "refused" "$work/run-bad.txt" || { echo "cli_memory: the run did not say refused"; exit 1; }
+[ ! -e "$work/run-bad/summary.json" ] || { echo "cli_memory: a refused run wrote a summary"; exit 1; }
 "$sim" --scenario "$sc" --memory "$work/exp1.vmm" --out "$work/run" --quiet --no-plots
 grep -q '"converged": true' "$work/run/summary.json"
-if command -v neato > /dev/null; then [ -s "$work/graph.png" ] && [ -s "$work/plan.png" ]; fi
+if command -v neato > /dev/null; then
+  [ -s "$work/graph.png" ] || { echo "cli_memory: no graph.png"; exit 1; }
+  [ -s "$work/plan.png" ] || { echo "cli_memory: no plan.png"; exit 1; }
+fi
 echo "cli_memory: ok"

@@ -84,12 +84,18 @@ m7fig=build/host/tests/cross/m7/figures.txt
 { echo; echo "## Cortex-M7 image (qemu-system-arm -icount shift=0: 1 instruction = 1 ns)"; echo; } >> "$md"
 if [ ! -f "$m7fig" ] && [ -f build/cortex-m7/bin/vmnav-replay-m7.elf ] && command -v qemu-system-arm > /dev/null; then
   cmake --build build/bench -j2 --target vmnav-sim vmnav-replay
-  bash tests/cross/cortex_m7_image.sh build/bench/bin/vmnav-sim build/bench/bin/vmnav-replay \
-    build/cortex-m7/bin "$PWD" "$out/m7" > "$out/m7.log" 2>&1 || true
-  m7fig="$out/m7/figures.txt"
+  # A failed run's figures may be partial: not reported as measured.
+  if bash tests/cross/cortex_m7_image.sh build/bench/bin/vmnav-sim build/bench/bin/vmnav-replay \
+    build/cortex-m7/bin "$PWD" "$out/m7" > "$out/m7.log" 2>&1; then
+    m7fig="$out/m7/figures.txt"
+  else
+    echo "the Cortex-M7 image run failed ($out/m7.log): no figures from it" | tee -a "$md"
+  fi
 fi
 if [ -f "$m7fig" ]; then
   cp "$m7fig" "$out/m7_figures.txt"
+  # Which run wrote them (a copy of ctest's may be older than this commit).
+  echo "$m7fig, written $(date -u -r "$m7fig" '+%Y-%m-%d %H:%M UTC'); this commit: $(git rev-parse --short HEAD 2>/dev/null || echo '?')" | tee -a "$md"
   { echo '```'; cat "$m7fig"; echo '```'; } >> "$md"
   cat "$m7fig"
 else

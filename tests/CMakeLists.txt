@@ -47,7 +47,9 @@ if(TARGET vmnav::sim)
   add_test(NAME replay_gcc_clang_O0_O2
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/cross_compiler_replay.sh $<TARGET_FILE:vmnav-sim>
                    $<TARGET_FILE:vmnav-replay> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)
-  set_tests_properties(replay_gcc_clang_O0_O2 PROPERTIES LABELS replay TIMEOUT 1800)
+  # It compiles with -j2 for ~3 min: PROCESSORS 2 keeps ctest -j2 from running another test
+  # (a timing-sensitive one, say) beside it.
+  set_tests_properties(replay_gcc_clang_O0_O2 PROPERTIES LABELS replay TIMEOUT 1800 PROCESSORS 2)
   # This build's run hashes against the pinned ones: a speed-up meant to be bit-identical is.
   add_test(NAME replay_run_hashes_pinned
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/pinned_run_hashes.sh $<TARGET_FILE:vmnav-sim>
@@ -62,6 +64,14 @@ if(TARGET vmnav::sim)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_record_refusals.sh $<TARGET_FILE:vmnav-sim>
                    ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_record)
   set_tests_properties(cli_record_refusals PROPERTIES LABELS sim)
+  add_test(NAME cli_plot_outputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_plot_outputs.sh $<TARGET_FILE:vmnav-sim>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_plot_outputs)
+  set_tests_properties(cli_plot_outputs PROPERTIES LABELS sim)
+  add_test(NAME cli_option_refusals
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sim/cli_option_refusals.sh $<TARGET_FILE:vmnav-sim>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${CMAKE_CURRENT_BINARY_DIR}/cli_option_refusals)
+  set_tests_properties(cli_option_refusals PROPERTIES LABELS sim)
   if(TARGET test_sim_noheap_run)
     target_sources(test_sim_noheap_run PRIVATE $<TARGET_OBJECTS:vmnav_alloc_counter>)
   endif()

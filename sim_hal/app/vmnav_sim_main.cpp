@@ -1,7 +1,8 @@
 // vmnav-sim: the host simulation's command line (usage() below is the manual).
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -18,8 +19,8 @@ using vmnav::sim::Scenario;
 void usage(std::ostream& o) {
   o << "usage:\n"
        "  vmnav-sim --scenario FILE --out DIR [--controller qualitative|baseline]\n"
-       "            [--quiet] [--max-iterations N] [--no-plots] [--memory FILE.vmm] [--from-path]\n"
-       "            [--hal] [--record FILE.vmrp]\n"
+       "            [--quiet] [--max-iterations N (1..2147483647)] [--no-plots] [--memory FILE.vmm]\n"
+       "            [--from-path] [--hal] [--record FILE.vmrp]\n"
        "      Runs a scenario in lockstep; writes DIR/trajectory.csv, summary.json and PNG plots.\n"
        "      A scenario with a \"memory\" section (start_from_memory true) starts from its visual\n"
        "      memory: learnt from the scenario's views (or loaded with --memory), the initial\n"
@@ -39,8 +40,12 @@ void usage(std::ostream& o) {
        "                        [--png FILE.png]\n"
        "      Localizes the view from the scenario's initial pose (or --pose: metres and\n"
        "      roll, pitch, yaw in degrees) and plans to the goal; prints the path.\n"
+       "      Each option is refused where it would be ignored (--hal, --memory with the\n"
+       "      baseline; --memory with --from-path; the baseline with a scenario's \"faults\"; a\n"
+       "      memory command's option it does not read).\n"
        "exit status: 0 converged / done, 1 not converged / not localized / bad memory,\n"
-       "             2 command line, 3 scenario or I/O error\n";
+       "             2 command line, 3 scenario or I/O error (an output not written, a plot\n"
+       "             not made: gnuplot or neato missing or failing; --no-plots skips them)\n";
 }
 
 [[noreturn]] void bad_usage(const std::string& what) {
@@ -60,19 +65,37 @@ struct Args {
   }
 };
 
-// Writes the graph as DOT and, when graphviz is installed, as PNG. Returns false without PNG.
-bool write_graph_png(const std::string& dot_text, const std::string& png_file) {
+// Writes the graph as DOT and PNG (graphviz neato, run without a shell). Throws when either
+// is not written; an old PNG is deleted first so a failure never leaves a stale one.
+void write_graph_png(const std::string& dot_text, const std::string& png_file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::remove(png_file, ec);
+  if (ec) throw vmnav::sim::ScenarioError("cannot remove the old " + png_file + ": " + ec.message());
   const std::string dot_file = png_file + ".dot";
-  {
-    std::ofstream f(dot_file);
-    if (!f) throw std::runtime_error("cannot write " + dot_file);
-    f << dot_text;
+  vmnav::sim::write_file_checked(dot_file, [&](std::ostream& f) { f << dot_text; });
+  const std::string log = png_file + ".log";
+  const int rc = vmnav::sim::run_program({"neato", "-Tpng", dot_file, "-o", png_file}, "", log);
+  if (rc == 127)
+    throw vmnav::sim::ScenarioError("graphviz (neato) could not be run (not installed?): only " +
+                                    dot_file + " written, see " + log);
+  if (rc != 0 || fs::file_size(png_file, ec) == 0 || ec)
+    throw vmnav::sim::ScenarioError("neato failed (exit " + std::to_string(rc) + "): " + png_file +
+                                    " not written, see " + log);
+  fs::remove(log, ec);  // nothing to see on success
+}
+
+// A strict decimal in [1, INT_MAX] (the scenario's simulation.max_iterations range): no sign,
+// no spaces, no wrap-around (4294967297 is refused, not read as 1).
+bool parse_positive_int(const std::string& s, int& out) {
+  if (s.empty() || s.size() > 10) return false;
+  long long v = 0;
+  for (const char c : s) {
+    if (c < '0' || c > '9') return false;
+    v = v * 10 + (c - '0');
   }
-  const std::string cmd = "neato -Tpng '" + dot_file + "' -o '" + png_file + "' 2>/dev/null";
-  if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "warning: graphviz (neato) not available: only " << dot_file << " written\n";
-    return false;
-  }
+  if (v < 1 || v > INT_MAX) return false;
+  out = static_cast<int>(v);
   return true;
 }
 
@@ -115,8 +138,16 @@ int cmd_memory(Args& a) {
   if (a.done()) bad_usage("memory needs build, inspect or plan");
   const std::string sub = a.next();
   std::string scenario_file, out_file, png_file, memory_file, pose_arg;
+  // The options each command reads: any other is refused, not silently ignored.
+  const std::string used = sub == "build"     ? " --scenario --out --png "
+                           : sub == "inspect" ? " --memory --png "
+                           : sub == "plan"    ? " --memory --scenario --pose --png "
+                                              : "";
   while (!a.done()) {
     const std::string f = a.next();
+    const bool known = f == "--scenario" || f == "--out" || f == "--png" || f == "--memory" || f == "--pose";
+    if (known && !used.empty() && used.find(" " + f + " ") == std::string::npos)
+      bad_usage("memory " + sub + " does not use " + f + " (it reads" + used.substr(0, used.size() - 1) + ")");
     if (f == "--scenario") scenario_file = a.value(f);
     else if (f == "--out") out_file = a.value(f);
     else if (f == "--png") png_file = a.value(f);
@@ -197,11 +228,8 @@ int cmd_run(Args& a) {
     else if (f == "--hal") opt.through_hal = true;
     else if (f == "--record") record_file = a.value(f);
     else if (f == "--max-iterations") {
-      const std::string v = a.value(f);
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || n < 1) bad_usage("--max-iterations needs a positive integer");
-      opt.max_iterations = static_cast<int>(n);
+      if (!parse_positive_int(a.value(f), opt.max_iterations))
+        bad_usage("--max-iterations needs a decimal integer from 1 to " + std::to_string(INT_MAX));
     } else if (f == "-h" || f == "--help") {
       usage(std::cout);
       return 0;
@@ -215,6 +243,15 @@ int cmd_run(Args& a) {
   if (!record_file.empty() && (opt.controller != "qualitative" || opt.through_hal || !from_path))
     bad_usage("--record needs the qualitative navigator called directly on the key poses' path "
               "(--from-path, no --hal)");
+  // The baseline is called directly on the key poses' path: options it would ignore are refused.
+  if (opt.controller == "baseline" && opt.through_hal)
+    bad_usage("--hal runs the qualitative navigator behind the hardware path; the baseline "
+              "controller has no hardware path (drop --hal or --controller baseline)");
+  if (!memory_file.empty() && opt.controller == "baseline")
+    bad_usage("--memory: the baseline controller always runs on the key poses' path, never from a memory");
+  if (!memory_file.empty() && from_path)
+    bad_usage("--memory and --from-path contradict each other: a run starts from a memory or "
+              "from the key poses' path");
   using namespace vmnav;
   const Scenario sc = sim::load_scenario(scenario_file);
   // A scenario with faults runs through the HAL path (runner.cpp): a recording of it would
@@ -222,6 +259,10 @@ int cmd_run(Args& a) {
   if (!record_file.empty() && !sc.faults.empty())
     bad_usage("--record: the scenario has \"faults\", which run through the HAL path; a recording "
               "holds the navigator's own inputs and outputs only (remove the faults to record)");
+  // Faults are injected on the hardware path, which only the qualitative navigator has.
+  if (opt.controller == "baseline" && !sc.faults.empty())
+    bad_usage("--controller baseline: the scenario has \"faults\", which are injected on the "
+              "qualitative navigator's hardware path only; the baseline would run without them");
   const sim::RenderedPath rp = sim::render_path(sc);
   if (!opt.quiet) {
     std::cout << "scenario " << sc.name << ": " << sc.scene.planes.size() << " planes, "
@@ -258,6 +299,11 @@ int cmd_run(Args& a) {
   if (!record_file.empty()) {
     recorder = std::make_unique<sim::ReplayWriter>(sc.nav, *rp.path);
     opt.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) { recorder->add_tick(f, t, out); };
+  }
+  if (use_memory && plots) {
+    // A stale memory.png of an earlier run must not survive a run that stops before its plot.
+    std::error_code ec;
+    std::filesystem::remove(out_dir + "/memory.png", ec);
   }
   const sim::RunResult r = sim::run_scenario(sc, rp, opt);
   sim::write_outputs(sc, r, out_dir, plots, opt.quiet);

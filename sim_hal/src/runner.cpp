@@ -3,14 +3,21 @@
 #include "vmnav/sim/memory_run.hpp"
 #include "vmnav/sim/sim_hal.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <sstream>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -83,6 +90,12 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       return std::make_unique<HalController>(p, sc.nav, sc.sim.dt, must_load, sc.faults);
     return std::make_unique<QualitativeController>(p, sc.nav, must_load);
   };
+  // The baseline has no hardware path: faults (injected on it) and through_hal would be ignored.
+  if (opt.controller == "baseline" && opt.through_hal)
+    throw ScenarioError("the baseline controller has no hardware path (through_hal)");
+  if (opt.controller == "baseline" && !sc.faults.empty())
+    throw ScenarioError("scenario " + sc.name + " has \"faults\", injected on the qualitative "
+                        "navigator's hardware path only: the baseline would run without them");
   std::unique_ptr<Controller> ctrl;
   if (opt.controller == "qualitative")
     ctrl = make_qualitative(*path_ptr, opt.memory == nullptr);
@@ -100,9 +113,11 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   const std::size_t n_inter = sc.key_poses.size() > 2 ? sc.key_poses.size() - 2 : 0;
   S.closest_approach_to_intermediate_m.assign(n_inter, std::numeric_limits<Real>::infinity());
   S.min_border_margin_px = std::numeric_limits<Real>::infinity();
-  res.ticks.reserve(static_cast<std::size_t>(max_it));
+  // A cap much longer than the run (up to INT_MAX) must not be allocated up front.
+  res.ticks.reserve(static_cast<std::size_t>(std::min(max_it, 100000)));
 
   int fault_run = 0;
+  int first_drop_tick = -1;
   Count last_set = -1;
   Vec6 last_v = Vec6::Zero();
   for (int tick = 0; tick < max_it; ++tick) {
@@ -111,7 +126,13 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     rec.tick = tick;
     rec.t = t;
     rec.pose = robot->camera_pose();
-    tracker.track(rec.pose, *frame);
+    // Points beyond the frame's capacity never reach the navigator: counted, not lost silently.
+    const int dropped = tracker.track(rec.pose, *frame);
+    if (dropped > 0) {
+      if (S.ticks_with_dropped_points == 0) first_drop_tick = tick;
+      S.points_dropped_frame_full += dropped;
+      ++S.ticks_with_dropped_points;
+    }
     if (!sc.sim.occlusions.empty()) {
       const auto hidden = hidden_at(tick);
       Count n = 0;
@@ -215,7 +236,16 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   S.converged = S.final_state == NavState::Converged;
   S.final_translation_error_m = (fin.t - goal.t).norm();
   S.final_rotation_error_deg = rotation_angle_between(goal, fin) * kRad2Deg;
-  S.sim_time_s = static_cast<Real>(S.iterations) * sc.sim.dt;
+  // The time of the last simulated tick (the last row of trajectory.csv): a converged or
+  // faulted run stops on it without integrating another dt.
+  S.sim_time_s = res.ticks.empty() ? Real(0) : res.ticks.back().t;
+  // A warning, not progress: printed even with quiet.
+  if (S.points_dropped_frame_full > 0)
+    std::cerr << "warning: " << sc.name << ": " << S.points_dropped_frame_full
+              << " visible points did not fit the tracked frame (" << kMaxTrackedPoints
+              << " points) and were dropped, on " << S.ticks_with_dropped_points
+              << " ticks from tick " << first_drop_tick
+              << " (summary.json points_dropped_frame_full)\n";
   if (!std::isfinite(S.min_border_margin_px)) S.min_border_margin_px = 0;
   if (!opt.quiet) {
     std::ostringstream l;
@@ -232,46 +262,58 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   return res;
 }
 
-void write_trajectory_csv(const RunResult& r, const std::string& file) {
+void write_file_checked(const std::string& file, const std::function<void(std::ostream&)>& body) {
   std::ofstream f(file);
-  if (!f) throw ScenarioError("cannot write " + file);
-  f << "tick,time_s,x,y,z,tu_x,tu_y,tu_z,qw,qx,qy,qz,err_x,err_y,err_z,err_tu_x,err_tu_y,err_tu_z,"
-       "vx,vy,vz,wx,wy,wz,interest_set,state,fault,visible,tracked,transferred,frame_points,"
-       "V_an,V_s,V_theta,final_error,min_margin_px,interest_behind,set_changed,"
-       "applied_vx,applied_vy,applied_vz,applied_wx,applied_wy,applied_wz\n";
-  char b[96];
-  auto num = [&](double v) {
-    std::snprintf(b, sizeof b, "%.10g", v);
-    f << b;
-  };
-  for (const TickRecord& k : r.ticks) {
-    f << k.tick << ',';
-    num(k.t);
-    const Vec3 tu = log_so3(k.pose.R);
-    const Eigen::Quaternion<Real> q(k.pose.R);
-    const Real vals[] = {k.pose.t.x(), k.pose.t.y(), k.pose.t.z(), tu.x(), tu.y(), tu.z(),
-                         q.w(), q.x(), q.y(), q.z(), k.err_t.x(), k.err_t.y(), k.err_t.z(),
-                         k.err_tu.x(), k.err_tu.y(), k.err_tu.z(), k.v(0), k.v(1), k.v(2),
-                         k.v(3), k.v(4), k.v(5)};
-    for (Real v : vals) {
-      f << ',';
-      num(v);
+  auto why = [](int e) { return std::string(e != 0 ? std::strerror(e) : "write error"); };
+  if (!f) throw ScenarioError("cannot write " + file + ": " + why(errno));
+  errno = 0;
+  body(f);
+  f.flush();
+  const int write_errno = errno;  // close() may overwrite it
+  f.close();
+  if (f.fail()) throw ScenarioError("writing " + file + " failed: " + why(write_errno));
+}
+
+void write_trajectory_csv(const RunResult& r, const std::string& file) {
+  write_file_checked(file, [&r](std::ostream& f) {
+    f << "tick,time_s,x,y,z,tu_x,tu_y,tu_z,qw,qx,qy,qz,err_x,err_y,err_z,err_tu_x,err_tu_y,err_tu_z,"
+         "vx,vy,vz,wx,wy,wz,interest_set,state,fault,visible,tracked,transferred,frame_points,"
+         "V_an,V_s,V_theta,final_error,min_margin_px,interest_behind,set_changed,"
+         "applied_vx,applied_vy,applied_vz,applied_wx,applied_wy,applied_wz\n";
+    char b[96];
+    auto num = [&](double v) {
+      std::snprintf(b, sizeof b, "%.10g", v);
+      f << b;
+    };
+    for (const TickRecord& k : r.ticks) {
+      f << k.tick << ',';
+      num(k.t);
+      const Vec3 tu = log_so3(k.pose.R);
+      const Eigen::Quaternion<Real> q(k.pose.R);
+      const Real vals[] = {k.pose.t.x(), k.pose.t.y(), k.pose.t.z(), tu.x(), tu.y(), tu.z(),
+                           q.w(), q.x(), q.y(), q.z(), k.err_t.x(), k.err_t.y(), k.err_t.z(),
+                           k.err_tu.x(), k.err_tu.y(), k.err_tu.z(), k.v(0), k.v(1), k.v(2),
+                           k.v(3), k.v(4), k.v(5)};
+      for (Real v : vals) {
+        f << ',';
+        num(v);
+      }
+      f << ',' << k.status.interest_set << ',' << to_string(k.status.state) << ','
+        << (k.status.state == NavState::Fault || k.status.fault != FaultReason::None ? to_string(k.status.fault) : "none")
+        << ',' << k.status.visible_count << ',' << k.status.tracked_count << ','
+        << k.status.transferred_count << ',' << k.frame_points;
+      for (Real v : {k.status.V_an, k.status.V_s, k.status.V_theta, k.status.final_error, k.min_margin_px}) {
+        f << ',';
+        num(v);
+      }
+      f << ',' << k.interest_behind << ',' << (k.status.set_changed ? 1 : 0);
+      for (int c = 0; c < 6; ++c) {
+        f << ',';
+        num(k.v_applied(c));
+      }
+      f << '\n';
     }
-    f << ',' << k.status.interest_set << ',' << to_string(k.status.state) << ','
-      << (k.status.state == NavState::Fault || k.status.fault != FaultReason::None ? to_string(k.status.fault) : "none")
-      << ',' << k.status.visible_count << ',' << k.status.tracked_count << ','
-      << k.status.transferred_count << ',' << k.frame_points;
-    for (Real v : {k.status.V_an, k.status.V_s, k.status.V_theta, k.status.final_error, k.min_margin_px}) {
-      f << ',';
-      num(v);
-    }
-    f << ',' << k.interest_behind << ',' << (k.status.set_changed ? 1 : 0);
-    for (int c = 0; c < 6; ++c) {
-      f << ',';
-      num(k.v_applied(c));
-    }
-    f << '\n';
-  }
+  });
 }
 
 std::string summary_json(const RunResult& r) {
@@ -305,36 +347,77 @@ std::string summary_json(const RunResult& r) {
   j["max_rot_speed_rad_s"] = S.max_rot_speed;
   j["closest_approach_to_intermediate_m"] = S.closest_approach_to_intermediate_m;
   j["initial_m0_visible_fraction"] = S.initial_m0_visible_fraction;
+  j["points_dropped_frame_full"] = S.points_dropped_frame_full;
+  j["ticks_with_dropped_points"] = S.ticks_with_dropped_points;
   return j.dump(2) + "\n";
+}
+
+int run_program(const std::vector<std::string>& argv, const std::string& cwd,
+                const std::string& log_file) {
+  if (argv.empty()) throw ScenarioError("run_program: no program");
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const char* log_path = log_file.empty() ? "/dev/null" : log_file.c_str();
+  std::cout.flush();
+  std::cerr.flush();
+  const pid_t pid = fork();
+  if (pid < 0) throw ScenarioError(std::string("cannot start ") + argv[0] + ": fork: " + std::strerror(errno));
+  if (pid == 0) {
+    // The child: only async-signal-safe calls until exec.
+    // The log first: its path may be relative to our working directory, not to cwd.
+    const int fd = open(log_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) _exit(127);
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) _exit(127);
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    close(fd);
+    execvp(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw ScenarioError(std::string("waiting for ") + argv[0] + ": " + std::strerror(errno));
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 127;
+}
+
+std::string gnuplot_quote(const std::string& s) {
+  std::string q = "'";
+  for (const char c : s) {
+    if (c == '\n' || c == '\r')
+      throw ScenarioError("a line break cannot be passed to gnuplot: '" + s + "'");
+    q += c;
+    if (c == '\'') q += '\'';
+  }
+  return q + "'";
 }
 
 namespace {
 
-bool have_gnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+// The PNGs write_plots makes, in the output directory.
+const char* const kPlotFiles[] = {"trajectory.png", "translation.png", "thetau.png", "velocity.png"};
 
-void write_plots(const Scenario& sc, const RunResult& r, const std::filesystem::path& dir, bool quiet) {
+void write_plots(const Scenario& sc, const RunResult& r, const std::filesystem::path& dir) {
   namespace fs = std::filesystem;
   const fs::path data = dir / "plot_data";
   fs::create_directories(data);
-  {
-    std::ofstream f(data / "traj.dat");
+  write_file_checked((data / "traj.dat").string(), [&r](std::ostream& f) {
     for (const auto& k : r.ticks)
       f << k.tick << ' ' << k.pose.t.x() << ' ' << k.pose.t.y() << ' ' << k.pose.t.z() << ' '
         << k.err_t.x() << ' ' << k.err_t.y() << ' ' << k.err_t.z() << ' ' << k.err_tu.x() * kRad2Deg
         << ' ' << k.err_tu.y() * kRad2Deg << ' ' << k.err_tu.z() * kRad2Deg << ' ' << k.v(0) << ' '
         << k.v(1) << ' ' << k.v(2) << ' ' << k.v(3) << ' ' << k.v(4) << ' ' << k.v(5) << '\n';
-  }
-  {
-    std::ofstream f(data / "keys.dat");
+  });
+  write_file_checked((data / "keys.dat").string(), [&sc](std::ostream& f) {
     for (std::size_t i = 0; i < sc.key_poses.size(); ++i) {
       const Pose& p = sc.key_poses[i];
       const Vec3 a = p.t + 0.15 * p.R.col(2);  // a short optical-axis tick
       f << p.t.x() << ' ' << p.t.y() << ' ' << p.t.z() << ' ' << i << ' ' << (a - p.t).x() << ' '
         << (a - p.t).y() << ' ' << (a - p.t).z() << '\n';
     }
-  }
-  {
-    std::ofstream f(data / "planes.dat");
+  });
+  write_file_checked((data / "planes.dat").string(), [&sc](std::ostream& f) {
     for (const Plane& pl : sc.scene.planes) {
       const Real su[] = {-1, 1, 1, -1, -1}, sv[] = {-1, -1, 1, 1, -1};
       for (int c = 0; c < 5; ++c) {
@@ -343,76 +426,98 @@ void write_plots(const Scenario& sc, const RunResult& r, const std::filesystem::
       }
       f << "\n\n";
     }
-    std::ofstream g(data / "points.dat");
+  });
+  write_file_checked((data / "points.dat").string(), [&sc](std::ostream& g) {
     for (const ScenePoint& p : sc.scene.points) g << p.X.x() << ' ' << p.X.y() << ' ' << p.X.z() << '\n';
-  }
+  });
   std::string arrows;
   for (const auto& k : r.ticks)
     if (k.status.set_changed)
       arrows += "set arrow from " + std::to_string(k.tick) + ", graph 0 to " + std::to_string(k.tick) +
                 ", graph 1 nohead lc rgb '#aaaaaa' dt 2\n";
-  const std::string d = data.string();
-  const std::string o = dir.string();
-  const std::string title = sc.name + " (" + r.summary.controller + ")";
-  std::ofstream s(data / "plots.gp");
-  s << "set terminal pngcairo size 1000,750 noenhanced\n"
-    << "set datafile separator whitespace\n"
-    << "set output '" << o << "/trajectory.png'\n"
-    << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside right top\n";
-  if (sc.robot.kind == RobotKind::FreeFlying) {
-    // 3D view with the scene's planes and the key poses (optical axes as short ticks).
-    s << "set title '" << title << ": camera trajectory, key poses psi_i (red)'\n"
-      << "set zlabel 'z [m]'\nset view equal xyz\nset view 62,35\n"
-      << "splot '" << d << "/planes.dat' with lines lc rgb '#999999' title 'scene planes', \\\n"
-      << "  '" << d << "/points.dat' with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
-      << "  '" << d << "/traj.dat' using 2:3:4 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
-      << "  '" << d << "/keys.dat' using 1:2:3 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
-      << "  '" << d << "/keys.dat' using 1:2:3:5:6:7 with vectors nohead lc rgb '#d00000' notitle, \\\n"
-      << "  '" << d << "/keys.dat' using 1:2:3:(sprintf('%d',$4)) with labels offset 1,1 font ',8' notitle\n";
-  } else {
-    // Top view for the planar robots, key poses with their optical axis.
-    s << "set title '" << title << ": top view, key poses psi_i (red, with optical axis)'\n"
-      << "set size ratio -1\nset grid\n"
-      << "plot '" << d << "/planes.dat' using 1:2 with lines lc rgb '#999999' title 'scene planes', \\\n"
-      << "  '" << d << "/points.dat' using 1:2 with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
-      << "  '" << d << "/traj.dat' using 2:3 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
-      << "  '" << d << "/keys.dat' using 1:2 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
-      << "  '" << d << "/keys.dat' using 1:2:($5*4):($6*4) with vectors lc rgb '#d00000' notitle, \\\n"
-      << "  '" << d << "/keys.dat' using 1:2:(sprintf('%d',$4)) with labels offset 0,-1 font ',8' notitle\n";
+  // gnuplot runs in plot_data/: the script names its files relative to it, so the output
+  // path never enters the script. Every string in it is quoted (gnuplot_quote).
+  auto q = gnuplot_quote;
+  auto png = [](const char* name) { return gnuplot_quote(std::string("../") + name); };
+  // A title is cosmetic: its line breaks become spaces rather than refusing the run.
+  std::string name = sc.name + " (" + r.summary.controller + ")";
+  for (char& c : name)
+    if (c == '\n' || c == '\r') c = ' ';
+  auto title = [&](const std::string& what) { return q(name + ": " + what); };
+  const std::string planes = q("planes.dat"), points = q("points.dat"), traj = q("traj.dat"),
+                    keys = q("keys.dat");
+  write_file_checked((data / "plots.gp").string(), [&](std::ostream& s) {
+    s << "set terminal pngcairo size 1000,750 noenhanced\n"
+      << "set datafile separator whitespace\n"
+      << "set output " << png("trajectory.png") << "\n"
+      << "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset key outside right top\n";
+    if (sc.robot.kind == RobotKind::FreeFlying) {
+      // 3D view with the scene's planes and the key poses (optical axes as short ticks).
+      s << "set title " << title("camera trajectory, key poses psi_i (red)") << "\n"
+        << "set zlabel 'z [m]'\nset view equal xyz\nset view 62,35\n"
+        << "splot " << planes << " with lines lc rgb '#999999' title 'scene planes', \\\n"
+        << "  " << points << " with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
+        << "  " << traj << " using 2:3:4 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
+        << "  " << keys << " using 1:2:3 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
+        << "  " << keys << " using 1:2:3:5:6:7 with vectors nohead lc rgb '#d00000' notitle, \\\n"
+        << "  " << keys << " using 1:2:3:(sprintf('%d',$4)) with labels offset 1,1 font ',8' notitle\n";
+    } else {
+      // Top view for the planar robots, key poses with their optical axis.
+      s << "set title " << title("top view, key poses psi_i (red, with optical axis)") << "\n"
+        << "set size ratio -1\nset grid\n"
+        << "plot " << planes << " using 1:2 with lines lc rgb '#999999' title 'scene planes', \\\n"
+        << "  " << points << " using 1:2 with points pt 7 ps 0.3 lc rgb '#666666' title 'interest points', \\\n"
+        << "  " << traj << " using 2:3 with lines lw 2 lc rgb '#0060c0' title 'camera', \\\n"
+        << "  " << keys << " using 1:2 with points pt 7 ps 1 lc rgb '#d00000' title 'key poses', \\\n"
+        << "  " << keys << " using 1:2:($5*4):($6*4) with vectors lc rgb '#d00000' notitle, \\\n"
+        << "  " << keys << " using 1:2:(sprintf('%d',$4)) with labels offset 0,-1 font ',8' notitle\n";
+    }
+    s
+      // time series
+      << "reset\nset terminal pngcairo size 1000,600 noenhanced\nset grid\nset xlabel 'iteration'\n" << arrows
+      << "set output " << png("translation.png") << "\n"
+      << "set title " << title("camera translation w.r.t. the last key view psi_N") << "\nset ylabel '[m]'\n"
+      << "plot " << traj << " u 1:5 w l lw 2 t 't_x', '' u 1:6 w l lw 2 t 't_y', '' u 1:7 w l lw 2 t 't_z'\n"
+      << "set output " << png("thetau.png") << "\n"
+      << "set title " << title("theta-u of R_N^T R_c") << "\nset ylabel '[deg]'\n"
+      << "plot " << traj << " u 1:8 w l lw 2 t 'thetau_x', '' u 1:9 w l lw 2 t 'thetau_y', '' u 1:10 w l lw 2 t 'thetau_z'\n"
+      << "set output " << png("velocity.png") << "\n"
+      << "set title " << title("camera velocity (dashed: interest-set changes)") << "\nset ylabel '[m/s], [rad/s]'\n"
+      << "plot " << traj << " u 1:11 w l t 'v_x', '' u 1:12 w l t 'v_y', '' u 1:13 w l t 'v_z', "
+      << "'' u 1:14 w l t 'w_x', '' u 1:15 w l t 'w_y', '' u 1:16 w l t 'w_z'\n"
+      << "unset output\n";  // closes the last PNG before gnuplot exits
+  });
+  const std::string log = (data / "gnuplot.log").string();
+  const int rc = run_program({"gnuplot", "plots.gp"}, data.string(), log);
+  if (rc == 127)
+    throw ScenarioError("plots: gnuplot could not be run (not installed?), see " + log +
+                        " (--no-plots to skip the plots)");
+  if (rc != 0)
+    throw ScenarioError("plots: gnuplot failed (exit " + std::to_string(rc) + "), see " + log);
+  for (const char* f : kPlotFiles) {
+    std::error_code ec;
+    const auto size = fs::file_size(dir / f, ec);
+    if (ec || size == 0)
+      throw ScenarioError("plots: gnuplot did not write " + (dir / f).string() + ", see " + log);
   }
-  s
-    // time series
-    << "reset\nset terminal pngcairo size 1000,600 noenhanced\nset grid\nset xlabel 'iteration'\n" << arrows
-    << "set output '" << o << "/translation.png'\n"
-    << "set title '" << title << ": camera translation w.r.t. the last key view psi_N'\nset ylabel '[m]'\n"
-    << "plot '" << d << "/traj.dat' u 1:5 w l lw 2 t 't_x', '' u 1:6 w l lw 2 t 't_y', '' u 1:7 w l lw 2 t 't_z'\n"
-    << "set output '" << o << "/thetau.png'\n"
-    << "set title '" << title << ": theta-u of R_N^T R_c'\nset ylabel '[deg]'\n"
-    << "plot '" << d << "/traj.dat' u 1:8 w l lw 2 t 'thetau_x', '' u 1:9 w l lw 2 t 'thetau_y', '' u 1:10 w l lw 2 t 'thetau_z'\n"
-    << "set output '" << o << "/velocity.png'\n"
-    << "set title '" << title << ": camera velocity (dashed: interest-set changes)'\nset ylabel '[m/s], [rad/s]'\n"
-    << "plot '" << d << "/traj.dat' u 1:11 w l t 'v_x', '' u 1:12 w l t 'v_y', '' u 1:13 w l t 'v_z', "
-    << "'' u 1:14 w l t 'w_x', '' u 1:15 w l t 'w_y', '' u 1:16 w l t 'w_z'\n";
-  s.close();
-  const std::string cmd = "gnuplot '" + (data / "plots.gp").string() + "' > '" + d + "/gnuplot.log' 2>&1";
-  if (std::system(cmd.c_str()) != 0 && !quiet)
-    std::cerr << "warning: gnuplot failed, see " << d << "/gnuplot.log\n";
 }
 
 }  // namespace
 
 void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir_s, bool plots, bool quiet) {
+  (void)quiet;  // a failed write or plot is an error, reported whatever the verbosity
   namespace fs = std::filesystem;
   const fs::path dir(dir_s);
   fs::create_directories(dir);
-  write_trajectory_csv(r, (dir / "trajectory.csv").string());
-  std::ofstream(dir / "summary.json") << summary_json(r);
-  if (!plots) return;
-  if (!have_gnuplot()) {
-    std::cerr << "warning: gnuplot not found: plots skipped\n";
-    return;
+  // The PNGs of an earlier run in this directory would pass for this run's if the plot fails.
+  for (const char* f : kPlotFiles) {
+    std::error_code ec;
+    fs::remove(dir / f, ec);
+    if (ec) throw ScenarioError("cannot remove the old " + (dir / f).string() + ": " + ec.message());
   }
-  write_plots(sc, r, dir, quiet);
+  write_trajectory_csv(r, (dir / "trajectory.csv").string());
+  write_file_checked((dir / "summary.json").string(), [&r](std::ostream& f) { f << summary_json(r); });
+  if (plots) write_plots(sc, r, dir);
 }
 
 }  // namespace vmnav::sim

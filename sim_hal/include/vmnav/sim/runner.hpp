@@ -7,6 +7,7 @@
 #pragma once
 
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -54,7 +55,11 @@ struct RunSummary {
   std::vector<int> replan_ticks;
   int occluded_ticks{0};                ///< ticks with an occlusion window active
   Real initial_m0_visible_fraction{0};
-  Real sim_time_s{0};
+  Real sim_time_s{0};                   ///< time of the last simulated tick (last CSV row)
+  /// Visible points that did not fit the tracked frame (kMaxTrackedPoints), summed over the
+  /// run, and the ticks that lost some: the navigator never saw them.
+  int points_dropped_frame_full{0};
+  int ticks_with_dropped_points{0};
 };
 
 struct RunOptions {
@@ -82,10 +87,28 @@ struct RunResult {
 /// Renders the path, builds the controller and robot, runs the loop. Throws ScenarioError.
 RunResult run_scenario(const Scenario& sc, const RenderedPath& path, const RunOptions& opt);
 
-/// trajectory.csv, summary.json; plots (gnuplot) when `plots` and gnuplot is found.
+/// trajectory.csv, summary.json and, when `plots`, the PNGs (gnuplot). Throws ScenarioError
+/// when a file cannot be written or a plot fails (gnuplot missing or failing, a PNG not made);
+/// the PNGs of an earlier run in `dir` are deleted first, so none is left stale.
 void write_trajectory_csv(const RunResult& r, const std::string& file);
 std::string summary_json(const RunResult& r);
 void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir, bool plots,
                    bool quiet);
+
+/// Writes what `body` puts on the stream to `file`, then flushes and closes it. Throws
+/// ScenarioError naming the file if it cannot be opened or any write failed (disk full, a
+/// directory in the way): an output is never lost silently.
+void write_file_checked(const std::string& file, const std::function<void(std::ostream&)>& body);
+
+/// Runs argv[0] (searched on PATH) with these arguments, without a shell (nothing in them is
+/// interpreted), in directory `cwd` (empty: the current one), stdout and stderr to `log_file`
+/// (empty: /dev/null). Returns its exit status; 127 if it could not be started, 128 + signal
+/// if it was killed.
+int run_program(const std::vector<std::string>& argv, const std::string& cwd,
+                const std::string& log_file);
+
+/// `s` as a gnuplot single-quoted string literal (a ' is written ''). Throws ScenarioError on a
+/// line break, which would end the gnuplot command inside the string.
+std::string gnuplot_quote(const std::string& s);
 
 }  // namespace vmnav::sim

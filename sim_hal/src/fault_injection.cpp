@@ -1,6 +1,7 @@
 // Failure injection of the simulated hardware. See fault_injection.hpp.
 #include "vmnav/sim/fault_injection.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -26,7 +27,29 @@ Real uniform01(std::mt19937_64& rng) {
   return static_cast<Real>(rng() >> 11) * (1.0 / 9007199254740992.0);  // 53 bits
 }
 
+// a + b for a time and a non-negative latency, saturated (a delay of 1e300 s: never due).
+hal::Nanoseconds add_ns(hal::Nanoseconds a, hal::Nanoseconds b) {
+  return b > std::numeric_limits<hal::Nanoseconds>::max() - a ? std::numeric_limits<hal::Nanoseconds>::max() : a + b;
+}
+
 }  // namespace
+
+hal::Nanoseconds seconds_to_ns(Real seconds) {
+  const Real ns = seconds * 1e9;
+  // llround is undefined beyond the int64 range (9.22e18 ns): saturate first.
+  if (!(ns < 9.2e18)) return std::numeric_limits<hal::Nanoseconds>::max();
+  if (ns <= -9.2e18) return std::numeric_limits<hal::Nanoseconds>::min();
+  return static_cast<hal::Nanoseconds>(std::llround(ns));
+}
+
+bool in_window(hal::Nanoseconds t, Real start_s, Real duration_s) {
+  const hal::Nanoseconds start = seconds_to_ns(start_s);
+  if (t < start) return false;
+  if (duration_s <= 0) return true;  // until the end
+  // t - start in unsigned: exact for t >= start, whatever their signs.
+  return static_cast<std::uint64_t>(t) - static_cast<std::uint64_t>(start) <
+         static_cast<std::uint64_t>(seconds_to_ns(duration_s));
+}
 
 const char* to_string(FailureType t) {
   for (const TypeName& n : kTypeNames)
@@ -44,9 +67,9 @@ bool failure_type_from_string(const char* name, FailureType& out) {
   return false;
 }
 
-const FailureWindow* active_window(const std::vector<FailureWindow>& windows, Real t) {
+const FailureWindow* active_window_ns(const std::vector<FailureWindow>& windows, hal::Nanoseconds t) {
   for (const FailureWindow& w : windows)
-    if (w.active(t)) return &w;
+    if (w.active_ns(t)) return &w;
   return nullptr;
 }
 
@@ -57,12 +80,12 @@ hal::FeatureResult FaultyFeatureSource::poll(TrackedFrame& frame, hal::Nanosecon
   const hal::FeatureResult r = inner_.poll(f, c);
   const bool got = r == hal::FeatureResult::NewFrame;
   if (got) ++counters_.frames_in;
-  const FailureWindow* w = active_window(windows_, t_);
+  const FailureWindow* w = active_window_ns(windows_, t_);
   const FailureType type = w != nullptr ? w->type : FailureType::Ok;
   if (type == FailureType::Delayed) {
     if (got) {
       ++counters_.frames_delayed;
-      delayed_.push_back({f, c, t_ + w->delay_s});
+      delayed_.push_back({f, c, add_ns(t_, seconds_to_ns(w->delay_s))});
     }
     // The newest frame that is due (FeatureSource: older pending frames are dropped).
     bool due = false;
@@ -123,10 +146,11 @@ hal::FeatureResult FaultyFeatureSource::poll(TrackedFrame& frame, hal::Nanosecon
       break;
     }
     case FailureType::Slow:
-      if (t_ - last_slow_delivery_ < w->period_s) {
+      if (has_slow_delivery_ && t_ - last_slow_delivery_ < seconds_to_ns(w->period_s)) {
         ++counters_.frames_dropped;
         return hal::FeatureResult::NoNewFrame;
       }
+      has_slow_delivery_ = true;
       last_slow_delivery_ = t_;
       break;
     case FailureType::Delayed:  // handled above
@@ -148,7 +172,7 @@ hal::FeatureResult FaultyFeatureSource::poll(TrackedFrame& frame, hal::Nanosecon
 }
 
 // ---------------------------------------------------------------------------------------------
-void FaultyCanPort::set_time(Real t) {
+void FaultyCanPort::set_time_ns(hal::Nanoseconds t) {
   t_ = t;
   // Delayed frames reach the bus when due (the deadline was checked when they were sent).
   while (!delayed_.empty() && delayed_.front().deliver_at <= t_) {
@@ -164,7 +188,7 @@ std::uint32_t FaultyCanPort::slot_of(std::uint32_t id) const {
 }
 
 hal::CanSendResult FaultyCanPort::send(const hal::CanFrame& frame, hal::Nanoseconds deadline) {
-  const FailureWindow* w = active_window(windows_, t_);
+  const FailureWindow* w = active_window_ns(windows_, t_);
   const FailureType type = w != nullptr ? w->type : FailureType::Ok;
   const std::uint32_t slot = slot_of(frame.id);
   const bool ours = slot < 3;
@@ -199,14 +223,15 @@ hal::CanSendResult FaultyCanPort::send(const hal::CanFrame& frame, hal::Nanoseco
       }
       break;
     case FailureType::Slow:
-      if (t_ - last_slow_send_ < w->period_s) {
+      if (has_slow_send_ && t_ - last_slow_send_ < seconds_to_ns(w->period_s)) {
         ++counters_.can_refused;
         return hal::CanSendResult::WouldBlock;
       }
+      has_slow_send_ = true;
       last_slow_send_ = t_;
       break;
     case FailureType::Delayed:
-      delayed_.push_back({f, deadline, t_ + w->delay_s});
+      delayed_.push_back({f, deadline, add_ns(t_, seconds_to_ns(w->delay_s))});
       return hal::CanSendResult::Ok;
     case FailureType::Intermittent:
       if (uniform01(rng_) < w->rate) {
@@ -223,7 +248,7 @@ hal::CanReceiveResult FaultyCanPort::receive(hal::CanFrame& frame, hal::Nanoseco
 }
 
 hal::CanBusState FaultyCanPort::bus_state() const {
-  const FailureWindow* w = active_window(windows_, t_);
+  const FailureWindow* w = active_window_ns(windows_, t_);
   if (w != nullptr && w->type == FailureType::Off) return hal::CanBusState::Down;
   if (w != nullptr && w->type == FailureType::BusOff) return hal::CanBusState::BusOff;
   return inner_.bus_state();

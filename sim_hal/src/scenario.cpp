@@ -5,6 +5,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -292,9 +293,14 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
 
 KeypointModel parse_keypoint_model(const json& j, const std::string& path, KeypointModel m) {
   Obj o(j, path);
-  const long long seed = o.integer("seed", static_cast<long long>(m.seed & 0x7FFFFFFFFFFFll));
-  if (seed < 0) o.fail_key("seed", "must be >= 0");
-  m.seed = static_cast<std::uint64_t>(seed);
+  // Without "seed" the given model's seed is kept whole ("query" = "keypoints"); it used to pass
+  // through a 47-bit mask, so a query section without a seed changed the seed above 2^47.
+  // Range: [0, 2^63 - 1], larger values refused by integer() ("out of range").
+  if (o.has("seed")) {
+    const long long seed = o.integer("seed", 0);
+    if (seed < 0) o.fail_key("seed", "must be >= 0");
+    m.seed = static_cast<std::uint64_t>(seed);
+  }
   m.flipped_bits = o.int32("flipped_bits", m.flipped_bits);
   m.random_fraction = o.num("random_fraction", m.random_fraction);
   m.swapped_fraction = o.num("swapped_fraction", m.swapped_fraction);
@@ -424,10 +430,58 @@ FaultPlan parse_faults(const json& j, const std::string& path) {
   return plan;
 }
 
+// nlohmann::json keeps the last of two equal keys in an object, silently dropping the first
+// value: refused instead (strict parsing). Follows the parser's events to name the object's path
+// as Obj does ("scenario.simulation", "scenario.scene.planes[2]").
+class DuplicateKeyCheck {
+ public:
+  bool operator()(json::parse_event_t event, const json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start: levels_.push_back({true, child_path(), {}, {}, 0}); break;
+      case json::parse_event_t::array_start: levels_.push_back({false, child_path(), {}, {}, 0}); break;
+      case json::parse_event_t::key: {
+        Level& l = levels_.back();
+        l.key = parsed.get<std::string>();
+        if (!l.keys.insert(l.key).second)
+          throw ScenarioError(l.path + ": key '" + l.key + "' given twice (each key at most once per object)");
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        levels_.pop_back();
+        element_done();
+        break;
+      case json::parse_event_t::value: element_done(); break;
+    }
+    return true;  // keep everything: the tree is the one json::parse builds without a callback
+  }
+
+ private:
+  struct Level {
+    bool object;
+    std::string path;
+    std::set<std::string> keys;  // object: the keys seen so far
+    std::string key;             // object: the key of the value being parsed
+    std::size_t index;           // array: the index of the element being parsed
+  };
+  std::string child_path() const {
+    if (levels_.empty()) return "scenario";
+    const Level& p = levels_.back();
+    return p.object ? p.path + "." + p.key : p.path + "[" + std::to_string(p.index) + "]";
+  }
+  void element_done() {
+    if (!levels_.empty() && !levels_.back().object) ++levels_.back().index;
+  }
+  std::vector<Level> levels_;
+};
+
 Scenario parse_scenario_unguarded(const std::string& json_text, const std::string& source_name) {
   json root;
   try {
-    root = json::parse(json_text);
+    DuplicateKeyCheck dup;
+    root = json::parse(json_text, [&dup](int /*depth*/, json::parse_event_t e, json& parsed) {
+      return dup(e, parsed);
+    });
   } catch (const json::parse_error& e) {
     throw ScenarioError(source_name + ": JSON syntax error: " + e.what());
   } catch (const json::exception& e) {  // e.g. out_of_range.406: a number like 1e400

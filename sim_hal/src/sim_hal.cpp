@@ -6,9 +6,8 @@
 
 namespace vmnav::sim {
 
-hal::Nanoseconds to_nanoseconds(Real seconds) {
-  return static_cast<hal::Nanoseconds>(std::llround(seconds * 1e9));
-}
+// One rounding rule for the clock and the fault windows (fault_injection.hpp).
+hal::Nanoseconds to_nanoseconds(Real seconds) { return seconds_to_ns(seconds); }
 
 hal::SleepResult SimClock::sleep_until(hal::Nanoseconds wake_at) {
   set(wake_at);
@@ -91,9 +90,12 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
 }
 
 NavOutput HalController::step(const TrackedFrame& frame, Real t) {
+  // Every fault decision on the tick's time in whole nanoseconds (fault_injection.hpp:
+  // tick * dt in floating point can fall just short of a window's start).
+  const hal::Nanoseconds now = to_nanoseconds(t);
   // Clock jumps: the controller's clock (the camera's stamps, the release times) steps; the
   // robot's receiver keeps the simulation's time.
-  while (next_jump_ < faults_.clock_jumps.size() && faults_.clock_jumps[next_jump_].at_s <= t) {
+  while (next_jump_ < faults_.clock_jumps.size() && to_nanoseconds(faults_.clock_jumps[next_jump_].at_s) <= now) {
     clock_offset_s_ += faults_.clock_jumps[next_jump_].jump_s;
     ++next_jump_;
     ++injection_.clock_jumps;
@@ -101,14 +103,13 @@ NavOutput HalController::step(const TrackedFrame& frame, Real t) {
   // Tick delays: this tick starts late (the frame was taken on time).
   Real delay = 0;
   for (const TickDelay& d : faults_.tick_delays)
-    if (d.active(t) && d.delay_s > delay) delay = d.delay_s;
+    if (d.active_ns(now) && d.delay_s > delay) delay = d.delay_s;
   if (delay > 0) ++injection_.delayed_ticks;
-  const hal::Nanoseconds now = to_nanoseconds(t);
   const hal::Nanoseconds release = to_nanoseconds(t + clock_offset_s_);
   clock_.set(release);
   camera_.publish(frame, release);
-  source_->set_time(t);
-  port_->set_time(t);
+  source_->set_time_ns(now);
+  port_->set_time_ns(now);
   hal::TickContext ctx;
   ctx.tick = tick_++;
   ctx.release = release;
@@ -121,7 +122,7 @@ NavOutput HalController::step(const TrackedFrame& frame, Real t) {
   task_->update(ctx);
   task_->write(ctx);
   // The executive's rule: a tick still running at the next release is an overrun.
-  if (delay >= static_cast<Real>(period_) * 1e-9) ++overruns_;
+  if (to_nanoseconds(delay) >= period_) ++overruns_;  // in ns: as the executive compares
   // The robot's side of the bus: every frame through the reference receiver, on its own clock.
   hal::CanFrame f;
   hal::Nanoseconds rx = 0;

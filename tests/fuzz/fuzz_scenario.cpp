@@ -16,7 +16,8 @@
 //   - controller: p in (0, 1), select_fraction in (0, 1], robust_iterations in [1, 1000],
 //     min_visible_points, lost_ticks_to_fault, resume_good_ticks, final_converged_ticks >= 1;
 //   - memory: between in [0, 10], min_edge_matches >= 8, min_edge_share in [0, 1],
-//     max_replans >= 0, flipped_bits in [0, 64];
+//     max_replans >= 0, flipped_bits in [0, 64]; without a "query" section the query model is
+//     the keypoints model, seed included (it was cut to 47 bits);
 //   - the parse is deterministic: parsing the same text again gives the same points.
 #include <cmath>
 #include <cstddef>
@@ -24,6 +25,8 @@
 #include <cstring>
 #include <set>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "fuzz_check.hpp"
 #include "vmnav/sim/scenario.hpp"
@@ -102,6 +105,12 @@ void check(const Scenario& sc, const std::string& text) {
     for (const Pose& p : m.extra_views) check_pose(p);
     check_model(m.keypoints);
     check_model(m.query);
+    if (!nlohmann::json::parse(text).at("memory").contains("query")) {  // parsed above: valid JSON
+      VMNAV_FUZZ_CHECK(m.query.seed == m.keypoints.seed && m.query.flipped_bits == m.keypoints.flipped_bits);
+      VMNAV_FUZZ_CHECK(m.query.random_fraction == m.keypoints.random_fraction &&
+                       m.query.swapped_fraction == m.keypoints.swapped_fraction &&
+                       m.query.pixel_noise_px == m.keypoints.pixel_noise_px);
+    }
   }
 
   // Deterministic: the same text gives the same scene.

@@ -210,3 +210,122 @@ TEST(FaultyCanPort, ActsOnTheConfiguredWireIds) {
   EXPECT_EQ(bus.sent[9].id, 0x300u);
   EXPECT_EQ(counters.can_frames_altered, 6u);
 }
+
+// Fault windows are decided on the tick's time in whole nanoseconds, [start, start + duration):
+// in floating point 11 * 0.03 = 0.32999999999999996 < 0.33 and the window below started one
+// tick late (only tick 12 dropped). The same for the other time decisions of the injectors.
+namespace {
+
+constexpr Real kDt = 0.03;
+
+TrackedFrame frame_of_tick(int tick) {
+  TrackedFrame f;
+  f.count = 1;
+  f.points[0].id = tick;
+  return f;
+}
+
+// The ticks 0..ticks-1 (t = tick * kDt) whose poll() delivers a frame, and which frame.
+std::vector<std::pair<int, int>> delivered(const std::vector<FailureWindow>& windows, int ticks) {
+  SimCamera camera;
+  InjectionCounters counters;
+  FaultyFeatureSource source(camera, windows, 1, counters);
+  std::vector<std::pair<int, int>> out;
+  for (int tick = 0; tick < ticks; ++tick) {
+    camera.publish(frame_of_tick(tick), to_nanoseconds(tick * kDt));
+    source.set_time(static_cast<Real>(tick) * kDt);
+    TrackedFrame f;
+    hal::Nanoseconds c = 0;
+    if (source.poll(f, c) == hal::FeatureResult::NewFrame) out.emplace_back(tick, f.points[0].id);
+  }
+  return out;
+}
+
+std::vector<int> missing_ticks(const std::vector<std::pair<int, int>>& got, int ticks) {
+  std::vector<int> missing;
+  std::size_t k = 0;
+  for (int tick = 0; tick < ticks; ++tick) {
+    if (k < got.size() && got[k].first == tick) ++k;
+    else missing.push_back(tick);
+  }
+  return missing;
+}
+
+}  // namespace
+
+TEST(FaultWindows, AWindowCoversTheTicksWhoseTimeIsInIt) {
+  const FailureWindow off{FailureType::Off, 0.33, 0.06};
+  EXPECT_TRUE(off.active(11 * kDt));   // 0.32999999999999996 s: 330 000 000 ns
+  EXPECT_TRUE(off.active(12 * kDt));
+  EXPECT_FALSE(off.active(13 * kDt));  // 0.39 s: the end is excluded
+  EXPECT_FALSE(off.active(10 * kDt));
+  EXPECT_EQ(missing_ticks(delivered({off}, 20), 20), (std::vector<int>{11, 12}));
+  const TickDelay d{0.33, 0.06, 0.01};
+  EXPECT_TRUE(d.active(11 * kDt));
+  EXPECT_FALSE(d.active(13 * kDt));
+}
+
+// Slow: one frame per period_s exactly (0.2 s at 25 Hz: every 5th tick, 8.2 - 8.0 is
+// 0.1999999999999993 in floating point and took every 6th).
+TEST(FaultWindows, SlowDeliversOneFramePerPeriod) {
+  SimCamera camera;
+  InjectionCounters counters;
+  const std::vector<FailureWindow> windows = {{FailureType::Slow, 8.0, 2.0, 0.5, 0.2, 0.2}};
+  FaultyFeatureSource source(camera, windows, 1, counters);
+  std::vector<int> got;
+  for (int tick = 195; tick < 250; ++tick) {
+    camera.publish(frame_of_tick(tick), 0);
+    source.set_time(static_cast<Real>(tick) * 0.04);
+    TrackedFrame f;
+    hal::Nanoseconds c = 0;
+    if (source.poll(f, c) == hal::FeatureResult::NewFrame && tick >= 200) got.push_back(tick);
+  }
+  EXPECT_EQ(got, (std::vector<int>{200, 205, 210, 215, 220, 225, 230, 235, 240, 245}));
+}
+
+// Delayed: every frame delay_s late, i.e. 0.15 s = 5 ticks later, none dropped on the way.
+TEST(FaultWindows, DelayedFramesArriveAFixedNumberOfTicksLate) {
+  const std::vector<FailureWindow> windows = {{FailureType::Delayed, 0.3, 3.0, 0.5, 0.15, 0.2}};
+  const auto got = delivered(windows, 100);
+  for (const auto& [tick, frame] : got) {
+    if (tick >= 15) {
+      EXPECT_EQ(tick - frame, 5) << "tick " << tick;
+    }
+  }
+  EXPECT_EQ(missing_ticks(got, 100), (std::vector<int>{10, 11, 12, 13, 14}));
+}
+
+// Through HalController: the camera, CAN port and tick-delay windows and the clock jumps act on
+// the tick whose time (in ns) reaches them; a tick delay of one period is an overrun.
+TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
+  const auto path = std::make_unique<ImagePath>();
+  FaultPlan plan;
+  plan.feature_source.push_back({FailureType::Off, 0.33, 0.06});
+  plan.can_port.push_back({FailureType::Off, 0.33, 0.06});
+  plan.tick_delays.push_back({0.33, 0.06, 0.01});
+  plan.clock_jumps.push_back({0.33, 1.0});
+  HalController hc(*path, NavigatorParams{}, kDt, /*must_load=*/false, plan);
+  std::vector<int> dropped, refused, delayed;
+  for (int tick = 0; tick < 20; ++tick) {
+    const InjectionCounters before = hc.injection();
+    hc.step(frame_of_tick(tick), static_cast<Real>(tick) * kDt);
+    const InjectionCounters& after = hc.injection();
+    if (after.frames_dropped > before.frames_dropped) dropped.push_back(tick);
+    if (after.can_refused > before.can_refused) refused.push_back(tick);
+    if (after.delayed_ticks > before.delayed_ticks) delayed.push_back(tick);
+    if (after.clock_jumps > before.clock_jumps) {
+      EXPECT_EQ(tick, 11);
+    }
+  }
+  EXPECT_EQ(dropped, (std::vector<int>{11, 12}));
+  EXPECT_EQ(refused, (std::vector<int>{11, 12}));
+  EXPECT_EQ(delayed, (std::vector<int>{11, 12}));
+  EXPECT_EQ(hc.injection().clock_jumps, 1u);
+
+  // delay_s = dt: each tick of the window overruns, a streak of 3 reports OverrunStreak.
+  FaultPlan late;
+  late.tick_delays.push_back({0.3, 0.3, kDt});
+  HalController hl(*path, NavigatorParams{}, kDt, false, late);
+  for (int tick = 0; tick < 30; ++tick) hl.step(frame_of_tick(tick), static_cast<Real>(tick) * kDt);
+  EXPECT_GE(hl.task().counters().overrun_faults, 1u);
+}

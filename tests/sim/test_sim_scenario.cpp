@@ -249,3 +249,62 @@ TEST(SimScenario, FaultsBlockIsParsedStrictly) {
   EXPECT_NE(bad(R"({"tick_delays": [{"start_s": 1}]})").find("delay_s: missing"), std::string::npos);
   EXPECT_NE(bad(R"({"clock_jumps": {}})").find("must be an array"), std::string::npos);
 }
+
+// A key given twice in one object is an error naming the key and the object (nlohmann::json
+// keeps the last one: "max_iterations": 5 then 4000 ran 4000, the 5 silently lost).
+TEST(SimScenario, DuplicateKeysAreRefusedWithTheirPath) {
+  const std::string text = read(scenario_file(kFiles[0]));
+  auto with = [&](const std::string& anchor, const std::string& insert) {
+    std::string t = text;
+    const std::size_t at = t.find(anchor);
+    EXPECT_NE(at, std::string::npos) << anchor;
+    t.insert(at + anchor.size(), insert);
+    return error_of(t);
+  };
+  {  // nested
+    const std::string e = with("\"simulation\": {", "\"max_iterations\": 5, ");
+    EXPECT_NE(e.find("scenario.simulation: key 'max_iterations' given twice"), std::string::npos) << e;
+  }
+  {  // top level
+    const std::string e = with("{", "\"name\": \"first\", ");
+    EXPECT_NE(e.find("scenario: key 'name' given twice"), std::string::npos) << e;
+  }
+  {  // in an array element: the path names the element
+    const std::string e = with("\"planes\": [\n      {", "\"name\": \"again\", ");
+    EXPECT_NE(e.find("scenario.scene.planes[0]: key 'name' given twice"), std::string::npos) << e;
+  }
+  {  // the third key pose (elements holding arrays and objects before it): the index is right
+    std::string t = text;
+    std::size_t at = t.find("\"key_poses\"");
+    for (int k = 0; k < 3; ++k) at = t.find("\"position\"", at + 1);
+    ASSERT_NE(at, std::string::npos);
+    t.insert(at, "\"position\": [0, 0, 0], ");
+    const std::string e = error_of(t);
+    EXPECT_NE(e.find("scenario.path.key_poses[2]: key 'position' given twice"), std::string::npos) << e;
+  }
+  // The same key in different objects is fine: every provided scenario parses.
+  for (const char* f : kFiles) EXPECT_EQ(error_of(read(scenario_file(f))), "") << f;
+}
+
+// memory.query defaults to memory.keypoints, whole: a "query" section without "seed" keeps the
+// keypoints' seed (it was cut to 47 bits, and exp1 with seed 2^50 + 5 no longer localized).
+TEST(SimScenario, QueryWithoutSeedKeepsTheKeypointsSeed) {
+  nlohmann::json j = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  const std::uint64_t big = (1ull << 50) + 5;
+  j["memory"]["keypoints"]["seed"] = big;
+  const Scenario without = parse_scenario(j.dump(), "test");
+  j["memory"]["query"] = nlohmann::json::parse(R"({"flipped_bits": 8})");  // the value it had
+  const Scenario with = parse_scenario(j.dump(), "test");
+  EXPECT_EQ(without.memory.keypoints.seed, big);
+  EXPECT_EQ(without.memory.query.seed, big);
+  EXPECT_EQ(with.memory.query.seed, without.memory.query.seed);
+  EXPECT_EQ(with.memory.query.flipped_bits, without.memory.query.flipped_bits);
+  j["memory"]["query"]["seed"] = 3;  // given: used
+  EXPECT_EQ(parse_scenario(j.dump(), "test").memory.query.seed, 3u);
+  // The range is [0, 2^63 - 1]: beyond it an error, not a truncated seed.
+  j["memory"]["query"]["seed"] = 1ull << 63;
+  const std::string e = error_of(j.dump());
+  EXPECT_NE(e.find("scenario.memory.query.seed: out of range"), std::string::npos) << e;
+  j["memory"]["query"]["seed"] = -1;
+  EXPECT_NE(error_of(j.dump()).find("scenario.memory.query.seed: must be >= 0"), std::string::npos);
+}

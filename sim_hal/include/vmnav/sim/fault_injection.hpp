@@ -16,6 +16,7 @@
 
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/hal/can_port.hpp"
+#include "vmnav/hal/clock.hpp"
 #include "vmnav/hal/feature_source.hpp"
 #include "vmnav/wire/wire_format.hpp"
 
@@ -34,6 +35,17 @@ enum class FailureType : std::uint8_t {
   BusOff,        ///< CAN port only: the controller is bus-off (sends refused as BusOff)
 };
 
+/// Seconds -> nanoseconds, rounded to the nearest (saturated beyond the int64 range, about
+/// 292 years). Every time decision of the injectors is taken on such integers: tick * dt in
+/// floating point lands a hair below the boundary (11 * 0.03 = 0.32999999999999996 < 0.33)
+/// and a window would start one tick late.
+hal::Nanoseconds seconds_to_ns(Real seconds);
+
+/// The window [start, start + duration) in nanoseconds, each rounded by seconds_to_ns();
+/// duration 0 (or less): until the end. A tick is in it when its time (tick * dt, rounded to
+/// the nanosecond) is: with dt 0.03, start 0.33 and duration 0.06, ticks 11 and 12.
+bool in_window(hal::Nanoseconds t, Real start_s, Real duration_s);
+
 const char* to_string(FailureType t);
 /// "ok", "off", ... "bus_off" -> type; false if unknown.
 bool failure_type_from_string(const char* name, FailureType& out);
@@ -45,17 +57,19 @@ struct FailureWindow {
   Real rate{0.5};        ///< Intermittent: probability an item is lost [0, 1]
   Real delay_s{0.2};     ///< Delayed: latency [s]
   Real period_s{0.2};    ///< Slow: one item per this period [s]
-  bool active(Real t) const { return t >= start_s && (duration_s <= 0 || t < start_s + duration_s); }
+  bool active_ns(hal::Nanoseconds t) const { return in_window(t, start_s, duration_s); }
+  bool active(Real t) const { return active_ns(seconds_to_ns(t)); }
 };
 
 struct TickDelay {
   Real start_s{0}, duration_s{0};  ///< window (duration 0: until the end)
   Real delay_s{0};                 ///< every tick in the window starts this late [s]
-  bool active(Real t) const { return t >= start_s && (duration_s <= 0 || t < start_s + duration_s); }
+  bool active_ns(hal::Nanoseconds t) const { return in_window(t, start_s, duration_s); }
+  bool active(Real t) const { return active_ns(seconds_to_ns(t)); }
 };
 
 struct ClockJump {
-  Real at_s{0};    ///< simulation time of the jump [s]
+  Real at_s{0};    ///< simulation time of the jump [s]: the first tick at or after it (ns)
   Real jump_s{0};  ///< the controller's clock steps by this (negative: back) [s]
 };
 
@@ -70,8 +84,8 @@ struct FaultPlan {
   }
 };
 
-/// The first window of `windows` active at t (Ok if none).
-const FailureWindow* active_window(const std::vector<FailureWindow>& windows, Real t);
+/// The first window of `windows` active at t [ns] (nullptr if none).
+const FailureWindow* active_window_ns(const std::vector<FailureWindow>& windows, hal::Nanoseconds t);
 
 struct InjectionCounters {
   std::uint64_t frames_in{0};        ///< frames the camera produced
@@ -86,29 +100,31 @@ struct InjectionCounters {
 };
 
 /// A hal::FeatureSource in front of another one, failing as the plan's feature_source windows
-/// say. set_time() before each poll(): the simulation's (true) time.
+/// say. set_time() before each poll(): the simulation's (true) time (decisions in whole ns).
 class FaultyFeatureSource final : public hal::FeatureSource {
  public:
   FaultyFeatureSource(hal::FeatureSource& inner, const std::vector<FailureWindow>& windows, std::uint64_t seed,
                       InjectionCounters& counters)
       : inner_(inner), windows_(windows), rng_(seed), counters_(counters) {}
-  void set_time(Real t) { t_ = t; }
+  void set_time_ns(hal::Nanoseconds t) { t_ = t; }
+  void set_time(Real t) { set_time_ns(seconds_to_ns(t)); }
   hal::FeatureResult poll(TrackedFrame& frame, hal::Nanoseconds& capture_time) override;
 
  private:
   struct Pending {
     TrackedFrame frame;
     hal::Nanoseconds capture_time;
-    Real deliver_at;
+    hal::Nanoseconds deliver_at;
   };
   hal::FeatureSource& inner_;
   const std::vector<FailureWindow>& windows_;
   std::mt19937_64 rng_;
   InjectionCounters& counters_;
-  Real t_{0};
+  hal::Nanoseconds t_{0};
   TrackedFrame last_good_{};
   bool has_last_good_{false};
-  Real last_slow_delivery_{-1e300};
+  bool has_slow_delivery_{false};  ///< Slow: a frame was delivered (at last_slow_delivery_)
+  hal::Nanoseconds last_slow_delivery_{0};
   std::deque<Pending> delayed_;
 };
 
@@ -121,7 +137,8 @@ class FaultyCanPort final : public hal::CanPort {
                 InjectionCounters& counters, const wire::WireConfig& ids = wire::WireConfig{})
       : inner_(inner), windows_(windows), rng_(seed), counters_(counters),
         ids_{ids.linear_id, ids.angular_id, ids.status_id} {}
-  void set_time(Real t);
+  void set_time_ns(hal::Nanoseconds t);
+  void set_time(Real t) { set_time_ns(seconds_to_ns(t)); }
   hal::CanSendResult send(const hal::CanFrame& frame, hal::Nanoseconds deadline) override;
   hal::CanReceiveResult receive(hal::CanFrame& frame, hal::Nanoseconds& rx_time) override;
   hal::CanBusState bus_state() const override;
@@ -131,19 +148,20 @@ class FaultyCanPort final : public hal::CanPort {
   struct Pending {
     hal::CanFrame frame;
     hal::Nanoseconds deadline;
-    Real deliver_at;
+    hal::Nanoseconds deliver_at;
   };
   hal::CanPort& inner_;
   const std::vector<FailureWindow>& windows_;
   std::mt19937_64 rng_;
   InjectionCounters& counters_;
-  Real t_{0};
+  hal::Nanoseconds t_{0};
   /// 0, 1, 2 for the linear, angular and status ids; 3 for any other frame.
   std::uint32_t slot_of(std::uint32_t id) const;
   std::uint32_t ids_[3];
   hal::CanFrame stuck_[3]{};          ///< the last frame of each of the three ids before Stuck
   bool has_stuck_[3]{false, false, false};
-  Real last_slow_send_{-1e300};
+  bool has_slow_send_{false};  ///< Slow: a frame was sent (at last_slow_send_)
+  hal::Nanoseconds last_slow_send_{0};
   std::deque<Pending> delayed_;
 };
 

@@ -553,7 +553,7 @@ int main(int argc, char** argv) {
   (void)std::fprintf(stderr, "output: %llu ticks, %llu complete, %llu cut short; %llu sent as zero by the guard "
                      "(non-finite %llu, out-of-range %llu, no-input %llu, stopped %llu)\n",
                      static_cast<unsigned long long>(sc.ticks), static_cast<unsigned long long>(sc.complete_ticks),
-                     static_cast<unsigned long long>(sc.incomplete_ticks), static_cast<unsigned long long>(sc.guarded_ticks),
+                     static_cast<unsigned long long>(sc.incomplete_ticks), static_cast<unsigned long long>(sc.guarded_ticks()),
                      static_cast<unsigned long long>(sc.guard_non_finite),
                      static_cast<unsigned long long>(sc.guard_out_of_range),
                      static_cast<unsigned long long>(sc.guard_no_input), static_cast<unsigned long long>(sc.guard_stopped));

@@ -14,7 +14,6 @@ SinkResult CanVelocitySink::write(const Vec6& v, const wire::StatusReport& repor
     case wire::OutputGuard::NoInput: ++counters_.guard_no_input; break;
     case wire::OutputGuard::Stopped: ++counters_.guard_stopped; break;
   }
-  if (last_.guard != wire::OutputGuard::None) ++counters_.guarded_ticks;
 
   const CanFrame* frames[3] = {&last_.linear, &last_.angular, &last_.status};
   for (int k = 0; k < 3; ++k) {

@@ -306,7 +306,7 @@ int cmd_run(Args& a) {
     std::filesystem::remove(out_dir + "/memory.png", ec);
   }
   const sim::RunResult r = sim::run_scenario(sc, rp, opt);
-  sim::write_outputs(sc, r, out_dir, plots, opt.quiet);
+  sim::write_outputs(sc, r, out_dir, plots);
   if (recorder) {
     recorder->save(record_file);
     std::printf("golden replay: %u ticks, run hash %016llx, written to %s\n", recorder->ticks(),

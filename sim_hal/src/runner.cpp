@@ -504,8 +504,7 @@ void write_plots(const Scenario& sc, const RunResult& r, const std::filesystem::
 
 }  // namespace
 
-void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir_s, bool plots, bool quiet) {
-  (void)quiet;  // a failed write or plot is an error, reported whatever the verbosity
+void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir_s, bool plots) {
   namespace fs = std::filesystem;
   const fs::path dir(dir_s);
   fs::create_directories(dir);

@@ -686,7 +686,7 @@ TEST(CanVelocitySink, GuardedTicksAreCountedByReason) {
   EXPECT_EQ(c.guard_out_of_range, 2u);
   EXPECT_EQ(c.guard_no_input, 3u);
   EXPECT_EQ(c.guard_stopped, 4u);
-  EXPECT_EQ(c.guarded_ticks, 10u);
+  EXPECT_EQ(c.guarded_ticks(), 10u);
 }
 
 #ifdef VMNAV_FW_BIN

@@ -60,7 +60,7 @@ TEST(SimOutputs, WriteOutputsThrowsWhenTheSummaryCannotBeWritten) {
   const RunResult r = run_exp1_from_path(5);
   const fs::path dir = fresh_dir("summary_dir");
   fs::create_directories(dir / "summary.json");  // a directory in the way
-  EXPECT_THROW(write_outputs(sc, r, dir.string(), false, true), ScenarioError);
+  EXPECT_THROW(write_outputs(sc, r, dir.string(), false), ScenarioError);
 }
 
 TEST(SimOutputs, WriteOutputsThrowsWhenTheCsvIsLost) {
@@ -69,7 +69,7 @@ TEST(SimOutputs, WriteOutputsThrowsWhenTheCsvIsLost) {
   const RunResult r = run_exp1_from_path(50);
   const fs::path dir = fresh_dir("csv_full");
   fs::create_symlink("/dev/full", dir / "trajectory.csv");
-  EXPECT_THROW(write_outputs(sc, r, dir.string(), false, true), ScenarioError);
+  EXPECT_THROW(write_outputs(sc, r, dir.string(), false), ScenarioError);
 }
 
 TEST(SimOutputs, GnuplotQuoteDoublesApostrophesAndRefusesLineBreaks) {

@@ -96,7 +96,7 @@ TEST(SimRun, OutputsHaveTheDocumentedFields) {
   const RenderedPath rp = render_path(sc);
   const RunResult r = run_scenario(sc, rp, quiet("baseline", 120));
   const std::string dir = ::testing::TempDir() + "vmnav_sim_outputs";
-  write_outputs(sc, r, dir, /*plots=*/false, /*quiet=*/true);
+  write_outputs(sc, r, dir, /*plots=*/false);
   std::ifstream in(dir + "/summary.json");
   const nlohmann::json j = nlohmann::json::parse(in);
   for (const char* k : {"scenario", "converged", "iterations", "final_translation_error_m",

@@ -15,11 +15,15 @@ struct CanSinkCounters {
   std::uint64_t ticks{0};            ///< write() calls
   std::uint64_t complete_ticks{0};   ///< ticks whose three frames were all queued
   std::uint64_t incomplete_ticks{0}; ///< ticks cut short by a send failure
-  std::uint64_t guarded_ticks{0};    ///< ticks sent as zero by the guard (any reason), of which:
-  std::uint64_t guard_non_finite{0};   ///< ... the navigator's twist had a NaN or Inf
-  std::uint64_t guard_out_of_range{0}; ///< ... a component beyond max_linear / max_angular
-  std::uint64_t guard_no_input{0};     ///< ... forced: no feature frame for too long
-  std::uint64_t guard_stopped{0};      ///< ... forced: the program is stopping
+  // Ticks sent as zero by the guard, by reason:
+  std::uint64_t guard_non_finite{0};   ///< the navigator's twist had a NaN or Inf
+  std::uint64_t guard_out_of_range{0}; ///< a component beyond max_linear / max_angular
+  std::uint64_t guard_no_input{0};     ///< forced: no feature frame for too long
+  std::uint64_t guard_stopped{0};      ///< forced: the program is stopping
+  /// Ticks sent as zero by the guard, any reason.
+  std::uint64_t guarded_ticks() const {
+    return guard_non_finite + guard_out_of_range + guard_no_input + guard_stopped;
+  }
 };
 
 class CanVelocitySink final : public VelocitySink {

@@ -92,8 +92,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& path, const RunOp
 /// the PNGs of an earlier run in `dir` are deleted first, so none is left stale.
 void write_trajectory_csv(const RunResult& r, const std::string& file);
 std::string summary_json(const RunResult& r);
-void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir, bool plots,
-                   bool quiet);
+void write_outputs(const Scenario& sc, const RunResult& r, const std::string& dir, bool plots);
 
 /// Writes what `body` puts on the stream to `file`, then flushes and closes it. Throws
 /// ScenarioError naming the file if it cannot be opened or any write failed (disk full, a

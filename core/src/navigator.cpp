@@ -28,7 +28,8 @@ bool params_valid(const NavigatorParams& p) {
                         p.skip_scale_margin, p.final_ibvs_distance_m, p.transition_time_s,
                         p.outlier_threshold_px, p.max_frame_gap_s, p.final_pose_gain,
                         p.final_pose_gate_m, p.final_pose_gate_rad, p.final_position_tolerance_m,
-                        p.final_heading_tolerance_rad};
+                        p.final_heading_tolerance_rad, p.max_track_jump_px,
+                        p.max_image_speed_px_s, p.track_jump_fraction};
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
@@ -44,7 +45,8 @@ bool params_valid(const NavigatorParams& p) {
          p.final_ibvs_distance_m >= 0 && p.max_frame_gap_s >= 0 && p.frozen_frames_to_fault >= 0 &&
          p.final_pose_gain > 0 && p.final_pose_gain <= 1 && p.final_pose_gate_m > 0 &&
          p.final_pose_gate_rad > 0 && p.final_position_tolerance_m >= 0 &&
-         p.final_heading_tolerance_rad > 0 &&
+         p.final_heading_tolerance_rad > 0 && p.max_track_jump_px >= 0 &&
+         p.max_image_speed_px_s >= 0 && p.track_jump_fraction > 0 && p.track_jump_fraction <= 1 &&
          (p.final_servo == FinalServoKind::ImageBased ||
           (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw));
 }
@@ -243,6 +245,9 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   has_frame_hash_ = false;
   frozen_frames_ = 0;
   frozen_latched_ = false;
+  track_ref_count_ = 0;
+  track_motion_s_ = 0;
+  v_sent_ = Vec6::Zero();
   // compute_set_view() writes every field of a view before step() reads it: marking it empty
   // is enough (assigning SetView{} made a 3.6 kB temporary on the stack).
   view_.set = -1;
@@ -795,7 +800,30 @@ Status Navigator::refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_o
   return Status::Ok;
 }
 
+bool Navigator::tracks_jumped(const TrackedFrame& frame) const {
+  const Real allowed = params_.max_track_jump_px + params_.max_image_speed_px_s * track_motion_s_;
+  const Real allowed2 = allowed * allowed;
+  Count shared = 0;
+  Count jumped = 0;
+  for (Count k = 0; k < track_ref_count_; ++k) {
+    const Count c = find_tracked(track_ref_[k].id);
+    if (c < 0) continue;
+    ++shared;
+    const Real dx = frame.points[c].xp.x() - static_cast<Real>(track_ref_[k].x);
+    const Real dy = frame.points[c].xp.y() - static_cast<Real>(track_ref_[k].y);
+    if (dx * dx + dy * dy > allowed2) ++jumped;
+  }
+  return shared >= kMinTrackJumpEvidence &&
+         static_cast<Real>(jumped) > params_.track_jump_fraction * static_cast<Real>(shared);
+}
+
 NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
+  NavOutput out = step_once(frame, t);
+  v_sent_ = out.v;
+  return out;
+}
+
+NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   last_.status.tick += 1;
   if (path_ == nullptr) return fault(FaultReason::PathNotLoaded, Status::InvalidArgument);
   if (set_lost_latched_) return fault(FaultReason::SetLost, Status::TooFewPoints);
@@ -806,6 +834,9 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   // A late frame (the source stopped, or the clock jumped): what it shows may be fine, but the
   // command held meanwhile was not: stop, then the resume rule.
   const bool gap = has_last_t_ && params_.max_frame_gap_s > 0 && t - last_t_ > params_.max_frame_gap_s;
+  // The base may have moved since the last tick only if the command sent then was not zero
+  // (a gap included: the HAL holds the last command for a while).
+  if (has_last_t_ && !v_sent_.isZero(0)) track_motion_s_ += t - last_t_;
   last_t_ = t;  // a valid tick time, even if the frame turns out bad
   has_last_t_ = true;
   if (gap) return fault(FaultReason::FrameGap, Status::Ok);
@@ -817,6 +848,18 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
     const PointId id = frame.points[k].id;
     if (id < 0) return fault(FaultReason::BadInput, Status::InvalidArgument);
     if (!index_id(id, k)) return fault(FaultReason::BadInput, Status::InvalidArgument);  // a duplicate id
+  }
+  // Track continuity (NavigatorParams::max_track_jump_px): a frame that jumped is not taken as
+  // the reference, so the next frames are judged against the last good one.
+  if (params_.max_track_jump_px > 0) {
+    if (tracks_jumped(frame)) return fault(FaultReason::TrackJump, Status::Ok);
+    for (Count k = 0; k < frame.count; ++k) {
+      track_ref_[k].id = frame.points[k].id;
+      track_ref_[k].x = static_cast<float>(frame.points[k].xp.x());
+      track_ref_[k].y = static_cast<float>(frame.points[k].xp.y());
+    }
+    track_ref_count_ = frame.count;
+    track_motion_s_ = 0;
   }
   // A stuck source repeats the same frame: while the robot is commanded to move, the image
   // must change. Compared by a 64-bit hash of every id and coordinate bit pattern.

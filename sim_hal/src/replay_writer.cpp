@@ -68,6 +68,9 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_f64(b, q.final_pose_gate_rad);
   put_f64(b, q.final_position_tolerance_m);
   put_f64(b, q.final_heading_tolerance_rad);
+  put_f64(b, q.max_track_jump_px);
+  put_f64(b, q.max_image_speed_px_s);
+  put_f64(b, q.track_jump_fraction);
   put_f64(b, path.K.fx);
   put_f64(b, path.K.fy);
   put_f64(b, path.K.cx);

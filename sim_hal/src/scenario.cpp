@@ -265,6 +265,9 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.transition_time_s = o.num("transition_time_s", n.transition_time_s);
   n.max_frame_gap_s = o.num("max_frame_gap_s", n.max_frame_gap_s);
   n.frozen_frames_to_fault = o.int32("frozen_frames_to_fault", n.frozen_frames_to_fault);
+  n.max_track_jump_px = o.num("max_track_jump_px", n.max_track_jump_px);
+  n.max_image_speed_px_s = o.num("max_image_speed_px_s", n.max_image_speed_px_s);
+  n.track_jump_fraction = o.num("track_jump_fraction", n.track_jump_fraction);
   n.reject_outliers = o.boolean("reject_outliers", n.reject_outliers);
   n.outlier_threshold_px = o.num("outlier_threshold_px", n.outlier_threshold_px);
   n.robust_iterations = o.int32("robust_iterations", n.robust_iterations);
@@ -273,6 +276,10 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   if (!(n.transition_time_s >= 0)) o.fail_key("transition_time_s", "must be >= 0");
   if (!(n.max_frame_gap_s >= 0)) o.fail_key("max_frame_gap_s", "must be >= 0 (0: off)");
   if (n.frozen_frames_to_fault < 0) o.fail_key("frozen_frames_to_fault", "must be >= 0 (0: off)");
+  if (!(n.max_track_jump_px >= 0)) o.fail_key("max_track_jump_px", "must be >= 0 (0: off)");
+  if (!(n.max_image_speed_px_s >= 0)) o.fail_key("max_image_speed_px_s", "must be >= 0");
+  if (!(n.track_jump_fraction > 0 && n.track_jump_fraction <= 1))
+    o.fail_key("track_jump_fraction", "must be in (0, 1]");
   if (!(n.p > 0 && n.p < 1)) o.fail_key("p", "must be in (0, 1)");
   if (!(n.alpha_px >= 0)) o.fail_key("alpha_px", "must be >= 0");
   if (!(n.select_fraction > 0 && n.select_fraction <= 1)) o.fail_key("select_fraction", "must be in (0, 1]");

@@ -34,6 +34,8 @@ struct Case {
   Real stop_within_s;  ///< > 0: the robot must be stopped this long after the start ...
   bool converges;      ///< the run must still converge after the window
   Real stopped_until_s{kDuration};  ///< ... and stay stopped until this long after the start
+  FaultReason first{FaultReason::None};  ///< not None: the first fault in the window must be this
+  bool set_held{false};  ///< the interest set must not change in the window (input that must not steer)
 };
 
 std::ostream& operator<<(std::ostream& os, const Case& c) { return os << c.name; }
@@ -42,10 +44,10 @@ std::ostream& operator<<(std::ostream& os, const Case& c) { return os << c.name;
 const Case kCases[] = {
     // The feature source.
     {"source_ok",           Where::Source, FailureType::Ok,           0, 0,    true},
-    {"source_off",          Where::Source, FailureType::Off,          0, 0.5,  true},   // input timeout 10 ticks
-    {"source_stuck",        Where::Source, FailureType::Stuck,        0, 0.3,  true},   // FrozenInput, 5 frames
-    {"source_garbage",      Where::Source, FailureType::Garbage,      0, 0.1,  true},   // bad input at once
-    {"source_wrong",        Where::Source, FailureType::Wrong,        0, 0.6,  true},   // geometry rejects it
+    {"source_off",          Where::Source, FailureType::Off,          0, 0.5,  true, kDuration, FaultReason::Watchdog},     // input timeout 10 ticks
+    {"source_stuck",        Where::Source, FailureType::Stuck,        0, 0.3,  true, kDuration, FaultReason::FrozenInput},  // 5 frames
+    {"source_garbage",      Where::Source, FailureType::Garbage,      0, 0.1,  true, kDuration, FaultReason::BadInput, true},  // at once
+    {"source_wrong",        Where::Source, FailureType::Wrong,        0, 0.1,  true, kDuration, FaultReason::TrackJump, true},  // ids re-associated: at once
     {"source_slow",         Where::Source, FailureType::Slow,         0, 0,    true},
     {"source_delayed",      Where::Source, FailureType::Delayed,      0, 0,    true},
     {"source_intermittent", Where::Source, FailureType::Intermittent, 0, 0,    true},
@@ -105,6 +107,8 @@ TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
   Real stopped_from = -1;  // first time in the window from which the robot stays stopped
   const Real stop_end = kStart + c.stopped_until_s;
   FaultReason first_fault = FaultReason::None;
+  Count window_set = -1;  // the interest set at the window's first tick
+  bool set_changed_in_window = false;
   for (const TickRecord& k : r.ticks) {
     ASSERT_TRUE(k.v.allFinite()) << "tick " << k.tick;
     max_v = std::max(max_v, k.v.head<3>().norm());
@@ -114,6 +118,8 @@ TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
       if (first_fault == FaultReason::None && k.t >= kStart) first_fault = k.status.fault;
     }
     if (k.t >= kStart && k.t < end) {
+      if (window_set < 0) window_set = k.status.interest_set;
+      set_changed_in_window = set_changed_in_window || k.status.interest_set != window_set;
       const bool zero = k.v.isZero(0);
       if (!zero) ++window_moving_ticks;
       if (k.t < stop_end) {
@@ -138,6 +144,12 @@ TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
   if (c.stop_within_s > 0) {
     ASSERT_GE(stop_latency, 0) << "the robot did not stop (and stay stopped) in the window";
     EXPECT_LE(stop_latency, c.stop_within_s);
+  }
+  if (c.first != FaultReason::None) {
+    EXPECT_EQ(first_fault, c.first) << to_string(first_fault);
+  }
+  if (c.set_held) {
+    EXPECT_FALSE(set_changed_in_window) << "the interest set moved on input that must not steer";
   }
   if (c.converges) {
     EXPECT_TRUE(S.converged) << to_string(S.final_state) << " / " << to_string(S.final_fault);

@@ -157,6 +157,32 @@ TEST(SimScenario, UnknownKeysAndBadValuesAreClearErrors) {
   EXPECT_THROW(load_scenario("/nonexistent/file.json"), ScenarioError);
 }
 
+// The track continuity check's three keys: read, and their ranges explicit errors.
+TEST(SimScenario, TrackContinuityKeysAreReadAndRangeChecked) {
+  auto j = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  j["controller"]["max_track_jump_px"] = 12.5;
+  j["controller"]["max_image_speed_px_s"] = 0;
+  j["controller"]["track_jump_fraction"] = 1;
+  const Scenario sc = parse_scenario(j.dump(), "test");
+  EXPECT_EQ(sc.nav.max_track_jump_px, 12.5);
+  EXPECT_EQ(sc.nav.max_image_speed_px_s, 0);
+  EXPECT_EQ(sc.nav.track_jump_fraction, 1);
+  const struct {
+    const char* key;
+    double value;
+    const char* message;
+  } bad[] = {{"max_track_jump_px", -1, "must be >= 0 (0: off)"},
+             {"max_image_speed_px_s", -0.5, "must be >= 0"},
+             {"track_jump_fraction", 0, "must be in (0, 1]"},
+             {"track_jump_fraction", 1.01, "must be in (0, 1]"}};
+  for (const auto& b : bad) {
+    auto k = j;
+    k["controller"][b.key] = b.value;
+    const std::string e = error_of(k.dump());
+    EXPECT_NE(e.find(std::string(b.key) + ": " + b.message), std::string::npos) << e;
+  }
+}
+
 // Found by fuzzing: values the JSON library cannot represent, integers wider than the field
 // and grids whose size overflows are errors, not escaped exceptions or wrapped values.
 TEST(SimScenario, OutOfRangeNumbersAreErrorsNotWrappedOrThrownThrough) {

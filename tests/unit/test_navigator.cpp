@@ -313,6 +313,83 @@ TEST_F(NavigatorTest, AFrozenFrameWhileMovingIsAFaultHeldUntilTheImageChanges) {
   EXPECT_FALSE(out.v.isZero(0));
 }
 
+// Track continuity: every point under the next point's id (a tracker that re-associated its
+// ids: plausible pixels, all wrong) is a TrackJump fault at the first such frame. The last
+// good frame stays the reference and the stopped robot does not widen the allowance, so the
+// same wrong ids hold the fault however long they last (a gap included); when the ids come
+// back, the resume rule. A few points off (outliers) is not this fault. A moving command
+// widens the allowance by max_image_speed_px_s for the time it was sent (a frame after a gap
+// while moving may have moved far); with max_track_jump_px 0 the check is off.
+TEST_F(NavigatorTest, TrackedPointsThatJumpAreAFaultHeldUntilTheyComeBack) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  world.render(keys[0], *frame);
+  ASSERT_GE(frame->count, 16);
+  Real t = 0;
+  NavOutput out;
+  for (int k = 0; k < 5; ++k) {
+    frame->points[0].xp.x() += 1e-6;  // a live camera: never frozen
+    out = nav->step(*frame, t += 0.04);
+  }
+  ASSERT_EQ(out.status.fault, FaultReason::None);
+  ASSERT_FALSE(out.v.isZero(0));
+  const Count set = out.status.interest_set;
+  TrackedFrame shifted = *frame;
+  for (Count k = 0; k < frame->count; ++k) shifted.points[k].id = frame->points[(k + 1) % frame->count].id;
+  for (int k = 0; k < 50; ++k) {
+    shifted.points[0].xp.x() += 1e-6;
+    out = nav->step(shifted, t += (k == 20 ? 2.0 : 0.04));  // a 2 s gap at rest: still judged
+    if (k == 20) {
+      EXPECT_EQ(out.status.fault, FaultReason::FrameGap);
+      continue;
+    }
+    EXPECT_EQ(out.status.fault, FaultReason::TrackJump) << "frame " << k;
+    EXPECT_TRUE(out.v.isZero(0));
+    EXPECT_EQ(out.status.interest_set, set);
+  }
+  for (Count k = 1; k < params.resume_good_ticks; ++k) {
+    frame->points[0].xp.x() += 1e-6;
+    EXPECT_EQ(nav->step(*frame, t += 0.04).status.fault, FaultReason::Resuming);
+  }
+  frame->points[0].xp.x() += 1e-6;
+  out = nav->step(*frame, t += 0.04);
+  EXPECT_EQ(out.status.fault, FaultReason::None);
+  EXPECT_FALSE(out.v.isZero(0));
+
+  // Outliers: 3 points 200 px away are RANSAC's business, not a jump of the tracks.
+  TrackedFrame few = *frame;
+  for (Count k = 0; k < 3; ++k) few.points[k].xp.x() += 200;
+  EXPECT_NE(nav->step(few, t += 0.04).status.fault, FaultReason::TrackJump);
+
+  // Every point 100 px away, 2 s after a moving command (a gap): within the allowance
+  // (30 + 400 px/s * 2 s), so FrameGap and then the resume rule, not a jump. At rest the same
+  // displacement is a jump.
+  frame->points[0].xp.x() += 1e-6;
+  out = nav->step(*frame, t += 0.04);
+  ASSERT_FALSE(out.v.isZero(0));
+  TrackedFrame far = *frame;
+  for (Count k = 0; k < far.count; ++k) far.points[k].xp.x() += 100;
+  EXPECT_EQ(nav->step(far, t += 2.0).status.fault, FaultReason::FrameGap);
+  far.points[0].xp.x() += 1e-6;
+  EXPECT_EQ(nav->step(far, t += 0.04).status.fault, FaultReason::Resuming);
+  TrackedFrame back = *frame;  // 100 px back while the command is zero (resuming)
+  EXPECT_EQ(nav->step(back, t += 0.04).status.fault, FaultReason::TrackJump);
+
+  // Off: the shifted ids are not judged by this check (what the geometry makes of them is
+  // another matter).
+  params.max_track_jump_px = 0;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  t = 0;
+  nav->step(*frame, t += 0.04);
+  EXPECT_NE(nav->step(shifted, t += 0.04).status.fault, FaultReason::TrackJump);
+  for (const auto& bad : {std::make_pair(-1.0, 0), std::make_pair(-1.0, 1), std::make_pair(0.0, 2),
+                          std::make_pair(1.5, 2), std::make_pair(std::nan(""), 0)}) {
+    NavigatorParams q{};
+    Real* field[] = {&q.max_track_jump_px, &q.max_image_speed_px_s, &q.track_jump_fraction};
+    *field[bad.second] = bad.first;
+    EXPECT_EQ(nav->load(path.get(), q), Status::InvalidArgument) << bad.second << " = " << bad.first;
+  }
+}
+
 // Faults found outside the navigator (the executive's overrun streak, the HAL's input
 // watchdog): the safe state at once, the resume rule after; other reasons are refused.
 TEST_F(NavigatorTest, ReportedFaultsStopAtOnceAndResumeByTheRule) {
@@ -349,6 +426,10 @@ TEST_F(NavigatorTest, ReportedFaultsStopAtOnceAndResumeByTheRule) {
 // zero whenever the status is not ok, within v_max / w_max, and it never grows faster than
 // dv_max / dw_max a tick (it may drop to zero at once: the safe state).
 TEST_F(NavigatorTest, PropertiesHoldOnAHundredThousandRandomAndDegenerateFrames) {
+  // Every frame is a view from a random pose: to the track continuity check each one jumps
+  // (TrackedPointsThatJumpAreAFaultHeldUntilTheyComeBack tests it); off, so that the good
+  // frames move the camera and the properties are tested on moving commands too.
+  params.max_track_jump_px = 0;
   ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
   std::mt19937_64 rng(20261213);
   std::uniform_real_distribution<Real> unit(0, 1);

@@ -112,6 +112,16 @@ struct NavigatorParams {
                                     ///< before (ids and coordinates) while the command was above
                                     ///< 1 % of v_max or w_max: FrozenInput (a stuck camera or tracker; a real
                                     ///< camera's noise always changes some bit). 0: off
+  // Track continuity: the tracked points cannot jump further than the command sent since the
+  // last accepted frame explains (a tracker that re-associated its ids, frames of another
+  // camera). A frame where more than track_jump_fraction of the points it shares with the last
+  // accepted frame (at least kMinTrackJumpEvidence of them) moved by more than
+  //   max_track_jump_px + max_image_speed_px_s * (time the command sent was not zero since then)
+  // is a TrackJump fault; the last accepted frame stays the reference, so the fault holds
+  // (the robot stopped: the allowance does not grow) until the points come back, or load().
+  Real max_track_jump_px{30};       ///< jump allowed with a zero command (noise, a stopping base) [px]; 0: off
+  Real max_image_speed_px_s{400};   ///< image speed a moving command can cause [px/s], >= 0
+  Real track_jump_fraction{0.5};    ///< share of the shared points that must jump, (0, 1]
 
   // Velocity limits (METHOD.md 6.4), applied in this order: saturation, then rate limit.
   Real v_max{0.5};                 ///< |v| limit [m/s]
@@ -144,9 +154,11 @@ enum class FaultReason : std::uint8_t {
                       ///< while the command was not zero (a stuck camera or tracker)
   OverrunStreak,      ///< reported by the executive (report_fault): ticks overran in a row
   Watchdog,           ///< reported by the HAL (report_fault): no input within its timeout
+  TrackJump,          ///< most tracked points jumped away from the last accepted frame (wrong
+                      ///< ids, another camera): held until they come back (max_track_jump_px)
 };
 /// The last value of FaultReason: decoders (the wire format's 4-bit field) check against it.
-constexpr FaultReason kLastFaultReason = FaultReason::Watchdog;
+constexpr FaultReason kLastFaultReason = FaultReason::TrackJump;
 
 constexpr const char* to_string(NavState s) {
   switch (s) {
@@ -173,6 +185,7 @@ constexpr const char* to_string(FaultReason f) {
     case FaultReason::FrozenInput: return "frozen input";
     case FaultReason::OverrunStreak: return "tick overrun streak";
     case FaultReason::Watchdog: return "input watchdog";
+    case FaultReason::TrackJump: return "tracked points jumped";
   }
   return "unknown";
 }
@@ -335,6 +348,23 @@ class Navigator {
   bool has_frame_hash_{false};
   Count frozen_frames_{0};         ///< consecutive frames equal to the one before, while moving
   bool frozen_latched_{false};     ///< FrozenInput raised: held until the frame changes
+  /// Track continuity (max_track_jump_px): the last accepted frame's points, as float (a
+  /// threshold of pixels; 12 bytes a point where a TrackedPoint takes 24: RAM on the M7).
+  struct TrackRef {
+    PointId id;
+    float x;
+    float y;
+  };
+  TrackRef track_ref_[kMaxTrackedPoints]{};
+  Count track_ref_count_{0};
+  Real track_motion_s_{0};         ///< time the command sent was not zero since that frame [s]
+  Vec6 v_sent_{Vec6::Zero()};      ///< what the last step() returned (report_fault leaves it)
+  /// Fewer shared points than this: no verdict (the geometry judges the frame).
+  static constexpr Count kMinTrackJumpEvidence = 8;
+  /// The step's work; step() records what it sent.
+  NavOutput step_once(const TrackedFrame& frame, Real t);
+  /// True when `frame` (indexed in the id table) jumped away from track_ref_.
+  bool tracks_jumped(const TrackedFrame& frame) const;
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

@@ -344,7 +344,14 @@ Count Navigator::reject_outliers(Count m, Count j) {
   const Count h_inliers = fit.inliers;
   if (fit.inliers * 10 < m * 9) {  // not one plane: the general case, x_c^T cFn x_n = 0
     const Mat3 cHn = fit.M;
-    const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp, rng, scratch);
+    // F of all the correspondences first (a tracked stream rarely holds a wrong track): taken
+    // when it explains every one, as F's run would end once a sample did, without the samples.
+    // Only after the homography's search: alone, F fits anything on one plane, and near a key
+    // pose (little parallax) it passes wrong tracks that the homography's test rejects (taking
+    // the least-squares homography first too cost exp1's Monte Carlo 2.1 -> 5.6 mm).
+    geometry::RobustParams rp_f = rp;
+    rp_f.all_points_first = true;
+    const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp_f, rng, scratch);
     if (f.inliers > h_inliers) {
       fit = f;
       won = RobustModel::Fundamental;

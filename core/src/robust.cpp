@@ -87,6 +87,18 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
   RobustFit fit;
   const Count s = kind == RobustModel::Homography ? 4 : 8;
   if (n < s || n > ws.capacity) return fit;
+  if (p.all_points_first) {
+    Mat3 M;
+    ConditionedFundamental cf{};
+    if (estimate(kind, xa, xb, n, M, &cf) == Status::Ok &&
+        score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.best_inlier, n - 1) == n) {
+      fit.M = M;
+      fit.inliers = n;
+      fit.cf = cf;
+      fit.cf_is_of_the_inliers = kind == RobustModel::Fundamental;
+      return fit;
+    }
+  }
   for (Count i = 0; i < n; ++i) ws.order[i] = static_cast<std::uint16_t>(i);
   Vec2 sa[8], sb[8];
   for (Count it = 0; it < p.max_iterations; ++it) {

@@ -847,13 +847,18 @@ void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb) {
 // RANSAC as these tests run it: threshold 2e-3 (normalized coordinates), the generator seeded
 // with `seed`, the other parameters at their defaults; the flags end in ws.best_inlier.
 geometry::RobustFit run_ransac(geometry::RobustModel kind, const std::vector<Vec2>& xa, const std::vector<Vec2>& xb,
-                               std::uint64_t seed, geometry::RobustWorkspace<64>& ws, Count refit_min_inliers = 0) {
+                               std::uint64_t seed, geometry::RobustWorkspace<64>& ws, Count refit_min_inliers = 0,
+                               bool all_points_first = false, std::uint32_t* next_draw = nullptr) {
   geometry::RobustScratch scratch = ws.scratch();
   geometry::RobustParams p;
   p.threshold = 2e-3;
   p.refit_min_inliers = refit_min_inliers;
+  p.all_points_first = all_points_first;
   math::Pcg32 rng(seed);
-  return geometry::ransac_fit(kind, xa.data(), xb.data(), static_cast<Count>(xa.size()), p, rng, scratch);
+  const geometry::RobustFit fit =
+      geometry::ransac_fit(kind, xa.data(), xb.data(), static_cast<Count>(xa.size()), p, rng, scratch);
+  if (next_draw != nullptr) *next_draw = rng.next();
+  return fit;
 }
 
 TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
@@ -888,6 +893,19 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
   EXPECT_GE(scenes, 5);
 }
 
+// Two random views of n points in a 1 m box 3-6 m away (the general case); false when a point
+// projects behind a camera.
+bool general_view_pair(Rng& rng, int n, std::vector<Vec2>& xa, std::vector<Vec2>& xb) {
+  const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+  const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+  const std::vector<Vec3> X = random_points_in_box(rng, n, 1.0);
+  xa.assign(static_cast<size_t>(n), Vec2::Zero());
+  xb.assign(static_cast<size_t>(n), Vec2::Zero());
+  bool ok = true;
+  for (int i = 0; i < n; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
+  return ok;
+}
+
 TEST(RansacFit, StopsAtTheFirstSampleWhoseModelHasEveryPointAnInlier) {
   // Noise-free, no outlier: the first sample's model explains all n points and no later one
   // can replace it (that takes more inliers), so the run ends there, below min_iterations
@@ -912,13 +930,8 @@ TEST(RansacFit, StopsAtTheFirstSampleWhoseModelHasEveryPointAnInlier) {
       EXPECT_LT(ho.inliers, 30) << c;
       EXPECT_GE(ho.iterations, geometry::RobustParams{}.min_iterations) << c;
     }
-    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const std::vector<Vec3> X = random_points_in_box(rng, 40, 1.0);
-    std::vector<Vec2> xa(40), xb(40);
-    bool ok = true;
-    for (int i = 0; i < 40; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
-    if (general >= 5 || !ok) continue;
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 40, xa, xb) || general >= 5) continue;
     ++general;
     geometry::RobustWorkspace<64> ws;
     const geometry::RobustFit f = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 400 + c, ws);
@@ -931,6 +944,71 @@ TEST(RansacFit, StopsAtTheFirstSampleWhoseModelHasEveryPointAnInlier) {
     const geometry::RobustFit fo = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 400 + c, ws);
     EXPECT_LT(fo.inliers, 40) << c;
     EXPECT_GE(fo.iterations, geometry::RobustParams{}.min_iterations) << c;
+  }
+  EXPECT_EQ(planar, 5);
+  EXPECT_EQ(general, 5);
+}
+
+TEST(RansacFit, AllPointsFirstTakesTheLeastSquaresModelOnlyWhenItExplainsEveryPoint) {
+  // RobustParams::all_points_first: where the least-squares model of all n points has them all
+  // as inliers (noisy tracks, no wrong one) it is the result, bit for bit that estimator's on
+  // all n (F: with its conditioned form, reusable), with no sample drawn (iterations 0, the
+  // generator untouched). Where it does not (wrong tracks), the run is the run without the
+  // option, bit for bit: same samples, model, flags and iterations.
+  Rng rng(81);
+  int planar = 0, general = 0;
+  const auto same = [](const Mat3& a, const Mat3& b) { return (a.array() == b.array()).all(); };
+  // With wrong tracks: the run with the option is the run without it.
+  const auto expect_the_plain_run = [&](geometry::RobustModel kind, const std::vector<Vec2>& xa,
+                                        const std::vector<Vec2>& xb, std::uint64_t seed, int c) {
+    geometry::RobustWorkspace<64> ws, ws_plain;
+    const geometry::RobustFit with = run_ransac(kind, xa, xb, seed, ws, 0, true);
+    const geometry::RobustFit without = run_ransac(kind, xa, xb, seed, ws_plain);
+    EXPECT_LT(with.inliers, static_cast<Count>(xa.size())) << c;
+    EXPECT_EQ(with.inliers, without.inliers) << c;
+    EXPECT_EQ(with.iterations, without.iterations) << c;
+    EXPECT_TRUE(same(with.M, without.M)) << c;
+    for (size_t i = 0; i < xa.size(); ++i) EXPECT_EQ(ws.best_inlier[i], ws_plain.best_inlier[i]) << c << " " << i;
+  };
+  for (int c = 0; c < 40 && (planar < 5 || general < 5); ++c) {
+    PlanarScene sc;
+    if (planar < 5 && make_planar_scene(rng, 30, 0, sc)) {
+      ++planar;
+      std::vector<Vec2> xb = sc.xb;
+      for (Vec2& x : xb) x += Vec2(rng.gauss(2e-4), rng.gauss(2e-4));
+      geometry::RobustWorkspace<64> ws;
+      std::uint32_t draw = 0;
+      const geometry::RobustFit h = run_ransac(geometry::RobustModel::Homography, sc.xa, xb, 500 + c, ws, 0, true, &draw);
+      EXPECT_EQ(h.inliers, 30) << c;
+      EXPECT_EQ(h.iterations, 0) << c;
+      EXPECT_EQ(draw, math::Pcg32(500 + c).next()) << c << ": a sample was drawn";
+      Mat3 H_all;
+      ASSERT_EQ(estimate_homography_dlt(sc.xa.data(), xb.data(), 30, H_all), Status::Ok);
+      EXPECT_TRUE(same(H_all, h.M)) << c;
+      for (int i = 0; i < 30; ++i) EXPECT_EQ(ws.best_inlier[i], 1) << c << " " << i;
+      corrupt_tracks(rng, 5, xb);
+      expect_the_plain_run(geometry::RobustModel::Homography, sc.xa, xb, 500 + c, c);
+    }
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 40, xa, xb) || general >= 5) continue;
+    ++general;
+    for (Vec2& x : xb) x += Vec2(rng.gauss(2e-4), rng.gauss(2e-4));
+    geometry::RobustWorkspace<64> ws;
+    std::uint32_t draw = 0;
+    const geometry::RobustFit f = run_ransac(geometry::RobustModel::Fundamental, xa, xb, 600 + c, ws, 0, true, &draw);
+    EXPECT_EQ(f.inliers, 40) << c;
+    EXPECT_EQ(f.iterations, 0) << c;
+    EXPECT_EQ(draw, math::Pcg32(600 + c).next()) << c << ": a sample was drawn";
+    ConditionedFundamental cf;
+    ASSERT_EQ(estimate_fundamental_8pt_conditioned(xa.data(), xb.data(), 40, cf), Status::Ok);
+    Mat3 F_all;
+    ASSERT_EQ(decondition_fundamental(cf, F_all), Status::Ok);
+    EXPECT_TRUE(same(F_all, f.M)) << c;
+    EXPECT_TRUE(f.cf_is_of_the_inliers) << c;
+    EXPECT_TRUE(same(cf.F_hat, f.cf.F_hat)) << c;
+    for (int i = 0; i < 40; ++i) EXPECT_EQ(ws.best_inlier[i], 1) << c << " " << i;
+    corrupt_tracks(rng, 6, xb);
+    expect_the_plain_run(geometry::RobustModel::Fundamental, xa, xb, 600 + c, c);
   }
   EXPECT_EQ(planar, 5);
   EXPECT_EQ(general, 5);

@@ -27,6 +27,11 @@ struct RobustParams {
   Count refit_min_inliers{0};   ///< least-squares refit only when the best sample has at least
                                 ///< this many inliers (0: always; a probe that is only asked
                                 ///< "does one model explain most points?" skips a hopeless refit)
+  bool all_points_first{false}; ///< before any sample, the least-squares model of all n points:
+                                ///< taken (no sample drawn, iterations 0) when every point is
+                                ///< its inlier. That is the model a run ends with once a sample
+                                ///< takes every point (its refit on all n: the same estimator on
+                                ///< the same points); otherwise the run goes on as without it
 };
 
 /// Caller-owned working arrays of `capacity` entries each (a RobustWorkspace<N>, or the memory
@@ -76,7 +81,9 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
 /// with more inliers: the full budget would end with the same one; only `iterations` differs);
 /// then the best model is refit on its inliers (least squares), twice at most, keeping a refit
 /// only when it has at least as many inliers (no refit below params.refit_min_inliers).
-/// Degenerate samples count against the budget.
+/// Degenerate samples count against the budget. With params.all_points_first the least-squares
+/// model of all n points is tried before any sample and taken when it explains all of them
+/// (F: cf and cf_is_of_the_inliers set as after a refit; the generator is not drawn from).
 /// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
 /// sample size or above ws.capacity.
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,

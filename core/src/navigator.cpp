@@ -18,38 +18,85 @@
 #include "vmnav/core/math/random.hpp"
 
 namespace vmnav {
+
+ParamsCheck check_params(const NavigatorParams& p) {
+  struct RealField {
+    const char* name;
+    Real value;
+  };
+  const RealField reals[] = {
+      {"lambda", p.lambda}, {"p", p.p}, {"alpha_px", p.alpha_px}, {"k", p.k}, {"p_theta", p.p_theta},
+      {"z_star", p.z_star}, {"d_plane", p.d_plane}, {"select_fraction", p.select_fraction},
+      {"satisfied_tolerance", p.satisfied_tolerance}, {"skip_scale_margin", p.skip_scale_margin},
+      {"final_lambda", p.final_lambda}, {"final_threshold", p.final_threshold},
+      {"base_offset_m", p.base_offset_m}, {"final_k_bearing", p.final_k_bearing},
+      {"final_h_approach", p.final_h_approach}, {"final_ibvs_distance_m", p.final_ibvs_distance_m},
+      {"final_pose_gain", p.final_pose_gain}, {"final_pose_gate_m", p.final_pose_gate_m},
+      {"final_pose_gate_rad", p.final_pose_gate_rad},
+      {"final_position_tolerance_m", p.final_position_tolerance_m},
+      {"final_heading_tolerance_rad", p.final_heading_tolerance_rad},
+      {"outlier_threshold_px", p.outlier_threshold_px}, {"transition_time_s", p.transition_time_s},
+      {"max_frame_gap_s", p.max_frame_gap_s}, {"max_track_jump_px", p.max_track_jump_px},
+      {"max_image_speed_px_s", p.max_image_speed_px_s}, {"track_jump_fraction", p.track_jump_fraction},
+      {"v_max", p.v_max}, {"w_max", p.w_max}, {"dv_max", p.dv_max}, {"dw_max", p.dw_max}};
+  for (const RealField& r : reals)
+    if (!is_finite(r.value)) return {r.name, "must be finite"};
+  struct Rule {
+    bool holds;
+    const char* field;
+    const char* rule;
+  };
+  const Rule rules[] = {
+      {p.lambda > 0, "lambda", "must be > 0"},
+      {p.p > 0 && p.p < 1, "p", "must be in (0, 1)"},
+      {p.alpha_px >= 0, "alpha_px", "must be >= 0"},
+      {p.k > 0, "k", "must be > 0"},
+      {p.p_theta > 0, "p_theta", "must be > 0"},
+      {p.z_star > 0, "z_star", "must be > 0"},
+      {p.d_plane > 0, "d_plane", "must be > 0"},
+      {p.select_fraction > 0 && p.select_fraction <= 1, "select_fraction", "must be in (0, 1]"},
+      {p.satisfied_tolerance >= 0 && p.satisfied_tolerance < 1, "satisfied_tolerance", "must be in [0, 1)"},
+      {p.min_visible_points >= 4 && p.min_visible_points <= kMaxPointsPerSet, "min_visible_points",
+       "must be in [4, kMaxPointsPerSet] (4: a homography's points)"},
+      {p.lost_ticks_to_fault >= 1, "lost_ticks_to_fault", "must be >= 1"},
+      {p.resume_good_ticks >= 1, "resume_good_ticks", "must be >= 1"},
+      {p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages, "selection_lookahead",
+       "must be in [0, kMaxPathImages - 1]"},
+      {p.skip_scale_margin >= 0, "skip_scale_margin", "must be >= 0"},
+      {p.final_lambda > 0, "final_lambda", "must be > 0"},
+      {p.final_threshold > 0, "final_threshold", "must be > 0"},
+      {p.final_converged_ticks >= 1, "final_converged_ticks", "must be >= 1"},
+      {p.final_servo == FinalServoKind::ImageBased ||
+           (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw),
+       "final_servo", "ground_robot needs dof z_and_yaw"},
+      {p.base_offset_m >= 0, "base_offset_m", "must be >= 0"},
+      {p.final_k_bearing > 0, "final_k_bearing", "must be > 0"},
+      {p.final_h_approach > 0, "final_h_approach", "must be > 0"},
+      {p.final_ibvs_distance_m >= 0, "final_ibvs_distance_m", "must be >= 0"},
+      {p.final_pose_gain > 0 && p.final_pose_gain <= 1, "final_pose_gain", "must be in (0, 1]"},
+      {p.final_pose_gate_m > 0, "final_pose_gate_m", "must be > 0"},
+      {p.final_pose_gate_rad > 0, "final_pose_gate_rad", "must be > 0"},
+      {p.final_position_tolerance_m >= 0, "final_position_tolerance_m", "must be >= 0 (0: off)"},
+      {p.final_heading_tolerance_rad > 0, "final_heading_tolerance_rad", "must be > 0"},
+      {p.outlier_threshold_px > 0, "outlier_threshold_px", "must be > 0"},
+      {p.robust_iterations >= 1 && p.robust_iterations <= 1000, "robust_iterations", "must be in [1, 1000]"},
+      {p.transition_time_s >= 0, "transition_time_s", "must be >= 0"},
+      {p.max_frame_gap_s >= 0, "max_frame_gap_s", "must be >= 0 (0: off)"},
+      {p.frozen_frames_to_fault >= 0, "frozen_frames_to_fault", "must be >= 0 (0: off)"},
+      {p.max_track_jump_px >= 0, "max_track_jump_px", "must be >= 0 (0: off)"},
+      {p.max_image_speed_px_s >= 0, "max_image_speed_px_s", "must be >= 0"},
+      {p.track_jump_fraction > 0 && p.track_jump_fraction <= 1, "track_jump_fraction", "must be in (0, 1]"},
+      {p.v_max > 0, "v_max", "must be > 0"},
+      {p.w_max > 0, "w_max", "must be > 0"},
+  };
+  for (const Rule& r : rules)
+    if (!r.holds) return {r.field, r.rule};
+  return {};
+}
+
 namespace {
 
-bool params_valid(const NavigatorParams& p) {
-  const Real reals[] = {p.lambda, p.p, p.alpha_px, p.k, p.p_theta, p.z_star, p.d_plane,
-                        p.select_fraction, p.satisfied_tolerance, p.final_lambda,
-                        p.final_threshold, p.v_max, p.w_max, p.dv_max, p.dw_max,
-                        p.base_offset_m, p.final_k_bearing, p.final_h_approach,
-                        p.skip_scale_margin, p.final_ibvs_distance_m, p.transition_time_s,
-                        p.outlier_threshold_px, p.max_frame_gap_s, p.final_pose_gain,
-                        p.final_pose_gate_m, p.final_pose_gate_rad, p.final_position_tolerance_m,
-                        p.final_heading_tolerance_rad, p.max_track_jump_px,
-                        p.max_image_speed_px_s, p.track_jump_fraction};
-  for (Real r : reals)
-    if (!is_finite(r)) return false;
-  return p.lambda > 0 && p.p > 0 && p.p < 1 && p.alpha_px >= 0 && p.k > 0 && p.p_theta > 0 &&
-         p.z_star > 0 && p.d_plane > 0 && p.select_fraction > 0 && p.select_fraction <= 1 &&
-         p.satisfied_tolerance >= 0 && p.satisfied_tolerance < 1 && p.final_lambda > 0 &&
-         p.final_threshold > 0 && p.v_max > 0 && p.w_max > 0 && p.min_visible_points >= 4 &&
-         p.min_visible_points <= kMaxPointsPerSet && p.lost_ticks_to_fault >= 1 &&
-         p.resume_good_ticks >= 1 && p.transition_time_s >= 0 && p.outlier_threshold_px > 0 &&
-         p.robust_iterations >= 1 && p.robust_iterations <= 1000 &&
-         p.selection_lookahead >= 0 && p.selection_lookahead < kMaxPathImages &&
-         p.final_converged_ticks >= 1 && p.base_offset_m >= 0 && p.final_k_bearing > 0 &&
-         p.final_h_approach > 0 && p.skip_scale_margin >= 0 &&
-         p.final_ibvs_distance_m >= 0 && p.max_frame_gap_s >= 0 && p.frozen_frames_to_fault >= 0 &&
-         p.final_pose_gain > 0 && p.final_pose_gain <= 1 && p.final_pose_gate_m > 0 &&
-         p.final_pose_gate_rad > 0 && p.final_position_tolerance_m >= 0 &&
-         p.final_heading_tolerance_rad > 0 && p.max_track_jump_px >= 0 &&
-         p.max_image_speed_px_s >= 0 && p.track_jump_fraction > 0 && p.track_jump_fraction <= 1 &&
-         (p.final_servo == FinalServoKind::ImageBased ||
-          (p.final_servo == FinalServoKind::GroundRobot && p.dof == DofSelection::ZAndYaw));
-}
+bool params_valid(const NavigatorParams& p) { return check_params(p).ok(); }
 
 control::QualitativeLawParams law_params(const NavigatorParams& p, const Intrinsics& K) {
   control::QualitativeLawParams q;

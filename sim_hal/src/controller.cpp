@@ -8,12 +8,18 @@
 
 namespace vmnav::sim {
 
+std::string load_failure(Status s, const NavigatorParams& params) {
+  std::string m = std::string("Navigator::load failed: ") + vmnav::to_string(s);
+  const ParamsCheck c = check_params(params);
+  if (!c.ok()) m += std::string(" (") + c.field + " " + c.rule + ")";
+  return m;
+}
+
 QualitativeController::QualitativeController(const ImagePath& path, const NavigatorParams& params,
                                              bool must_load)
     : nav_(std::make_unique<Navigator>()) {
   const Status s = nav_->load(&path, params);
-  if (s != Status::Ok && must_load)
-    throw ScenarioError(std::string("Navigator::load failed: ") + vmnav::to_string(s));
+  if (s != Status::Ok && must_load) throw ScenarioError(load_failure(s, params));
 }
 
 Vec6 limit_velocity(const Vec6& v_raw, const Vec6& v_prev, const NavigatorParams& p) {

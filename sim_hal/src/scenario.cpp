@@ -219,13 +219,13 @@ void parse_plane(const json& j, const std::string& path, Scene& scene, PointId& 
 
 void parse_controller(const json& j, const std::string& path, NavigatorParams& n) {
   Obj o(j, path);
-  n.lambda = o.positive("lambda", n.lambda);
+  n.lambda = o.num("lambda", n.lambda);
   n.p = o.num("p", n.p);
   n.alpha_px = o.num("alpha_px", n.alpha_px);
-  n.k = o.positive("k", n.k);
-  n.p_theta = o.positive("p_theta", n.p_theta);
-  n.z_star = o.positive("z_star", n.z_star);
-  n.d_plane = o.positive("d_plane", n.d_plane);
+  n.k = o.num("k", n.k);
+  n.p_theta = o.num("p_theta", n.p_theta);
+  n.z_star = o.num("z_star", n.z_star);
+  n.d_plane = o.num("d_plane", n.d_plane);
   n.use_eps = o.boolean("use_eps", n.use_eps);
   n.weight_rows = o.boolean("weight_rows", n.weight_rows);
   n.dof = parse_dof(o, "dof", n.dof);
@@ -237,8 +237,8 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.selection_lookahead = o.int32("selection_lookahead", n.selection_lookahead);
   n.skip_needs_progress = o.boolean("skip_needs_progress", n.skip_needs_progress);
   n.skip_scale_margin = o.num("skip_scale_margin", n.skip_scale_margin);
-  n.final_lambda = o.positive("final_lambda", n.final_lambda);
-  n.final_threshold = o.positive("final_threshold", n.final_threshold);
+  n.final_lambda = o.num("final_lambda", n.final_lambda);
+  n.final_threshold = o.num("final_threshold", n.final_threshold);
   n.final_converged_ticks = o.int32("final_converged_ticks", n.final_converged_ticks);
   if (o.has("final_servo")) {
     const std::string fs = o.str("final_servo", "");
@@ -247,19 +247,17 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
     else o.fail_key("final_servo", "unknown value '" + fs + "' (image_based | ground_robot)");
   }
   n.base_offset_m = o.num("base_offset_m", n.base_offset_m);
-  n.final_k_bearing = o.positive("final_k_bearing", n.final_k_bearing);
-  n.final_h_approach = o.positive("final_h_approach", n.final_h_approach);
+  n.final_k_bearing = o.num("final_k_bearing", n.final_k_bearing);
+  n.final_h_approach = o.num("final_h_approach", n.final_h_approach);
   n.final_ibvs_distance_m = o.num("final_ibvs_distance_m", n.final_ibvs_distance_m);
   n.final_pose_all_points = o.boolean("final_pose_all_points", n.final_pose_all_points);
   n.final_pose_gain = o.num("final_pose_gain", n.final_pose_gain);
-  n.final_pose_gate_m = o.positive("final_pose_gate_m", n.final_pose_gate_m);
-  n.final_pose_gate_rad = o.positive("final_pose_gate_rad", n.final_pose_gate_rad);
+  n.final_pose_gate_m = o.num("final_pose_gate_m", n.final_pose_gate_m);
+  n.final_pose_gate_rad = o.num("final_pose_gate_rad", n.final_pose_gate_rad);
   n.final_position_tolerance_m = o.num("final_position_tolerance_m", n.final_position_tolerance_m);
-  n.final_heading_tolerance_rad = o.positive("final_heading_tolerance_rad", n.final_heading_tolerance_rad);
-  if (!(n.final_pose_gain > 0 && n.final_pose_gain <= 1)) o.fail_key("final_pose_gain", "must be in (0, 1]");
-  if (!(n.final_position_tolerance_m >= 0)) o.fail_key("final_position_tolerance_m", "must be >= 0 (0: off)");
-  n.v_max = o.positive("v_max", n.v_max);
-  n.w_max = o.positive("w_max", n.w_max);
+  n.final_heading_tolerance_rad = o.num("final_heading_tolerance_rad", n.final_heading_tolerance_rad);
+  n.v_max = o.num("v_max", n.v_max);
+  n.w_max = o.num("w_max", n.w_max);
   n.dv_max = o.num("dv_max", n.dv_max);
   n.dw_max = o.num("dw_max", n.dw_max);
   n.transition_time_s = o.num("transition_time_s", n.transition_time_s);
@@ -271,30 +269,9 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.reject_outliers = o.boolean("reject_outliers", n.reject_outliers);
   n.outlier_threshold_px = o.num("outlier_threshold_px", n.outlier_threshold_px);
   n.robust_iterations = o.int32("robust_iterations", n.robust_iterations);
-  if (!(n.outlier_threshold_px > 0)) o.fail_key("outlier_threshold_px", "must be > 0");
-  if (n.robust_iterations < 1 || n.robust_iterations > 1000) o.fail_key("robust_iterations", "must be in [1, 1000]");
-  if (!(n.transition_time_s >= 0)) o.fail_key("transition_time_s", "must be >= 0");
-  if (!(n.max_frame_gap_s >= 0)) o.fail_key("max_frame_gap_s", "must be >= 0 (0: off)");
-  if (n.frozen_frames_to_fault < 0) o.fail_key("frozen_frames_to_fault", "must be >= 0 (0: off)");
-  if (!(n.max_track_jump_px >= 0)) o.fail_key("max_track_jump_px", "must be >= 0 (0: off)");
-  if (!(n.max_image_speed_px_s >= 0)) o.fail_key("max_image_speed_px_s", "must be >= 0");
-  if (!(n.track_jump_fraction > 0 && n.track_jump_fraction <= 1))
-    o.fail_key("track_jump_fraction", "must be in (0, 1]");
-  if (!(n.p > 0 && n.p < 1)) o.fail_key("p", "must be in (0, 1)");
-  if (!(n.alpha_px >= 0)) o.fail_key("alpha_px", "must be >= 0");
-  if (!(n.select_fraction > 0 && n.select_fraction <= 1)) o.fail_key("select_fraction", "must be in (0, 1]");
-  if (!(n.satisfied_tolerance >= 0)) o.fail_key("satisfied_tolerance", "must be >= 0");
-  if (n.min_visible_points < 1) o.fail_key("min_visible_points", "must be >= 1");
-  if (n.lost_ticks_to_fault < 1) o.fail_key("lost_ticks_to_fault", "must be >= 1");
-  if (n.resume_good_ticks < 1) o.fail_key("resume_good_ticks", "must be >= 1");
-  if (n.final_converged_ticks < 1) o.fail_key("final_converged_ticks", "must be >= 1");
-  if (n.selection_lookahead < 0 || n.selection_lookahead >= kMaxPathImages)
-    o.fail_key("selection_lookahead", "must be in [0, 31]");
-  if (!(n.skip_scale_margin >= 0)) o.fail_key("skip_scale_margin", "must be >= 0");
-  if (!(n.final_ibvs_distance_m >= 0)) o.fail_key("final_ibvs_distance_m", "must be >= 0");
-  if (!(n.base_offset_m >= 0)) o.fail_key("base_offset_m", "must be >= 0");
-  if (n.final_servo == FinalServoKind::GroundRobot && n.dof != DofSelection::ZAndYaw)
-    o.fail_key("final_servo", "ground_robot needs dof z_and_yaw");
+  // The ranges are the navigator's own (check_params: what Navigator::load refuses), named.
+  const ParamsCheck c = check_params(n);
+  if (!c.ok()) o.fail_key(c.field, c.rule);
   o.finish();
 }
 

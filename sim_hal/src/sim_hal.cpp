@@ -70,8 +70,7 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
                              const FaultPlan& faults)
     : nav_(std::make_unique<Navigator>()), faults_(faults), period_(to_nanoseconds(dt)) {
   const Status s = nav_->load(&path, params);
-  if (s != Status::Ok && must_load)
-    throw ScenarioError(std::string("Navigator::load failed: ") + vmnav::to_string(s));
+  if (s != Status::Ok && must_load) throw ScenarioError(load_failure(s, params));
   wire::WireConfig wc;
   // The camera and the bus behind their failure injectors (pass-through without windows).
   source_ = std::make_unique<FaultyFeatureSource>(camera_, faults_.feature_source, faults_.seed, injection_);

@@ -378,7 +378,8 @@ TEST(ImagePathFile, EveryByteOfTheParametersIsWritten) {
     }
     NavigatorParams q;  // the defaults: a field the file does not name stays unflipped
     if (!linux_impl::load_image_path_file(name, *loaded, q, msg)) {
-      EXPECT_NE(msg.find("bad value"), std::string::npos) << msg;
+      // Not a number of its kind, or out of the navigator's range (check_params, named).
+      EXPECT_TRUE(msg.find("bad value") != std::string::npos || msg.find(": param ") != std::string::npos) << msg;
       ++refused;
       continue;
     }
@@ -504,6 +505,24 @@ TEST(ImagePathFile, ErrorsNameTheLine) {
   EXPECT_NE(msg.find(":3: unknown param 'lambdaa'"), std::string::npos) << msg;
   std::remove(name);
   EXPECT_FALSE(linux_impl::load_image_path_file("/nonexistent/file", *path, p, msg));
+}
+
+// A value of the right kind outside the navigator's range (what Navigator::load refuses) is
+// named with its rule at the line that gave it, instead of vmnav-fw's "the navigator refused
+// the path: invalid argument".
+TEST(ImagePathFile, AParameterOutOfTheNavigatorsRangeIsNamedAtItsLine) {
+  const auto& e = exp1();
+  const TempFile tmp;
+  ASSERT_TRUE(tmp.ok());
+  std::string msg;
+  NavigatorParams p = e.scenario.nav;
+  p.min_visible_points = 2;
+  ASSERT_TRUE(linux_impl::save_image_path_file(tmp.path, *e.path.path, e.scenario.nav.alpha_px, p, msg)) << msg;
+  auto loaded = std::make_unique<ImagePath>();
+  NavigatorParams q;
+  EXPECT_FALSE(linux_impl::load_image_path_file(tmp.path, *loaded, q, msg));
+  EXPECT_NE(msg.find(": param min_visible_points must be in [4, kMaxPointsPerSet]"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find(":0:"), std::string::npos) << "the line of the param: " << msg;
 }
 
 // Experiment 1 closed through the wire: navigator -> CanVelocitySink (quantized frames) ->

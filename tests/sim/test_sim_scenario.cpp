@@ -157,6 +157,20 @@ TEST(SimScenario, UnknownKeysAndBadValuesAreClearErrors) {
   EXPECT_THROW(load_scenario("/nonexistent/file.json"), ScenarioError);
 }
 
+// The controller's ranges are the navigator's (check_params): a value Navigator::load refuses
+// is a parse error naming the key (min_visible_points 2 passed the parser's own looser rule,
+// then load() failed with "invalid argument").
+TEST(SimScenario, ControllerRangesAreTheNavigatorsNamed) {
+  auto j = nlohmann::json::parse(read(scenario_file(kFiles[0])));
+  j["controller"]["min_visible_points"] = 2;
+  std::string e = error_of(j.dump());
+  EXPECT_NE(e.find("scenario.controller.min_visible_points: must be in [4, kMaxPointsPerSet]"), std::string::npos) << e;
+  j["controller"]["min_visible_points"] = 4;
+  j["controller"]["satisfied_tolerance"] = 1.5;
+  e = error_of(j.dump());
+  EXPECT_NE(e.find("satisfied_tolerance: must be in [0, 1)"), std::string::npos) << e;
+}
+
 // The track continuity check's three keys: read, and their ranges explicit errors.
 TEST(SimScenario, TrackContinuityKeysAreReadAndRangeChecked) {
   auto j = nlohmann::json::parse(read(scenario_file(kFiles[0])));

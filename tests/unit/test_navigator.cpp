@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "synthetic.hpp"
@@ -161,6 +162,42 @@ TEST_F(NavigatorTest, LoadRejectsBadParametersAndPaths) {
   world.render(keys[0], *frame);
   EXPECT_EQ(nav->step(*frame, 0.0).status.state, NavState::Unloaded);
   EXPECT_EQ(nav->load(path.get(), params), Status::Ok);
+}
+
+// check_params names the parameter load() refuses and its rule; the defaults pass. Every real
+// must be finite, then each field has its range.
+TEST_F(NavigatorTest, CheckParamsNamesWhatLoadRefuses) {
+  EXPECT_TRUE(check_params(params).ok());
+  struct Case {
+    void (*spoil)(NavigatorParams&);
+    const char* field;
+    const char* rule;
+  };
+  const Case cases[] = {
+      {[](NavigatorParams& q) { q.lambda = std::nan(""); }, "lambda", "must be finite"},
+      {[](NavigatorParams& q) { q.dw_max = std::numeric_limits<Real>::infinity(); }, "dw_max", "must be finite"},
+      {[](NavigatorParams& q) { q.p = 1; }, "p", "must be in (0, 1)"},
+      {[](NavigatorParams& q) { q.min_visible_points = 3; }, "min_visible_points", "must be in [4, kMaxPointsPerSet]"},
+      {[](NavigatorParams& q) { q.min_visible_points = kMaxPointsPerSet + 1; }, "min_visible_points", "must be in"},
+      {[](NavigatorParams& q) { q.satisfied_tolerance = 1; }, "satisfied_tolerance", "must be in [0, 1)"},
+      {[](NavigatorParams& q) { q.selection_lookahead = kMaxPathImages; }, "selection_lookahead", "must be in"},
+      {[](NavigatorParams& q) { q.final_servo = FinalServoKind::GroundRobot; }, "final_servo", "needs dof z_and_yaw"},
+      {[](NavigatorParams& q) { q.robust_iterations = 1001; }, "robust_iterations", "must be in [1, 1000]"},
+      {[](NavigatorParams& q) { q.track_jump_fraction = 0; }, "track_jump_fraction", "must be in (0, 1]"},
+      {[](NavigatorParams& q) { q.w_max = 0; }, "w_max", "must be > 0"},
+  };
+  for (const Case& c : cases) {
+    NavigatorParams q = params;
+    c.spoil(q);
+    const ParamsCheck check = check_params(q);
+    ASSERT_FALSE(check.ok()) << c.field;
+    EXPECT_STREQ(check.field, c.field);
+    EXPECT_NE(std::string(check.rule).find(c.rule), std::string::npos) << check.rule;
+    EXPECT_EQ(nav->load(path.get(), q), Status::InvalidArgument) << c.field;
+  }
+  params.final_servo = FinalServoKind::GroundRobot;  // valid with its dof
+  params.dof = DofSelection::ZAndYaw;
+  EXPECT_TRUE(check_params(params).ok());
 }
 
 TEST_F(NavigatorTest, BadInputGivesFaultAndExactlyZeroVelocity) {

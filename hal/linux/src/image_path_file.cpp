@@ -150,6 +150,7 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   // silently winning is how a ground robot's final_servo got lost).
   bool header = false, have_images = false, have_K = false, have_size = false, have_margin = false;
   bool param_seen[sizeof(kParamFields) / sizeof(kParamFields[0])] = {};
+  int param_line[sizeof(kParamFields) / sizeof(kParamFields[0])] = {};  // where each was given
   Count current = -1, remaining = 0, declared_images = 0, next_image = 0;
   std::string line;
   int line_no = 0;
@@ -202,6 +203,7 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
         known = true;
         if (param_seen[fi]) return fail("param " + a[0] + " given twice");
         param_seen[fi] = true;
+        param_line[fi] = line_no;
         bool ok = false;
         switch (f.id.kind) {
           case Kind::Real: ok = parse_real(a[1], p.*(f.real_field)); break;
@@ -261,6 +263,15 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   if (remaining > 0) return fail("image " + std::to_string(current) + " is missing points");
   if (!have_images || next_image != declared_images)
     return fail("expected " + std::to_string(declared_images) + " images, found " + std::to_string(next_image));
+  // The navigator's ranges (what Navigator::load refuses), named, at the line that gave it
+  // (line 0: a default, or a pair such as final_servo and dof).
+  const ParamsCheck check = check_params(p);
+  if (!check.ok()) {
+    line_no = 0;
+    for (std::size_t fi = 0; fi < sizeof(kParamFields) / sizeof(kParamFields[0]); ++fi)
+      if (std::strcmp(kParamFields[fi].id.name, check.field) == 0) line_no = param_line[fi];
+    return fail(std::string("param ") + check.field + " " + check.rule);
+  }
   const Status st = build_point_sets(path, margin);
   if (st != Status::Ok) return fail(std::string("the sets M_i cannot be built: ") + to_string(st));
   params = p;

@@ -23,6 +23,10 @@ class Controller {
 /// Wraps vmnav::Navigator (loaded on the rendered path). Throws ScenarioError if load() fails,
 /// unless `must_load` is false: the navigator then stays Unloaded (zero velocity, fault
 /// PathNotLoaded every tick), as a robot that could not plan.
+/// Why Navigator::load() refused: "Navigator::load failed: <status>", and the parameter and
+/// its rule when check_params() names one.
+std::string load_failure(Status s, const NavigatorParams& params);
+
 class QualitativeController : public Controller {
  public:
   QualitativeController(const ImagePath& path, const NavigatorParams& params, bool must_load = true);

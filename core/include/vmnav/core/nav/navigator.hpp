@@ -223,6 +223,19 @@ constexpr Count power_of_two_at_least(Count n) {
 }
 }  // namespace detail
 
+/// The verdict of check_params(): the first parameter outside its range (the field's name in
+/// NavigatorParams, as the scenario and image-path files spell it, and the rule it breaks, e.g.
+/// "must be > 0"), or field == nullptr when every one is valid. Static strings.
+struct ParamsCheck {
+  const char* field{nullptr};
+  const char* rule{nullptr};
+  bool ok() const { return field == nullptr; }
+};
+
+/// The ranges Navigator::load() enforces, in field order: every real finite, then each
+/// field's own range (documented on the field). load() refuses exactly what this rejects.
+ParamsCheck check_params(const NavigatorParams& p);
+
 class Navigator {
  public:
   /// Validates params and path (validate_image_path) and resets the state. The path must

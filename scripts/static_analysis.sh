@@ -15,7 +15,7 @@
 # Environment: VMNAV_SA_JOBS (default: nproc), VMNAV_SA_SKIP_BOARDS=1 (no arm-none-eabi: skip
 #   hal/boards, said in the summary), VMNAV_SA_ONLY=REGEX (only the units whose path matches:
 #   a quick local re-check; the summary then says so). Outputs: BUILD_DIR/static_analysis/. Exit: 0 clean, 1 findings
-#   or a tool failure, 2 usage / missing tool.
+#   or a tool failure, 2 usage / missing tool / no unit to analyse (VMNAV_SA_ONLY matching nothing).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -75,6 +75,11 @@ list_files "$out/host/compile_commands.json" / >"$out/host/files.txt"
 board_args=()
 [ "$boards" = 1 ] && list_files "$out/m7-units/compile_commands.json" /hal/boards/ >"$out/m7-units/boards.txt"
 n_host=$(grep -c . "$out/host/files.txt" || true)
+if [ "$n_host" -eq 0 ]; then
+  # Nothing to analyse is not a clean result (a VMNAV_SA_ONLY typo, or an empty compile database).
+  echo "[static] no core/ or hal/ unit in $build/compile_commands.json${VMNAV_SA_ONLY:+ matches VMNAV_SA_ONLY=$VMNAV_SA_ONLY}" >&2
+  exit 2
+fi
 n_boards=$(grep -c . "$out/m7-units/boards.txt" || true)
 if [ "$n_boards" -gt 0 ]; then
   # clang needs the target and newlib's headers (not GCC's builtin ones: clang has its own).

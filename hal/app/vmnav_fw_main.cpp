@@ -539,31 +539,9 @@ int main(int argc, char** argv) {
                        static_cast<unsigned>(stop.attempts), static_cast<long long>(stop_window / 1000000));
   print_tick_statistics(stderr, executive.statistics(), period);
   print_can_counters(stderr, port->counters(), port->bus_state());
-  if (source == &unix_source) {
-    const FeatureSourceCounters& fc = unix_source.counters();
-    (void)std::fprintf(stderr, "features: %llu datagrams, %llu frames handed out, %llu superseded in a poll, "
-                       "%llu malformed, %llu missing by sequence, %llu not ahead by sequence, %llu receive errors\n",
-                       static_cast<unsigned long long>(fc.datagrams), static_cast<unsigned long long>(fc.frames),
-                       static_cast<unsigned long long>(fc.dropped_older), static_cast<unsigned long long>(fc.malformed),
-                       static_cast<unsigned long long>(fc.sequence_gaps),
-                       static_cast<unsigned long long>(fc.sequence_not_ahead),
-                       static_cast<unsigned long long>(fc.errors));
-  }
-  const CanSinkCounters& sc = sink.counters();
-  (void)std::fprintf(stderr, "output: %llu ticks, %llu complete, %llu cut short; %llu sent as zero by the guard "
-                     "(non-finite %llu, out-of-range %llu, no-input %llu, stopped %llu)\n",
-                     static_cast<unsigned long long>(sc.ticks), static_cast<unsigned long long>(sc.complete_ticks),
-                     static_cast<unsigned long long>(sc.incomplete_ticks), static_cast<unsigned long long>(sc.guarded_ticks()),
-                     static_cast<unsigned long long>(sc.guard_non_finite),
-                     static_cast<unsigned long long>(sc.guard_out_of_range),
-                     static_cast<unsigned long long>(sc.guard_no_input), static_cast<unsigned long long>(sc.guard_stopped));
-  const NavigationTaskCounters& nc = nav_task.counters();
-  (void)std::fprintf(stderr, "navigation: %llu frames stepped, %llu ticks without a frame, %llu input-timeout ticks, "
-                     "%llu sink failures, %llu overrun-streak faults, %llu watchdog faults; final state %s (fault: %s)\n",
-                     static_cast<unsigned long long>(nc.frames), static_cast<unsigned long long>(nc.no_frame_ticks),
-                     static_cast<unsigned long long>(nc.input_timeouts), static_cast<unsigned long long>(nc.sink_failures),
-                     static_cast<unsigned long long>(nc.overrun_faults), static_cast<unsigned long long>(nc.watchdog_faults),
-                     to_string(g_navigator.status().state), to_string(g_navigator.status().fault));
+  if (source == &unix_source) print_feature_counters(stderr, unix_source.counters());
+  print_sink_counters(stderr, sink.counters());
+  print_navigation_counters(stderr, nav_task.counters(), g_navigator.status());
   g_executive = nullptr;
   // --rate is range-checked above, so a refused period is a bug here: never exit 0 on it.
   if (es == ExecutiveStatus::InvalidPeriod) {

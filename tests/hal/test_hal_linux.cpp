@@ -105,6 +105,55 @@ TEST(StatisticsReport, EveryCanCounterIsPrinted) {
     EXPECT_NE(s.find(field), std::string::npos) << field << " missing from: " << s;
 }
 
+// vmnav-fw's other exit lines: every counter of the feature source, the CAN sink and the
+// navigation task, each with its own value (the navigation line lacked the malformed frames and
+// the source errors until they moved here).
+std::string printed(void (*print)(std::FILE*)) {
+  char text[1024] = {};
+  std::FILE* f = fmemopen(text, sizeof text - 1, "w");
+  if (f == nullptr) return "fmemopen failed";
+  print(f);
+  std::fclose(f);
+  return text;
+}
+
+TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
+  static_assert(sizeof(FeatureSourceCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(CanSinkCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(NavigationTaskCounters) == 8 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  const std::string features = printed([](std::FILE* f) {
+    FeatureSourceCounters c;
+    c.datagrams = 201, c.frames = 202, c.dropped_older = 203, c.malformed = 204, c.errors = 205;
+    c.sequence_gaps = 206, c.sequence_not_ahead = 207;
+    print_feature_counters(f, c);
+  });
+  for (const char* field : {"201 datagrams", "202 frames handed out", "203 superseded", "204 malformed",
+                            "206 missing by sequence", "207 not ahead", "205 receive errors"})
+    EXPECT_NE(features.find(field), std::string::npos) << field << " missing from: " << features;
+  const std::string output = printed([](std::FILE* f) {
+    CanSinkCounters c;
+    c.ticks = 301, c.complete_ticks = 302, c.incomplete_ticks = 303;
+    c.guard_non_finite = 304, c.guard_out_of_range = 305, c.guard_no_input = 306, c.guard_stopped = 307;
+    print_sink_counters(f, c);
+  });
+  for (const char* field : {"301 ticks", "302 complete", "303 cut short", "1222 sent as zero", "non-finite 304",
+                            "out-of-range 305", "no-input 306", "stopped 307"})
+    EXPECT_NE(output.find(field), std::string::npos) << field << " missing from: " << output;
+  const std::string navigation = printed([](std::FILE* f) {
+    NavigationTaskCounters c;
+    c.frames = 401, c.no_frame_ticks = 402, c.malformed_frames = 403, c.source_errors = 404;
+    c.input_timeouts = 405, c.sink_failures = 406, c.overrun_faults = 407, c.watchdog_faults = 408;
+    NavStatus st;
+    st.state = NavState::Fault;
+    st.fault = FaultReason::TrackJump;
+    print_navigation_counters(f, c, st);
+  });
+  for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
+                            "404 source errors", "405 input-timeout", "406 sink failures", "407 overrun-streak",
+                            "408 watchdog", "final state fault (fault: tracked points jumped)"})
+    EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
+}
+
 TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {
   const int probe = socket(PF_CAN, SOCK_RAW, CAN_RAW);
   if (probe >= 0) {

@@ -42,4 +42,31 @@ void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState st
   (void)std::fflush(out);
 }
 
+void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c) {
+  (void)std::fprintf(out, "features: %" PRIu64 " datagrams, %" PRIu64 " frames handed out, %" PRIu64
+                     " superseded in a poll, %" PRIu64 " malformed, %" PRIu64 " missing by sequence, %" PRIu64
+                     " not ahead by sequence, %" PRIu64 " receive errors\n",
+                     c.datagrams, c.frames, c.dropped_older, c.malformed, c.sequence_gaps, c.sequence_not_ahead,
+                     c.errors);
+}
+
+void print_sink_counters(std::FILE* out, const CanSinkCounters& c) {
+  (void)std::fprintf(out, "output: %" PRIu64 " ticks, %" PRIu64 " complete, %" PRIu64 " cut short; %" PRIu64
+                     " sent as zero by the guard (non-finite %" PRIu64 ", out-of-range %" PRIu64 ", no-input %" PRIu64
+                     ", stopped %" PRIu64 ")\n",
+                     c.ticks, c.complete_ticks, c.incomplete_ticks, c.guarded_ticks(), c.guard_non_finite,
+                     c.guard_out_of_range, c.guard_no_input, c.guard_stopped);
+}
+
+void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, const NavStatus& final_status) {
+  (void)std::fprintf(out, "navigation: %" PRIu64 " frames stepped, %" PRIu64 " ticks without a frame, %" PRIu64
+                     " malformed frames, %" PRIu64 " source errors, %" PRIu64 " input-timeout ticks, %" PRIu64
+                     " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64
+                     " watchdog faults; final state %s (fault: %s)\n",
+                     c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
+                     c.sink_failures, c.overrun_faults, c.watchdog_faults, to_string(final_status.state),
+                     to_string(final_status.fault));
+  (void)std::fflush(out);
+}
+
 }  // namespace vmnav::hal::linux_impl

@@ -3,7 +3,11 @@
 
 #include <cstdio>
 
+#include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/hal/can_port.hpp"
+#include "vmnav/hal/can_velocity_sink.hpp"
+#include "vmnav/hal/linux/unix_feature_source.hpp"
+#include "vmnav/hal/navigation_task.hpp"
 #include "vmnav/hal/tick_statistics.hpp"
 
 namespace vmnav::hal::linux_impl {
@@ -11,5 +15,10 @@ namespace vmnav::hal::linux_impl {
 /// Prints min / mean / max [us] and the histogram of each series, and the overrun counts.
 void print_tick_statistics(std::FILE* out, const TickStatistics& stats, Nanoseconds period);
 void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState state);
+/// vmnav-fw's exit lines, one a component, every counter (tests/hal/test_hal_linux.cpp checks
+/// each is printed): "features: ...", "output: ...", "navigation: ... final state S (fault: F)".
+void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c);
+void print_sink_counters(std::FILE* out, const CanSinkCounters& c);
+void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, const NavStatus& final_status);
 
 }  // namespace vmnav::hal::linux_impl

@@ -904,9 +904,12 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
     if (!index_id(id, k)) return fault(FaultReason::BadInput, Status::InvalidArgument);  // a duplicate id
   }
   // Track continuity (NavigatorParams::max_track_jump_px): a frame that jumped is not taken as
-  // the reference, so the next frames are judged against the last good one.
+  // the reference, so the next frames are judged against the last good one; nor is a frame of
+  // fewer points than a verdict needs (a dropout would leave the next frame unjudged).
   if (params_.max_track_jump_px > 0) {
     if (tracks_jumped(frame)) return fault(FaultReason::TrackJump, Status::Ok);
+  }
+  if (params_.max_track_jump_px > 0 && frame.count >= kMinTrackJumpEvidence) {
     for (Count k = 0; k < frame.count; ++k) {
       track_ref_[k].id = frame.points[k].id;
       track_ref_[k].x = static_cast<float>(frame.points[k].xp.x());

@@ -372,6 +372,11 @@ TEST_F(NavigatorTest, TrackedPointsThatJumpAreAFaultHeldUntilTheyComeBack) {
   const Count set = out.status.interest_set;
   TrackedFrame shifted = *frame;
   for (Count k = 0; k < frame->count; ++k) shifted.points[k].id = frame->points[(k + 1) % frame->count].id;
+  // A dropout first (3 points: too few for a verdict, and so not the reference either): the
+  // shifted frame after it is still judged against the full frame before it.
+  TrackedFrame dropout = *frame;
+  dropout.count = 3;
+  EXPECT_NE(nav->step(dropout, t += 0.04).status.fault, FaultReason::TrackJump);
   for (int k = 0; k < 50; ++k) {
     shifted.points[0].xp.x() += 1e-6;
     out = nav->step(shifted, t += (k == 20 ? 2.0 : 0.04));  // a 2 s gap at rest: still judged

@@ -854,6 +854,17 @@ Status Navigator::refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_o
   return Status::Ok;
 }
 
+namespace {
+// A validated coordinate (finite, any size) as the float of the reference: clamped to +-1e30
+// first. C++ leaves a double beyond float's range undefined on conversion (IEEE targets give
+// +-inf, and clang's float-cast-overflow check does not flag it); a point that far has jumped
+// from anything in the image either way.
+float to_ref_coordinate(Real v) {
+  const Real c = static_cast<Real>(1e30);
+  return static_cast<float>(v > c ? c : (v < -c ? -c : v));
+}
+}  // namespace
+
 bool Navigator::tracks_jumped(const TrackedFrame& frame) const {
   const Real allowed = params_.max_track_jump_px + params_.max_image_speed_px_s * track_motion_s_;
   const Real allowed2 = allowed * allowed;
@@ -912,8 +923,8 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   if (params_.max_track_jump_px > 0 && frame.count >= kMinTrackJumpEvidence) {
     for (Count k = 0; k < frame.count; ++k) {
       track_ref_[k].id = frame.points[k].id;
-      track_ref_[k].x = static_cast<float>(frame.points[k].xp.x());
-      track_ref_[k].y = static_cast<float>(frame.points[k].xp.y());
+      track_ref_[k].x = to_ref_coordinate(frame.points[k].xp.x());
+      track_ref_[k].y = to_ref_coordinate(frame.points[k].xp.y());
     }
     track_ref_count_ = frame.count;
     track_motion_s_ = 0;

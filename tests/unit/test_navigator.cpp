@@ -397,6 +397,16 @@ TEST_F(NavigatorTest, TrackedPointsThatJumpAreAFaultHeldUntilTheyComeBack) {
   EXPECT_EQ(out.status.fault, FaultReason::None);
   EXPECT_FALSE(out.v.isZero(0));
 
+  // Coordinates beyond float's range (finite: valid input) in the reference: one such point
+  // among many is no jump, and nothing non-finite comes out.
+  TrackedFrame huge = *frame;
+  huge.points[1].xp = Vec2(1e300, -std::numeric_limits<Real>::max());
+  const NavOutput h = nav->step(huge, t += 0.04);
+  EXPECT_TRUE(h.v.allFinite());
+  EXPECT_NE(h.status.fault, FaultReason::TrackJump);  // one point of many
+  frame->points[0].xp.x() += 1e-6;
+  nav->step(*frame, t += 0.04);
+
   // Outliers: 3 points 200 px away are RANSAC's business, not a jump of the tracks.
   TrackedFrame few = *frame;
   for (Count k = 0; k < 3; ++k) few.points[k].xp.x() += 200;

@@ -96,8 +96,6 @@ ParamsCheck check_params(const NavigatorParams& p) {
 
 namespace {
 
-bool params_valid(const NavigatorParams& p) { return check_params(p).ok(); }
-
 control::QualitativeLawParams law_params(const NavigatorParams& p, const Intrinsics& K) {
   control::QualitativeLawParams q;
   q.lambda = p.lambda;
@@ -311,7 +309,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;
-  if (path == nullptr || !params_valid(params)) return Status::InvalidArgument;
+  if (path == nullptr || !check_params(params).ok()) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
   path_ = path;
@@ -919,15 +917,15 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   // fewer points than a verdict needs (a dropout would leave the next frame unjudged).
   if (params_.max_track_jump_px > 0) {
     if (tracks_jumped(frame)) return fault(FaultReason::TrackJump, Status::Ok);
-  }
-  if (params_.max_track_jump_px > 0 && frame.count >= kMinTrackJumpEvidence) {
-    for (Count k = 0; k < frame.count; ++k) {
-      track_ref_[k].id = frame.points[k].id;
-      track_ref_[k].x = to_ref_coordinate(frame.points[k].xp.x());
-      track_ref_[k].y = to_ref_coordinate(frame.points[k].xp.y());
+    if (frame.count >= kMinTrackJumpEvidence) {
+      for (Count k = 0; k < frame.count; ++k) {
+        track_ref_[k].id = frame.points[k].id;
+        track_ref_[k].x = to_ref_coordinate(frame.points[k].xp.x());
+        track_ref_[k].y = to_ref_coordinate(frame.points[k].xp.y());
+      }
+      track_ref_count_ = frame.count;
+      track_motion_s_ = 0;
     }
-    track_ref_count_ = frame.count;
-    track_motion_s_ = 0;
   }
   // A stuck source repeats the same frame: while the robot is commanded to move, the image
   // must change. Compared by a 64-bit hash of every id and coordinate bit pattern.

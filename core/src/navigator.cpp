@@ -292,6 +292,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   frozen_latched_ = false;
   track_ref_count_ = 0;
   track_motion_s_ = 0;
+  track_jump_held_ = false;
   v_sent_ = Vec6::Zero();
   // compute_set_view() writes every field of a view before step() reads it: marking it empty
   // is enough (assigning SetView{} made a 3.6 kB temporary on the stack).
@@ -433,6 +434,19 @@ Status Navigator::report_fault(FaultReason reason) {
   if (reason != FaultReason::OverrunStreak && reason != FaultReason::Watchdog) return Status::InvalidArgument;
   if (path_ == nullptr || last_.status.state == NavState::Converged) return Status::Ok;
   (void)fault(reason, Status::Ok);
+  return Status::Ok;
+}
+
+Status Navigator::rearm() {
+  if (path_ == nullptr || last_.status.state == NavState::Converged) return Status::InvalidArgument;
+  if (!set_lost_latched_ && !track_jump_held_) return Status::InvalidArgument;
+  set_lost_latched_ = false;
+  lost_ticks_ = 0;
+  // The next frame becomes the track continuity reference, judged by the geometry alone: the
+  // robot may have been moved to where the set is seen again (after a SetLost as well).
+  track_jump_held_ = false;
+  track_ref_count_ = 0;
+  track_motion_s_ = 0;
   return Status::Ok;
 }
 
@@ -916,7 +930,8 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   // the reference, so the next frames are judged against the last good one; nor is a frame of
   // fewer points than a verdict needs (a dropout would leave the next frame unjudged).
   if (params_.max_track_jump_px > 0) {
-    if (tracks_jumped(frame)) return fault(FaultReason::TrackJump, Status::Ok);
+    track_jump_held_ = tracks_jumped(frame);
+    if (track_jump_held_) return fault(FaultReason::TrackJump, Status::Ok);
     if (frame.count >= kMinTrackJumpEvidence) {
       for (Count k = 0; k < frame.count; ++k) {
         track_ref_[k].id = frame.points[k].id;

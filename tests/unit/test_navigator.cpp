@@ -442,6 +442,72 @@ TEST_F(NavigatorTest, TrackedPointsThatJumpAreAFaultHeldUntilTheyComeBack) {
   }
 }
 
+// The operator's re-arm: a held TrackJump (the robot moved by hand while stopped) and a
+// latched SetLost are lifted in place (the interest set kept, not M_0 as after a re-load); the
+// motion resumes by the resume rule and the loop converges from where the robot was put.
+TEST_F(NavigatorTest, RearmLiftsAHeldTrackJumpOrALatchedSetLostInPlace) {
+  EXPECT_EQ(nav->rearm(), Status::InvalidArgument);  // unloaded
+  params.lost_ticks_to_fault = 3;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  EXPECT_EQ(nav->rearm(), Status::InvalidArgument);  // nothing held
+  Pose pose = keys[0];
+  Real t = 0;
+  NavOutput out;
+  auto tick = [&](const Pose& p) {
+    world.render(p, *frame);
+    out = nav->step(*frame, t += 0.04);
+    return out;
+  };
+  for (int k = 0; k < 3000 && out.status.interest_set < 1; ++k) pose = integrate(pose, tick(pose).v, 0.04);
+  ASSERT_EQ(out.status.interest_set, 1);
+  ASSERT_FALSE(out.v.isZero(0));
+  // Bumped: 0.2 rad of yaw, ~160 px of image motion, far beyond one tick's allowance.
+  const Mat3 wRc = pose.cRw.transpose();
+  const Vec3 C = -wRc * pose.ctw;
+  Pose bumped = pose;
+  bumped.cRw = (wRc * test::axis_angle(Vec3(0, 1, 0), 0.2)).transpose();
+  bumped.ctw = -bumped.cRw * C;
+  for (int k = 0; k < 20; ++k) {
+    EXPECT_EQ(tick(bumped).status.fault, FaultReason::TrackJump) << "frame " << k;  // held
+    EXPECT_TRUE(out.v.isZero(0));
+  }
+  EXPECT_EQ(nav->rearm(), Status::Ok);
+  EXPECT_EQ(nav->last_output().status.fault, FaultReason::TrackJump);  // not a tick
+  EXPECT_TRUE(nav->last_output().v.isZero(0));
+  for (Count k = 1; k < params.resume_good_ticks; ++k)
+    EXPECT_EQ(tick(bumped).status.fault, FaultReason::Resuming) << "tick " << k;
+  EXPECT_EQ(tick(bumped).status.fault, FaultReason::None);
+  EXPECT_GE(out.status.interest_set, 1);  // in place, not back at M_0
+  EXPECT_EQ(nav->rearm(), Status::InvalidArgument);  // nothing held any more
+  pose = bumped;
+  for (int k = 0; k < 20; ++k) pose = integrate(pose, tick(pose).v, 0.04);
+  ASSERT_EQ(out.status.fault, FaultReason::None);
+  const Count set = out.status.interest_set;
+
+  // Lost: lost_ticks_to_fault empty frames latch SetLost; the view coming back does not lift it.
+  TrackedFrame empty;
+  for (int k = 0; k < 3; ++k) nav->step(empty, t += 0.04);
+  ASSERT_EQ(nav->status().fault, FaultReason::SetLost);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(tick(pose).status.fault, FaultReason::SetLost);
+  EXPECT_EQ(nav->rearm(), Status::Ok);
+  for (Count k = 1; k < params.resume_good_ticks; ++k) EXPECT_EQ(tick(pose).status.fault, FaultReason::Resuming);
+  EXPECT_EQ(tick(pose).status.fault, FaultReason::None);
+  EXPECT_EQ(out.status.interest_set, set);
+  // Re-armed, a lost set latches again after lost_ticks_to_fault ticks, not at once.
+  EXPECT_EQ(nav->step(empty, t += 0.04).status.fault, FaultReason::TooFewPoints);
+  pose = integrate(pose, tick(pose).v, 0.04);
+
+  for (int k = 0; k < 4000 && out.status.state != NavState::Converged; ++k) {
+    ASSERT_TRUE(out.status.state != NavState::Fault || out.status.fault == FaultReason::Resuming)
+        << to_string(out.status.fault) << " at " << k;
+    pose = integrate(pose, tick(pose).v, 0.04);
+  }
+  ASSERT_EQ(out.status.state, NavState::Converged);
+  const Pose& goal = keys.back();
+  EXPECT_LT((pose.cRw.transpose() * pose.ctw - goal.cRw.transpose() * goal.ctw).norm(), 1e-3);
+  EXPECT_EQ(nav->rearm(), Status::InvalidArgument);  // converged: the motion is over
+}
+
 // Faults found outside the navigator (the executive's overrun streak, the HAL's input
 // watchdog): the safe state at once, the resume rule after; other reasons are refused.
 TEST_F(NavigatorTest, ReportedFaultsStopAtOnceAndResumeByTheRule) {

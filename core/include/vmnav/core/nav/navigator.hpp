@@ -260,6 +260,23 @@ class Navigator {
   /// Unloaded or Converged: the velocity is zero already, nothing changes (the motion is over,
   /// or never began). Returns Ok, or InvalidArgument (nothing changed) for any other reason.
   Status report_fault(FaultReason reason);
+
+  /// The operator's re-arm, in place, of a fault that would otherwise hold until load():
+  ///   - SetLost (latched after lost_ticks_to_fault lost ticks): the latch is lifted and the
+  ///     lost ticks count anew, so the interest set must be seen again within that many ticks;
+  ///   - TrackJump held (the frames keep jumping from the last accepted one: the robot was
+  ///     moved while stopped, or the camera was swapped).
+  /// Either way the track continuity reference is dropped (the robot may have been moved to
+  /// where the set is seen again): the next frame of >= kMinTrackJumpEvidence points becomes
+  /// the reference, judged by the geometry alone. The interest set, the final-servo state and the caches
+  /// are kept (a re-load would restart at M_0 and lose the way along the path). Not a tick:
+  /// last_output() stays zero until the next step(), and the motion restarts only by the
+  /// resume rule (resume_good_ticks good ticks in a row, then from zero, rate-limited).
+  /// Whoever sends it vouches for the view: after a TrackJump, tracks of wrong ids that keep
+  /// their geometry would be followed.
+  /// Returns Ok (something was lifted), or InvalidArgument (nothing changed: unloaded,
+  /// converged, or neither fault held).
+  Status rearm();
   /// The parameters of the last successful load (defaults before).
   const NavigatorParams& params() const { return params_; }
 
@@ -372,6 +389,7 @@ class Navigator {
   TrackRef track_ref_[kMaxTrackedPoints]{};
   Count track_ref_count_{0};
   Real track_motion_s_{0};         ///< time the command sent was not zero since that frame [s]
+  bool track_jump_held_{false};    ///< the last frame judged was a TrackJump (rearm() lifts it)
   Vec6 v_sent_{Vec6::Zero()};      ///< what the last step() returned (report_fault leaves it)
   /// Fewer shared points than this: no verdict (the geometry judges the frame).
   static constexpr Count kMinTrackJumpEvidence = 8;

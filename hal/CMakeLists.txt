@@ -18,7 +18,8 @@ set(VMNAV_PORTABLE_OPTIONS
 add_library(vmnav_wire STATIC
   wire/src/crc8.cpp
   wire/src/wire_format.cpp
-  wire/src/command_receiver.cpp)
+  wire/src/command_receiver.cpp
+  wire/src/operator_command.cpp)
 add_library(vmnav::wire ALIAS vmnav_wire)
 target_include_directories(vmnav_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire/include)
 target_link_libraries(vmnav_wire PUBLIC vmnav::core)

@@ -23,6 +23,7 @@
 #include "vmnav/hal/linux/statistics_report.hpp"
 #include "vmnav/hal/linux/unix_feature_source.hpp"
 #include "vmnav/hal/navigation_task.hpp"
+#include "vmnav/wire/operator_command.hpp"
 
 namespace {
 
@@ -75,6 +76,11 @@ CAN:
   --linear-id ID            id of the linear-velocity frame (default 0x120)
   --angular-id ID           id of the angular-velocity frame (default 0x121)
   --status-id ID            id of the status frame (default 0x122)
+  --command-id ID|off       id of the operator command frame it listens to (default 0x123;
+                            off: none). Its one command, rearm, lifts a fault that holds until
+                            restart (interest set lost, tracked points jumped) in place; the
+                            robot then moves only after the resume rule. A frame repeated
+                            within 1 s (same counter) acts once
                             (11-bit ids, decimal or 0x hex, all different)
   --max-linear V            hard limit per linear component [m/s] (default 2.0, max 3.2767);
                             a larger command is not encoded: zero is sent, guard out-of-range
@@ -137,6 +143,11 @@ bool parse_u32(const char* s, std::uint32_t& out, bool allow_hex = false) {
   return true;
 }
 bool parse_can_id(const char* s, std::uint32_t& out) { return parse_u32(s, out, true); }
+std::string hex3(std::uint32_t id) {
+  char text[16];
+  (void)std::snprintf(text, sizeof(text), "%03X", static_cast<unsigned>(id));
+  return text;
+}
 
 // Reals: decimal text only, finite. strtod alone takes "nan", "inf", hex floats ("0x1p3"),
 // leading blanks and a leading sign; every real option here is positive or zero, so a sign is
@@ -165,6 +176,8 @@ struct Options {
   bool mlock{false};
   std::uint32_t watchdog_ms{0};
   wire::WireConfig wire{};
+  bool command_input{true};
+  std::uint32_t command_id{wire::kDefaultCommandId};
   std::uint32_t inject_tick{0}, inject_count{0};
   bool quiet{false};
 };
@@ -187,13 +200,15 @@ class FirmwareTask final : public PeriodicTask {
       : nav_(nav), sink_out_(sink), port_(port), socketcan_(socketcan), watchdog_(watchdog), opt_(o) {}
 
   void read(const TickContext& t) override {
-    // Drain received frames: error frames update the bus state (the SocketCAN port is opened
-    // for error frames only; another port's data frames are not ours). Bounded: 64 calls,
-    // each of which consumes at most 64 frames.
+    // Drain received frames: error frames update the bus state, and the operator command
+    // frame goes through the gate (the SocketCAN port is opened for error frames and that one
+    // id only; a degraded port's other data frames are Ignored). Bounded: 64 calls, each of
+    // which consumes at most 64 frames.
     CanFrame f;
     Nanoseconds ts;
     for (int k = 0; k < 64; ++k) {
       const CanReceiveResult r = port_.receive(f, ts);
+      if (r == CanReceiveResult::Ok && opt_.command_input) on_command_frame(t, f, ts);
       if (r != CanReceiveResult::Ok && r != CanReceiveResult::More) break;
     }
     if (socketcan_ != nullptr) {
@@ -209,8 +224,28 @@ class FirmwareTask final : public PeriodicTask {
     report_changes(t);
   }
   bool keep_running() const override { return nav_.keep_running(); }
+  const wire::CommandGate& commands() const { return gate_; }
+  /// Configures the command gate; false for an invalid id (checked by main() before).
+  bool configure_commands() {
+    return gate_.configure({opt_.command_id, wire::CommandGateConfig{}.repeat_window_ns}) == wire::WireStatus::Ok;
+  }
 
  private:
+  void on_command_frame(const TickContext& t, const CanFrame& f, Nanoseconds rx_time) {
+    wire::CommandFrame c;
+    const wire::CommandVerdict v = gate_.on_frame(f, rx_time, c);
+    if (v == wire::CommandVerdict::New && c.command == wire::OperatorCommand::Rearm) nav_.request_rearm();
+    if (opt_.quiet || v == wire::CommandVerdict::Ignored || v == wire::CommandVerdict::Repeat) return;
+    if (v == wire::CommandVerdict::New)
+      (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: operator command %s (counter %u)\n",
+                         static_cast<unsigned long long>(t.tick), wire::to_string(c.command),
+                         static_cast<unsigned>(c.counter));
+    else
+      (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: operator command frame refused (%s)\n",
+                         static_cast<unsigned long long>(t.tick),
+                         wire::to_string(wire::decode_command_frame(f, opt_.command_id, c)));
+  }
+
   // Progress lines only when something changes: printing is not part of a normal tick.
   void report_changes(const TickContext& t) {
     if (opt_.quiet) return;
@@ -245,6 +280,7 @@ class FirmwareTask final : public PeriodicTask {
   SocketCanPort* socketcan_;
   Watchdog* watchdog_;
   const Options& opt_;
+  wire::CommandGate gate_{};
   bool first_{true};
   NavState state_{};
   FaultReason fault_{};
@@ -384,6 +420,14 @@ int main(int argc, char** argv) {
       if (!parse_can_id(v, o.wire.angular_id)) return bad_value(a, v, "an id, decimal or 0x hex");
     } else if (a == "--status-id") {
       if (!parse_can_id(v, o.wire.status_id)) return bad_value(a, v, "an id, decimal or 0x hex");
+    } else if (a == "--command-id") {
+      if (std::string(v) == "off") {
+        o.command_input = false;
+      } else if (!parse_can_id(v, o.command_id)) {
+        return bad_value(a, v, "an id, decimal or 0x hex, or off");
+      } else {
+        o.command_input = true;
+      }
     } else if (a == "--max-linear") {
       if (!parse_double(v, d)) return bad_value(a, v, "a decimal number in (0, 3.2767]");
       o.wire.max_linear = d;
@@ -408,6 +452,9 @@ int main(int argc, char** argv) {
                        std::to_string(1e3 / o.rate_hz) + " ms at --rate " + std::to_string(o.rate_hz) + ")");
   if (wire::validate(o.wire) != wire::WireStatus::Ok)
     return usage_error("CAN ids must be distinct 11-bit ids and limits in (0, 3.2767]");
+  if (o.command_input && (o.command_id > wire::kCanMaxStandardId || o.command_id == o.wire.linear_id ||
+                          o.command_id == o.wire.angular_id || o.command_id == o.wire.status_id))
+    return usage_error("--command-id must be an 11-bit id different from the linear, angular and status ids");
 
   NavigatorParams params;
   if (!o.path.empty()) {
@@ -438,7 +485,8 @@ int main(int argc, char** argv) {
   SocketCanPort* socketcan_port = nullptr;
   if (o.can != "null") {
     std::string msg;
-    if (socketcan.open(o.can.c_str(), msg, SocketCanReceive::ErrorFramesOnly) != CanOpenResult::Ok) {
+    const SocketCanReceive what = o.command_input ? SocketCanReceive::ErrorFramesAndOneId : SocketCanReceive::ErrorFramesOnly;
+    if (socketcan.open(o.can.c_str(), msg, what, o.command_id) != CanOpenResult::Ok) {
       (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
       return 3;
     }
@@ -500,6 +548,7 @@ int main(int argc, char** argv) {
     wd = &watchdog;
   }
   FirmwareTask task(nav_task, sink, *port, socketcan_port, wd, o);
+  if (o.command_input && !task.configure_commands()) return usage_error("--command-id: not an 11-bit id");
   PeriodicExecutive executive(clock);
   g_executive = &executive;
   (void)std::signal(SIGINT, on_stop_signal);
@@ -507,9 +556,10 @@ int main(int argc, char** argv) {
   (void)std::signal(SIGUSR1, on_stats_signal);
 
   if (!o.quiet) {
-    (void)std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X)\n", o.rate_hz,
+    (void)std::fprintf(stderr, "[vmnav-fw] running at %.3f Hz on %s (ids 0x%03X 0x%03X 0x%03X), %s\n", o.rate_hz,
                        o.can.c_str(), static_cast<unsigned>(o.wire.linear_id), static_cast<unsigned>(o.wire.angular_id),
-                       static_cast<unsigned>(o.wire.status_id));
+                       static_cast<unsigned>(o.wire.status_id),
+                       o.command_input ? ("operator commands on 0x" + hex3(o.command_id)).c_str() : "operator commands off");
     // The values as read: a count taken in another base would show here.
     (void)std::fprintf(stderr, "[vmnav-fw] period %lld ns, input timeout %lu ticks, overrun streak %lu, "
                        "send budget %lld ns, watchdog %lu ms\n", static_cast<long long>(period),
@@ -542,6 +592,7 @@ int main(int argc, char** argv) {
   if (source == &unix_source) print_feature_counters(stderr, unix_source.counters());
   print_sink_counters(stderr, sink.counters());
   print_navigation_counters(stderr, nav_task.counters(), g_navigator.status());
+  if (o.command_input) print_command_counters(stderr, task.commands().counters());
   g_executive = nullptr;
   // --rate is range-checked above, so a refused period is a bug here: never exit 0 on it.
   if (es == ExecutiveStatus::InvalidPeriod) {

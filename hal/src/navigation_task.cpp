@@ -16,6 +16,14 @@ void NavigationTask::read(const TickContext&) {
 
 void NavigationTask::update(const TickContext& tick) {
   stepped_ = false;
+  if (rearm_pending_ && !stopping_) {
+    if (nav_.rearm() == Status::Ok) {
+      ++counters_.rearms;
+    } else {
+      ++counters_.rearms_refused;
+    }
+  }
+  rearm_pending_ = false;
   // Stopping: no more steps (the frame of this tick, if any, is not acted upon).
   const FeatureResult input = stopping_ ? FeatureResult::NoNewFrame : read_result_;
   switch (input) {

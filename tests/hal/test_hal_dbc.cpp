@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "dbc_reader.hpp"
+#include "vmnav/wire/operator_command.hpp"
 #include "vmnav/wire/wire_format.hpp"
 
 using namespace vmnav;
@@ -24,10 +25,10 @@ double signal(const Dbc& dbc, const CanFrame& f, const char* name) {
 
 }  // namespace
 
-TEST(Dbc, DescribesTheThreeFramesWithDefaultIds) {
+TEST(Dbc, DescribesTheFourFramesWithDefaultIds) {
   const Dbc dbc = load_dbc(VMNAV_DBC_FILE);
-  ASSERT_EQ(dbc.messages.size(), 3u);
-  for (std::uint32_t id : {kDefaultLinearId, kDefaultAngularId, kDefaultStatusId}) {
+  ASSERT_EQ(dbc.messages.size(), 4u);
+  for (std::uint32_t id : {kDefaultLinearId, kDefaultAngularId, kDefaultStatusId, kDefaultCommandId}) {
     const auto* m = dbc.find(id);
     ASSERT_NE(m, nullptr) << std::hex << id;
     EXPECT_EQ(m->length, 8);
@@ -53,6 +54,24 @@ TEST(Dbc, DescribesTheThreeFramesWithDefaultIds) {
   EXPECT_EQ(st->find("FAULT")->values.size(), static_cast<std::size_t>(kLastFaultReason) + 1);
   EXPECT_EQ(st->find("OUTPUT_GUARD")->values.size(), static_cast<std::size_t>(OutputGuard::Stopped) + 1);
   EXPECT_EQ(st->find("NAV_STATE")->values.at(static_cast<int>(NavState::FinalServo)), "FinalServo");
+  // ... and the signal ranges admit them (a tool that checks ranges would refuse the rest).
+  EXPECT_EQ(st->find("FAULT")->maximum, static_cast<double>(kLastFaultReason));
+  EXPECT_EQ(st->find("NAV_STATE")->maximum, static_cast<double>(NavState::Fault));
+  EXPECT_EQ(st->find("OUTPUT_GUARD")->maximum, static_cast<double>(OutputGuard::Stopped));
+  const auto* cmd = dbc.find(kDefaultCommandId);
+  EXPECT_EQ(cmd->find("COMMAND")->values.size(), static_cast<std::size_t>(kLastOperatorCommand));
+  EXPECT_EQ(cmd->find("COMMAND")->values.at(static_cast<int>(OperatorCommand::Rearm)), "Rearm");
+  EXPECT_EQ(cmd->find("COMMAND")->maximum, static_cast<double>(kLastOperatorCommand));
+}
+
+TEST(Dbc, DecodesCommandFrames) {
+  const Dbc dbc = load_dbc(VMNAV_DBC_FILE);
+  CanFrame f;
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 201, OperatorCommand::Rearm, f), WireStatus::Ok);
+  EXPECT_EQ(signal(dbc, f, "CMD_CRC"), f.data[0]);
+  EXPECT_EQ(signal(dbc, f, "CMD_COUNTER"), 201);
+  EXPECT_EQ(signal(dbc, f, "COMMAND"), static_cast<int>(OperatorCommand::Rearm));
+  EXPECT_EQ(signal(dbc, f, "CMD_RESERVED"), 0);
 }
 
 TEST(Dbc, DecodesEncoderFrames) {

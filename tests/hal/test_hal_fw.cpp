@@ -56,7 +56,7 @@ TEST(VmnavFwCli, HelpDocumentsEveryOption) {
   EXPECT_EQ(exit_code(r), 0);
   for (const char* opt : {"--can", "--path", "--features", "--input-timeout-ticks", "--overrun-streak", "--rate", "--ticks",
                           "--send-budget-us", "--rt-priority", "--mlock", "--watchdog-ms", "--linear-id",
-                          "--angular-id", "--status-id", "--max-linear", "--max-angular", "--inject-enobufs",
+                          "--angular-id", "--status-id", "--command-id", "--max-linear", "--max-angular", "--inject-enobufs",
                           "--quiet", "SIGUSR1", "Exit status"})
     EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
 }
@@ -73,6 +73,27 @@ TEST(VmnavFwCli, UsageAndInputErrorsHaveTheirExitCodes) {
   EXPECT_EQ(exit_code(bad_features), 4);
   const FwRun no_can = run_fw({"--can", "nosuchcan0", "--ticks", "1"});
   EXPECT_EQ(exit_code(no_can), 3) << no_can.output;
+}
+
+TEST(VmnavFwCli, TheCommandIdIsCheckedAndShownOrTurnedOff) {
+  for (const char* bad : {"0x122", "0x120", "0x800", "-1", "on"}) {
+    const FwRun r = run_fw({"--can", "null", "--ticks", "1", "--command-id", bad});
+    EXPECT_EQ(exit_code(r), 1) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--command-id"), std::string::npos) << r.output;
+  }
+  const FwRun on = run_fw({"--can", "null", "--ticks", "1", "--rate", "1000"});
+  EXPECT_EQ(exit_code(on), 0) << on.output;
+  EXPECT_NE(on.output.find("operator commands on 0x123"), std::string::npos) << on.output;
+  EXPECT_NE(on.output.find("commands: 0 accepted, 0 repeats dropped, 0 invalid"), std::string::npos) << on.output;
+  const FwRun moved = run_fw({"--can", "null", "--ticks", "1", "--rate", "1000", "--command-id", "0x7F0"});
+  EXPECT_NE(moved.output.find("operator commands on 0x7F0"), std::string::npos) << moved.output;
+  const FwRun off = run_fw({"--can", "null", "--ticks", "1", "--rate", "1000", "--command-id", "off"});
+  EXPECT_EQ(exit_code(off), 0) << off.output;
+  EXPECT_NE(off.output.find("operator commands off"), std::string::npos) << off.output;
+  EXPECT_EQ(off.output.find("commands: "), std::string::npos) << off.output;
+  // Off, its id is free for the status frame.
+  EXPECT_EQ(exit_code(run_fw({"--can", "null", "--ticks", "1", "--command-id", "off", "--status-id", "0x123"})), 0);
+  EXPECT_EQ(exit_code(run_fw({"--can", "null", "--ticks", "1", "--status-id", "0x123"})), 1);
 }
 
 TEST(VmnavFwCli, RunPrintsStatisticsAtExit) {

@@ -120,7 +120,8 @@ std::string printed(void (*print)(std::FILE*)) {
 TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   static_assert(sizeof(FeatureSourceCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(CanSinkCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
-  static_assert(sizeof(NavigationTaskCounters) == 8 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(NavigationTaskCounters) == 10 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(wire::CommandGateCounters) == 3 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   const std::string features = printed([](std::FILE* f) {
     FeatureSourceCounters c;
     c.datagrams = 201, c.frames = 202, c.dropped_older = 203, c.malformed = 204, c.errors = 205;
@@ -143,6 +144,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
     NavigationTaskCounters c;
     c.frames = 401, c.no_frame_ticks = 402, c.malformed_frames = 403, c.source_errors = 404;
     c.input_timeouts = 405, c.sink_failures = 406, c.overrun_faults = 407, c.watchdog_faults = 408;
+    c.rearms = 409, c.rearms_refused = 410;
     NavStatus st;
     st.state = NavState::Fault;
     st.fault = FaultReason::TrackJump;
@@ -150,8 +152,16 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   });
   for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
                             "404 source errors", "405 input-timeout", "406 sink failures", "407 overrun-streak",
-                            "408 watchdog", "final state fault (fault: tracked points jumped)"})
+                            "408 watchdog", "409 re-arms", "410 with nothing to lift",
+                            "final state fault (fault: tracked points jumped)"})
     EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
+  const std::string commands = printed([](std::FILE* f) {
+    wire::CommandGateCounters c;
+    c.accepted = 501, c.repeats = 502, c.invalid = 503;
+    print_command_counters(f, c);
+  });
+  for (const char* field : {"501 accepted", "502 repeats", "503 invalid"})
+    EXPECT_NE(commands.find(field), std::string::npos) << field << " missing from: " << commands;
 }
 
 TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {

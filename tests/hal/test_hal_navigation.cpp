@@ -84,6 +84,18 @@ Decoded decode_tick(const std::vector<CanFrame>& sent, std::size_t tick) {
   return d;
 }
 
+// Experiment 1's navigator, loaded, behind a recording CAN sink and a queue of frames; f0 is
+// the initial view.
+struct Exp1TaskRig {
+  std::unique_ptr<Navigator> nav = std::make_unique<Navigator>();
+  bool loaded = nav->load(exp1().path.path.get(), exp1().scenario.nav) == Status::Ok;
+  FakeClock clock;
+  RecordingCanPort port{clock};
+  CanVelocitySink sink{port, wire::WireConfig{}};
+  QueueFeatureSource source;
+  const TrackedFrame f0 = initial_frame();
+};
+
 }  // namespace
 
 TEST(NavigationTask, SendsNavigatorOutputHoldsThenTimesOut) {
@@ -142,32 +154,27 @@ TEST(NavigationTask, SendsNavigatorOutputHoldsThenTimesOut) {
 // its fault code on the wire), so it moves again only by its resume rule, from zero.
 TEST(NavigationTask, AnOverrunStreakAndTheInputWatchdogStopTheNavigatorItself) {
   const auto& e = exp1();
-  auto nav = std::make_unique<Navigator>();
-  ASSERT_EQ(nav->load(e.path.path.get(), e.scenario.nav), Status::Ok);
-  FakeClock clock;
-  RecordingCanPort port(clock);
-  CanVelocitySink sink(port, wire::WireConfig{});
-  QueueFeatureSource source;
-  const TrackedFrame f0 = initial_frame();
+  Exp1TaskRig rig;
+  ASSERT_TRUE(rig.loaded);
   auto frame_at = [&](int k) {  // a live camera: the image changes a little every frame
-    TrackedFrame f = f0;
+    TrackedFrame f = rig.f0;
     for (Count i = 0; i < f.count; ++i) f.points[i].xp.x() += 1e-3 * k;
     return f;
   };
   NavigationTaskConfig cfg;
   cfg.input_timeout_ticks = 2;
   cfg.overrun_streak_to_fault = 3;
-  NavigationTask task(*nav, source, sink, cfg);
+  NavigationTask task(*rig.nav, rig.source, rig.sink, cfg);
   auto tick = [&](std::uint64_t k, std::uint64_t overruns, bool with_frame) {
     if (with_frame)
-      source.items.push_back({FeatureResult::NewFrame, frame_at(static_cast<int>(k)), tick_at(k).release});
+      rig.source.items.push_back({FeatureResult::NewFrame, frame_at(static_cast<int>(k)), tick_at(k).release});
     TickContext t = tick_at(k);
     t.overrun_ticks = overruns;
-    clock.t = t.release;
+    rig.clock.t = t.release;
     task.read(t);
     task.update(t);
     task.write(t);
-    return decode_tick(port.sent, k);
+    return decode_tick(rig.port.sent, k);
   };
   // Two overruns in a row: still moving; the third: OverrunStreak, zero, on the wire.
   std::uint64_t k = 0;
@@ -198,12 +205,51 @@ TEST(NavigationTask, AnOverrunStreakAndTheInputWatchdogStopTheNavigatorItself) {
   EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Watchdog));
   for (int n = 0; n < 5; ++n) tick(k++, 3, false);
   EXPECT_EQ(task.counters().watchdog_faults, 1u);
-  EXPECT_EQ(nav->status().fault, FaultReason::Watchdog);
+  EXPECT_EQ(rig.nav->status().fault, FaultReason::Watchdog);
   // Frames back: Resuming first (never the stale command at once).
   d = tick(k++, 3, true);
   EXPECT_EQ(d.st.guard, 0);
   EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Resuming));
   for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
+}
+
+// The operator's re-arm through the task: a latched SetLost stays on the wire until
+// request_rearm(); the next tick then steps the re-armed navigator (Resuming, then motion).
+TEST(NavigationTask, ARearmRequestLiftsALatchedSetLostBeforeTheNextStep) {
+  const auto& e = exp1();
+  Exp1TaskRig rig;
+  ASSERT_TRUE(rig.loaded);
+  NavigationTask task(*rig.nav, rig.source, rig.sink, NavigationTaskConfig{});
+  std::uint64_t k = 0;
+  auto tick = [&](bool empty) {
+    TrackedFrame f = rig.f0;
+    for (Count i = 0; i < f.count; ++i) f.points[i].xp.x() += 1e-3 * static_cast<double>(k);  // a live camera
+    if (empty) f.count = 0;
+    rig.source.items.push_back({FeatureResult::NewFrame, f, tick_at(k).release});
+    run_tick(task, rig.clock, k);
+    return decode_tick(rig.port.sent, k++);
+  };
+  task.request_rearm();  // nothing held yet: refused, nothing changes
+  Decoded d = tick(false);
+  EXPECT_EQ(task.counters().rearms_refused, 1u);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::None));
+  for (Count n = 0; n < e.scenario.nav.lost_ticks_to_fault; ++n) d = tick(true);
+  ASSERT_EQ(d.st.fault, static_cast<int>(FaultReason::SetLost));
+  for (int n = 0; n < 5; ++n) EXPECT_EQ(tick(false).st.fault, static_cast<int>(FaultReason::SetLost));
+  task.request_rearm();
+  task.request_rearm();  // one request until the next update
+  d = tick(false);
+  EXPECT_EQ(task.counters().rearms, 1u);
+  EXPECT_EQ(task.counters().rearms_refused, 1u);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Resuming));  // this tick's step, re-armed
+  for (Count n = 1; n < e.scenario.nav.resume_good_ticks; ++n) d = tick(false);
+  EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::None));
+  EXPECT_NE(d.lin.raw[2], 0);
+  // While stopping, a request is not applied (nor counted).
+  task.begin_stop();
+  task.request_rearm();
+  tick(false);
+  EXPECT_EQ(task.counters().rearms + task.counters().rearms_refused, 2u);
 }
 
 TEST(NavigationTask, NoInputBeforeTheFirstFrameAndStopAtEndOfStream) {

@@ -1,5 +1,5 @@
 // No heap in the portable hal code (it runs on the bare-metal image too): encoder, decoder,
-// reference receiver, executive, CAN velocity sink and navigation task, under the allocation
+// reference receiver, operator command gate, executive, CAN velocity sink and navigation task, under the allocation
 // counter of tests/support.
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include "vmnav/hal/navigation_task.hpp"
 #include "vmnav/wire/command_receiver.hpp"
 #include "vmnav/wire/crc8.hpp"
+#include "vmnav/wire/operator_command.hpp"
 
 using namespace vmnav;
 using namespace vmnav::hal;
@@ -82,6 +83,23 @@ TEST(HalNoHeap, WireEncoderDecoderReceiver) {
   EXPECT_EQ(scope.allocations(), 0u);
 }
 
+TEST(HalNoHeap, OperatorCommandGate) {
+  wire::CommandGate gate;
+  wire::CanFrame f;
+  wire::CommandFrame c;
+  int accepted = 0;
+  test::AllocScope scope;
+  ASSERT_EQ(gate.configure(wire::CommandGateConfig{}), wire::WireStatus::Ok);
+  for (int k = 0; k < 500; ++k) {
+    ASSERT_EQ(wire::encode_command_frame(wire::kDefaultCommandId, static_cast<std::uint8_t>(k / 5),
+                                         wire::OperatorCommand::Rearm, f),
+              wire::WireStatus::Ok);
+    accepted += gate.on_frame(f, k * 1000000, c) == wire::CommandVerdict::New;
+  }
+  EXPECT_EQ(accepted, 100);
+  EXPECT_EQ(scope.allocations(), 0u);
+}
+
 TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   static Navigator nav;  // unloaded: the task's path through step() is what is measured here
   CountingPort port;
@@ -91,7 +109,9 @@ TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   SteppingClock clock;
   PeriodicExecutive exec(clock);
   test::AllocScope scope;
+  task.request_rearm();  // the re-arm path too (unloaded: refused)
   EXPECT_EQ(exec.run(task, {1000000, 200}), ExecutiveStatus::TickLimit);
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_EQ(port.n, 600);
+  EXPECT_EQ(task.counters().rearms_refused, 1u);
 }

@@ -5,7 +5,7 @@
 //   - vmnav-fw: frames in order, one set per tick, decoded with the DBC (own reader, and
 //     candump + python3-canmatrix), the closed loop of experiment 1 over the bus, the
 //     controller killed (deadman), a second sender with bad CRC / replayed counters,
-//     bus-off and interface down mid-run
+//     bus-off and interface down mid-run, an operator re-arm command lifting a latched SetLost
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -43,6 +43,7 @@
 #include "vmnav/sim/scene.hpp"
 #include "vmnav/sim/se3.hpp"
 #include "vmnav/wire/command_receiver.hpp"
+#include "vmnav/wire/operator_command.hpp"
 
 using namespace vmnav;
 using namespace vmnav::hal;
@@ -311,6 +312,36 @@ TEST(VcanPort, ManyErrorFramesDrainAcrossCallsAndDataFramesCanBeFilteredOut) {
   EXPECT_EQ(errors_only.counters().error_frames, 100u);
   EXPECT_EQ(errors_only.counters().received, 0u);
   EXPECT_EQ(port.counters().receive_overflows, 0u);
+}
+
+// ErrorFramesAndOneId: the error frames and the standard data frames of that id, nothing else
+// (not another id, nor an extended or remote frame of the same number).
+TEST(VcanPort, OneIdPortTakesThatIdsDataFramesAndTheErrorFramesOnly) {
+  REQUIRE_VCAN();
+  MonotonicClock clock;
+  SocketCanPort port(clock);
+  std::string msg;
+  EXPECT_EQ(port.open(kIface, msg, SocketCanReceive::ErrorFramesAndOneId, 0x800), CanOpenResult::SocketError);
+  EXPECT_NE(msg.find("11-bit"), std::string::npos) << msg;
+  EXPECT_FALSE(port.is_open());
+  ASSERT_EQ(port.open(kIface, msg, SocketCanReceive::ErrorFramesAndOneId, 0x123), CanOpenResult::Ok) << msg;
+  EXPECT_FALSE(port.degraded()) << msg;
+  RawCan raw;
+  std::uint8_t d[8] = {7};
+  ASSERT_TRUE(raw.send(0x122, d, 8));
+  ASSERT_TRUE(raw.send(0x123 | CAN_EFF_FLAG, d, 8));
+  ASSERT_TRUE(raw.send(0x123 | CAN_RTR_FLAG, d, 0));
+  ASSERT_TRUE(raw.send(CAN_ERR_FLAG | CAN_ERR_RESTARTED, d, 8));
+  ASSERT_TRUE(raw.send(0x123, d, 8));
+  usleep(20000);
+  CanFrame f;
+  Nanoseconds t;
+  ASSERT_EQ(port.receive(f, t), CanReceiveResult::Ok);
+  EXPECT_EQ(f.id, 0x123u);
+  EXPECT_EQ(f.data[0], 7);
+  EXPECT_EQ(port.receive(f, t), CanReceiveResult::Empty);
+  EXPECT_EQ(port.counters().error_frames, 1u);
+  EXPECT_EQ(port.counters().received, 1u);
 }
 
 TEST(VcanPort, ErrorFramesSetBusOffErrorPassiveAndRecovery) {
@@ -1000,4 +1031,81 @@ TEST(VmnavFw, InterfaceDownMidRunIsReportedAndRecovered) {
   const std::string log = fw->log();
   EXPECT_NE(log.find("bus down"), std::string::npos) << log;
   EXPECT_NE(log.find("send down"), std::string::npos) << log;
+}
+
+// The operator's re-arm over the bus: the camera sees nothing for lost_ticks_to_fault frames,
+// SetLost latches and holds while the view is back; a command frame (repeated, as a sender
+// would, plus a corrupted copy) lifts it in place, and after the resume rule the controller
+// moves again. The exit summary counts the command once, the repeats and the bad frame.
+TEST(VmnavFw, ARearmCommandFrameLiftsALatchedSetLost) {
+  REQUIRE_VCAN();
+  MonotonicClock clock;
+  SocketCanPort port(clock);
+  std::string msg;
+  ASSERT_EQ(port.open(kIface, msg), CanOpenResult::Ok) << msg;
+  UnixFeatureSender sender;
+  auto fw = start_holding_fw("rearm", sender);
+  auto robot = sim::make_robot(test::exp1().scenario);
+  const TrackedFrame good = exp1_frame_at(robot->camera_pose());
+  std::uint32_t seq = 2;
+  Nanoseconds capture = 0;
+  wire::StatusFrame last{};
+  bool have_status = false;
+  bool moving = false;
+  std::vector<int> faults_seen;
+  // One frame (a live camera: every one differs a little), then 20 ms of the bus.
+  auto step = [&](bool empty) {
+    auto f = std::make_unique<TrackedFrame>(good);
+    for (Count i = 0; i < f->count; ++i) f->points[i].xp.x() += 1e-4 * static_cast<double>(seq % 7);
+    if (empty) f->count = 0;
+    capture += 20 * kMs;
+    EXPECT_TRUE(sender.send(*f, seq++, capture));
+    std::vector<Rx> rx;
+    collect(port, clock, clock.now() + 20 * kMs, rx);
+    for (const Rx& r : rx) {
+      wire::VectorFrame v;
+      if (wire::decode_vector_frame(r.frame, wire::kDefaultLinearId, v) == wire::DecodeResult::Ok)
+        moving = v.raw[0] != 0 || v.raw[1] != 0 || v.raw[2] != 0;
+      wire::StatusFrame s;
+      if (wire::decode_status_frame(r.frame, wire::kDefaultStatusId, s) != wire::DecodeResult::Ok) continue;
+      last = s;
+      have_status = true;
+      if (faults_seen.empty() || faults_seen.back() != s.fault) faults_seen.push_back(s.fault);
+    }
+  };
+  auto fault_is = [&](FaultReason r) { return have_status && last.fault == static_cast<int>(r); };
+  // Up to 10 s for each phase: a loaded machine (user-mode Linux) may step late.
+  for (int k = 0; k < 500 && !(fault_is(FaultReason::None) && moving); ++k) step(false);
+  ASSERT_TRUE(fault_is(FaultReason::None) && moving) << fw->log();
+  for (int k = 0; k < 500 && !fault_is(FaultReason::SetLost); ++k) step(true);
+  ASSERT_TRUE(fault_is(FaultReason::SetLost)) << fw->log();
+  for (int k = 0; k < 25; ++k) step(false);  // the view is back: still latched
+  ASSERT_TRUE(fault_is(FaultReason::SetLost)) << fw->log();
+  EXPECT_FALSE(moving);
+  RawCan operator_node;
+  CanFrame rearm;
+  ASSERT_EQ(wire::encode_command_frame(wire::kDefaultCommandId, 1, wire::OperatorCommand::Rearm, rearm),
+            wire::WireStatus::Ok);
+  CanFrame corrupted = rearm;
+  corrupted.data[1] ^= 0x10;
+  ASSERT_TRUE(operator_node.send(corrupted));
+  ASSERT_TRUE(operator_node.send(rearm));
+  // The repeats as docs/wire-format.md writes the frame, with can-utils (a dependency of these
+  // tests: scripts/deps.sh).
+  for (int k = 0; k < 2; ++k) ASSERT_EQ(run_shell("cansend vcan0 123#ED01010000000000"), 0);
+  faults_seen.clear();
+  for (int k = 0; k < 500 && !(fault_is(FaultReason::None) && moving); ++k) step(false);
+  EXPECT_TRUE(fault_is(FaultReason::None) && moving) << fw->log();
+  // SetLost, then the resume rule, then motion: never straight from the latch to motion.
+  ASSERT_GE(faults_seen.size(), 2u);
+  EXPECT_EQ(faults_seen.back(), static_cast<int>(FaultReason::None));
+  EXPECT_EQ(faults_seen[faults_seen.size() - 2], static_cast<int>(FaultReason::Resuming));
+  fw->signal(SIGTERM);
+  const int status = fw->wait();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const std::string log = fw->log();
+  EXPECT_NE(log.find("operator command rearm (counter 1)"), std::string::npos) << log;
+  EXPECT_NE(log.find("operator command frame refused (bad crc)"), std::string::npos) << log;
+  EXPECT_NE(log.find("commands: 1 accepted, 2 repeats dropped, 1 invalid"), std::string::npos) << log;
+  EXPECT_NE(log.find("1 re-arms (0 with nothing to lift)"), std::string::npos) << log;
 }

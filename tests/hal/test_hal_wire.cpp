@@ -1,4 +1,5 @@
-// Wire format: CRC-8/AUTOSAR, frame layout, quantization, guard, decoding and its rejections.
+// Wire format: CRC-8/AUTOSAR, frame layout, quantization, guard, decoding and its rejections;
+// the operator command frame and its gate.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,6 +7,7 @@
 #include <limits>
 
 #include "vmnav/wire/crc8.hpp"
+#include "vmnav/wire/operator_command.hpp"
 #include "vmnav/wire/wire_format.hpp"
 
 using namespace vmnav;
@@ -383,4 +385,100 @@ TEST(TickEncoder, AHeldCommandRepeatsTheSameRawValues) {
   w[0] = 0.000034;
   ASSERT_EQ(enc.encode(w, StatusReport{}, OutputGuard::None, again), WireStatus::Ok);
   EXPECT_NEAR(again.sent[0] + enc.residual()[0], w[0] + r2[0], 1e-15);
+}
+
+TEST(OperatorCommandFrame, LayoutCrcOverTheIdAndRoundTrip) {
+  CanFrame f;
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 42, OperatorCommand::Rearm, f), WireStatus::Ok);
+  EXPECT_EQ(f.id, 0x123u);
+  EXPECT_EQ(f.length, 8);
+  EXPECT_EQ(f.data[1], 42);
+  EXPECT_EQ(f.data[2], 1);
+  for (int k = 3; k < 8; ++k) EXPECT_EQ(f.data[k], 0) << k;
+  // CRC-8/AUTOSAR of 23 01 2A 01 00 00 00 00 00 (id LE, bytes 1..7), computed independently.
+  const std::uint8_t bytes[] = {0x23, 0x01, 42, 1, 0, 0, 0, 0, 0};
+  EXPECT_EQ(f.data[0], static_cast<std::uint8_t>(crc8_autosar_update(kCrc8AutosarInit, bytes, 9) ^ kCrc8AutosarXorOut));
+  // The example of docs/wire-format.md: cansend vcan0 123#ED01010000000000.
+  CanFrame doc;
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 1, OperatorCommand::Rearm, doc), WireStatus::Ok);
+  const std::uint8_t doc_bytes[8] = {0xED, 0x01, 0x01, 0, 0, 0, 0, 0};
+  EXPECT_EQ(std::memcmp(doc.data, doc_bytes, 8), 0);
+  CommandFrame c;
+  ASSERT_EQ(decode_command_frame(f, kDefaultCommandId, c), DecodeResult::Ok);
+  EXPECT_EQ(c.counter, 42);
+  EXPECT_EQ(c.command, OperatorCommand::Rearm);
+  EXPECT_STREQ(to_string(c.command), "rearm");
+  // The same payload under another id fails the CRC (the data id): a status frame copied or
+  // a frame of another node is never a command.
+  CanFrame moved = f;
+  moved.id = 0x124;
+  EXPECT_EQ(decode_command_frame(moved, 0x124, c), DecodeResult::BadCrc);
+  EXPECT_EQ(encode_command_frame(0x800, 0, OperatorCommand::Rearm, f), WireStatus::InvalidConfig);
+  EXPECT_EQ(encode_command_frame(0x123, 0, static_cast<OperatorCommand>(0), f), WireStatus::InvalidConfig);
+  EXPECT_EQ(encode_command_frame(0x123, 0, static_cast<OperatorCommand>(2), f), WireStatus::InvalidConfig);
+}
+
+TEST(OperatorCommandFrame, DecoderRejectsWrongIdLengthCrcUnknownCommandAndReservedBytes) {
+  CanFrame f;
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 7, OperatorCommand::Rearm, f), WireStatus::Ok);
+  CommandFrame c;
+  c.counter = 99;
+  EXPECT_EQ(decode_command_frame(f, 0x122, c), DecodeResult::WrongId);
+  CanFrame shorter = f;
+  shorter.length = 3;
+  EXPECT_EQ(decode_command_frame(shorter, kDefaultCommandId, c), DecodeResult::WrongLength);
+  CanFrame flipped = f;
+  flipped.data[2] ^= 0x04;
+  EXPECT_EQ(decode_command_frame(flipped, kDefaultCommandId, c), DecodeResult::BadCrc);
+  for (const std::uint8_t command : {0, 2, 0xFF}) {
+    CanFrame unknown = f;
+    unknown.data[2] = command;
+    unknown.data[0] = frame_crc(unknown.id, unknown.data);
+    EXPECT_EQ(decode_command_frame(unknown, kDefaultCommandId, c), DecodeResult::InvalidValue) << int(command);
+  }
+  for (int k = 3; k < 8; ++k) {
+    CanFrame reserved = f;
+    reserved.data[k] = 1;
+    reserved.data[0] = frame_crc(reserved.id, reserved.data);
+    EXPECT_EQ(decode_command_frame(reserved, kDefaultCommandId, c), DecodeResult::InvalidValue) << k;
+  }
+  EXPECT_EQ(c.counter, 99);  // untouched by every refusal
+}
+
+TEST(CommandGate, EachCommandActsOnceHoweverOftenItIsRepeated) {
+  CommandGate gate;
+  ASSERT_EQ(gate.configure({kDefaultCommandId, 1000}), WireStatus::Ok);
+  CanFrame a, b, other;
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 5, OperatorCommand::Rearm, a), WireStatus::Ok);
+  ASSERT_EQ(encode_command_frame(kDefaultCommandId, 6, OperatorCommand::Rearm, b), WireStatus::Ok);
+  ASSERT_EQ(encode_command_frame(0x124, 5, OperatorCommand::Rearm, other), WireStatus::Ok);
+  CommandFrame out;
+  EXPECT_EQ(gate.on_frame(other, 0, out), CommandVerdict::Ignored);
+  EXPECT_EQ(gate.on_frame(a, 0, out), CommandVerdict::New);
+  EXPECT_EQ(out.counter, 5);
+  // Repeated every 600 ns (within the window of the frame before) for 6000 ns: one command.
+  for (int k = 1; k <= 10; ++k) EXPECT_EQ(gate.on_frame(a, 600 * k, out), CommandVerdict::Repeat) << k;
+  EXPECT_EQ(gate.on_frame(b, 6100, out), CommandVerdict::New);  // another counter
+  EXPECT_EQ(out.counter, 6);
+  EXPECT_EQ(gate.on_frame(a, 6200, out), CommandVerdict::New);  // not the last one: new
+  EXPECT_EQ(gate.on_frame(a, 7200, out), CommandVerdict::Repeat);  // exactly the window: repeat
+  EXPECT_EQ(gate.on_frame(a, 8201, out), CommandVerdict::New);  // after more than the window
+  EXPECT_EQ(gate.on_frame(a, 100, out), CommandVerdict::Repeat);  // the clock went back: within
+  CanFrame bad = a;
+  bad.data[0] ^= 1;
+  EXPECT_EQ(gate.on_frame(bad, 9000, out), CommandVerdict::Invalid);
+  EXPECT_EQ(gate.counters().accepted, 4u);
+  EXPECT_EQ(gate.counters().repeats, 12u);
+  EXPECT_EQ(gate.counters().invalid, 1u);
+  // Extreme times: no overflow (INT64_MIN then INT64_MAX is far more than the window).
+  ASSERT_EQ(gate.configure({kDefaultCommandId, 1000}), WireStatus::Ok);
+  EXPECT_EQ(gate.on_frame(a, INT64_MIN, out), CommandVerdict::New);
+  EXPECT_EQ(gate.on_frame(a, INT64_MAX, out), CommandVerdict::New);
+  EXPECT_EQ(gate.counters().accepted, 2u);  // configure() cleared the counters
+  // Invalid configurations: every frame is ignored.
+  EXPECT_EQ(gate.configure({0x800, 1000}), WireStatus::InvalidConfig);
+  EXPECT_EQ(gate.on_frame(a, 0, out), CommandVerdict::Ignored);
+  EXPECT_EQ(gate.configure({kDefaultCommandId, 0}), WireStatus::InvalidConfig);
+  EXPECT_EQ(gate.on_frame(a, 0, out), CommandVerdict::Ignored);
+  EXPECT_STREQ(to_string(CommandVerdict::Repeat), "repeat");
 }

@@ -57,8 +57,13 @@ CanOpenResult SocketCanPort::setup_failed(int fd, std::string& message) {
   return CanOpenResult::SocketError;
 }
 
-CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message, SocketCanReceive receive_what) {
+CanOpenResult SocketCanPort::open(const char* interface_name, std::string& message, SocketCanReceive receive_what,
+                                  std::uint32_t accept_id) {
   close();
+  if (receive_what == SocketCanReceive::ErrorFramesAndOneId && accept_id > wire::kCanMaxStandardId) {
+    message = "accept id " + std::to_string(accept_id) + " is not an 11-bit id";
+    return CanOpenResult::SocketError;
+  }
   state_ = CanBusState::ErrorActive;
   counters_ = CanPortCounters{};
   name_ = interface_name != nullptr ? interface_name : "";
@@ -103,6 +108,15 @@ CanOpenResult SocketCanPort::open(const char* interface_name, std::string& messa
   // No data filter at all: only the error frames (above) reach this socket.
   if (receive_what == SocketCanReceive::ErrorFramesOnly &&
       !optional_option(SOL_CAN_RAW, CAN_RAW_FILTER, nullptr, 0,
+                       "data filter: other nodes' frames queue ahead of the error frames"))
+    return setup_failed(fd, message);
+  // One standard data frame id: the mask compares the id bits and the EFF and RTR flags, so
+  // neither an extended nor a remote frame of that number passes.
+  can_filter one{};
+  one.can_id = accept_id;
+  one.can_mask = CAN_SFF_MASK | CAN_EFF_FLAG | CAN_RTR_FLAG;
+  if (receive_what == SocketCanReceive::ErrorFramesAndOneId &&
+      !optional_option(SOL_CAN_RAW, CAN_RAW_FILTER, &one, sizeof(one),
                        "data filter: other nodes' frames queue ahead of the error frames"))
     return setup_failed(fd, message);
   if (!optional_option(SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on), "count of frames dropped from a full receive queue") ||

@@ -61,11 +61,17 @@ void print_sink_counters(std::FILE* out, const CanSinkCounters& c) {
 void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, const NavStatus& final_status) {
   (void)std::fprintf(out, "navigation: %" PRIu64 " frames stepped, %" PRIu64 " ticks without a frame, %" PRIu64
                      " malformed frames, %" PRIu64 " source errors, %" PRIu64 " input-timeout ticks, %" PRIu64
-                     " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64
-                     " watchdog faults; final state %s (fault: %s)\n",
+                     " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64 " watchdog faults, %" PRIu64
+                     " re-arms (%" PRIu64 " with nothing to lift); final state %s (fault: %s)\n",
                      c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
-                     c.sink_failures, c.overrun_faults, c.watchdog_faults, to_string(final_status.state),
-                     to_string(final_status.fault));
+                     c.sink_failures, c.overrun_faults, c.watchdog_faults, c.rearms, c.rearms_refused,
+                     to_string(final_status.state), to_string(final_status.fault));
+  (void)std::fflush(out);
+}
+
+void print_command_counters(std::FILE* out, const wire::CommandGateCounters& c) {
+  (void)std::fprintf(out, "commands: %" PRIu64 " accepted, %" PRIu64 " repeats dropped, %" PRIu64 " invalid\n",
+                     c.accepted, c.repeats, c.invalid);
   (void)std::fflush(out);
 }
 

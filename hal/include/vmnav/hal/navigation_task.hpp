@@ -7,6 +7,8 @@
 //           (guard NoInput) until frames come back, and report FaultReason::Watchdog to the
 //           navigator (so it resumes by its resume rule, from zero); overrun_streak_to_fault
 //           overruns in a row report FaultReason::OverrunStreak the same way
+//           an operator's re-arm (request_rearm(), e.g. from the CAN command frame) is applied
+//           first, before this tick's step: Navigator::rearm()
 //   write:  send velocity + status (every tick, zero included) with deadline
 //           release + send_budget; the status flag "stepped" marks the first tick that
 //           delivers a new navigator output (the step's own tick, or the next complete one
@@ -40,6 +42,9 @@ struct NavigationTaskCounters {
   std::uint64_t sink_failures{0};      ///< ticks whose sink write did not return Ok
   std::uint64_t overrun_faults{0};     ///< OverrunStreak reported to the navigator
   std::uint64_t watchdog_faults{0};    ///< Watchdog (input timeout) reported to the navigator
+  std::uint64_t rearms{0};             ///< re-arm requests that lifted a held fault
+  std::uint64_t rearms_refused{0};     ///< re-arm requests with nothing to lift (Navigator::rearm
+                                       ///< returned InvalidArgument: no fault held, converged, unloaded)
 };
 
 class NavigationTask final : public PeriodicTask {
@@ -57,6 +62,10 @@ class NavigationTask final : public PeriodicTask {
 
   /// Makes every following tick send zero with guard Stopped (the last ticks of a run).
   void begin_stop() { stopping_ = true; }
+  /// The operator's re-arm (wire::OperatorCommand::Rearm): Navigator::rearm() at the start of
+  /// the next update(), before its step; counted in rearms / rearms_refused. Requests before
+  /// that update are one request. Not while stopping.
+  void request_rearm() { rearm_pending_ = true; }
 
   const NavOutput& last_output() const { return output_; }
   SinkResult last_sink_result() const { return last_sink_; }
@@ -97,6 +106,7 @@ class NavigationTask final : public PeriodicTask {
   bool end_of_stream_{false};
   bool running_{true};
   bool stopping_{false};
+  bool rearm_pending_{false};
   SinkResult last_sink_{SinkResult::Ok};
   NavigationTaskCounters counters_{};
 };

@@ -118,7 +118,8 @@ struct NavigatorParams {
   // accepted frame (at least kMinTrackJumpEvidence of them) moved by more than
   //   max_track_jump_px + max_image_speed_px_s * (time the command sent was not zero since then)
   // is a TrackJump fault; the last accepted frame stays the reference, so the fault holds
-  // (the robot stopped: the allowance does not grow) until the points come back, or load().
+  // (the robot stopped: the allowance does not grow) until the points come back, rearm() (the
+  // operator: the robot was moved on purpose) or load().
   // A frame of fewer than kMinTrackJumpEvidence points is not taken as the reference either.
   Real max_track_jump_px{30};       ///< jump allowed with a zero command (noise, a stopping base) [px]; 0: off
   Real max_image_speed_px_s{400};   ///< image speed a moving command can cause [px/s], >= 0

@@ -44,6 +44,8 @@ enum class SocketCanReceive : std::uint8_t {
   DataAndErrorFrames = 0,  ///< every data frame on the bus (a listener, a receiver)
   ErrorFramesOnly,         ///< none (CAN_RAW_FILTER with no filter): a sender that reads only the
                            ///< bus state, whose error frames must not queue behind others' traffic
+  ErrorFramesAndOneId,     ///< the standard data frames of one id (open()'s accept_id; one
+                           ///< CAN_RAW_FILTER): a sender that also listens to one command frame
 };
 
 class SocketCanPort final : public CanPort {
@@ -60,9 +62,10 @@ class SocketCanPort final : public CanPort {
   /// socket layer that does not implement CAN_RAW_ERR_FILTER, CAN_RAW_FILTER, SO_RXQ_OVFL or
   /// SO_TIMESTAMPNS (ENOPROTOOPT: qemu-user) still opens, degraded: without error frames /
   /// the data filter / the drop count / kernel timestamps; `message` then says what is
-  /// missing (the caller should warn: degraded()).
+  /// missing (the caller should warn: degraded()). accept_id: the id of ErrorFramesAndOneId
+  /// (<= 0x7FF, else SocketError and nothing opened); ignored otherwise.
   CanOpenResult open(const char* interface_name, std::string& message,
-                     SocketCanReceive what = SocketCanReceive::DataAndErrorFrames);
+                     SocketCanReceive what = SocketCanReceive::DataAndErrorFrames, std::uint32_t accept_id = 0);
   void close();
   bool is_open() const { return fd_ >= 0; }
   int fd() const { return fd_; }

@@ -9,6 +9,7 @@
 #include "vmnav/hal/linux/unix_feature_source.hpp"
 #include "vmnav/hal/navigation_task.hpp"
 #include "vmnav/hal/tick_statistics.hpp"
+#include "vmnav/wire/operator_command.hpp"
 
 namespace vmnav::hal::linux_impl {
 
@@ -20,5 +21,7 @@ void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState st
 void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c);
 void print_sink_counters(std::FILE* out, const CanSinkCounters& c);
 void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, const NavStatus& final_status);
+/// "commands: ..." (the operator command frame, wire::CommandGate).
+void print_command_counters(std::FILE* out, const wire::CommandGateCounters& c);
 
 }  // namespace vmnav::hal::linux_impl

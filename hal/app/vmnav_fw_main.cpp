@@ -208,7 +208,7 @@ class FirmwareTask final : public PeriodicTask {
     Nanoseconds ts;
     for (int k = 0; k < 64; ++k) {
       const CanReceiveResult r = port_.receive(f, ts);
-      if (r == CanReceiveResult::Ok && opt_.command_input) on_command_frame(t, f, ts);
+      if (r == CanReceiveResult::Ok) on_data_frame(t, f, ts);
       if (r != CanReceiveResult::Ok && r != CanReceiveResult::More) break;
     }
     if (socketcan_ != nullptr) {
@@ -224,17 +224,11 @@ class FirmwareTask final : public PeriodicTask {
     report_changes(t);
   }
   bool keep_running() const override { return nav_.keep_running(); }
-  const wire::CommandGate& commands() const { return gate_; }
-  /// Configures the command gate; false for an invalid id (checked by main() before).
-  bool configure_commands() {
-    return gate_.configure({opt_.command_id, wire::CommandGateConfig{}.repeat_window_ns}) == wire::WireStatus::Ok;
-  }
 
  private:
-  void on_command_frame(const TickContext& t, const CanFrame& f, Nanoseconds rx_time) {
+  void on_data_frame(const TickContext& t, const CanFrame& f, Nanoseconds rx_time) {
     wire::CommandFrame c;
-    const wire::CommandVerdict v = gate_.on_frame(f, rx_time, c);
-    if (v == wire::CommandVerdict::New && c.command == wire::OperatorCommand::Rearm) nav_.request_rearm();
+    const wire::CommandVerdict v = nav_.on_can_frame(f, rx_time, &c);
     if (opt_.quiet || v == wire::CommandVerdict::Ignored || v == wire::CommandVerdict::Repeat) return;
     if (v == wire::CommandVerdict::New)
       (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: operator command %s (counter %u)\n",
@@ -280,7 +274,6 @@ class FirmwareTask final : public PeriodicTask {
   SocketCanPort* socketcan_;
   Watchdog* watchdog_;
   const Options& opt_;
-  wire::CommandGate gate_{};
   bool first_{true};
   NavState state_{};
   FaultReason fault_{};
@@ -536,6 +529,8 @@ int main(int argc, char** argv) {
   nav_cfg.input_timeout_ticks = o.input_timeout_ticks;
   nav_cfg.overrun_streak_to_fault = o.overrun_streak;
   nav_cfg.send_budget = static_cast<Nanoseconds>(std::llround(o.send_budget_us * 1e3));
+  nav_cfg.command_input = o.command_input;
+  nav_cfg.commands.id = o.command_id;
   NavigationTask nav_task(g_navigator, *source, sink, nav_cfg);
 
   SignalWatchdog watchdog;
@@ -548,7 +543,6 @@ int main(int argc, char** argv) {
     wd = &watchdog;
   }
   FirmwareTask task(nav_task, sink, *port, socketcan_port, wd, o);
-  if (o.command_input && !task.configure_commands()) return usage_error("--command-id: not an 11-bit id");
   PeriodicExecutive executive(clock);
   g_executive = &executive;
   (void)std::signal(SIGINT, on_stop_signal);
@@ -592,7 +586,7 @@ int main(int argc, char** argv) {
   if (source == &unix_source) print_feature_counters(stderr, unix_source.counters());
   print_sink_counters(stderr, sink.counters());
   print_navigation_counters(stderr, nav_task.counters(), g_navigator.status());
-  if (o.command_input) print_command_counters(stderr, task.commands().counters());
+  if (o.command_input) print_command_counters(stderr, nav_task.command_counters());
   g_executive = nullptr;
   // --rate is range-checked above, so a refused period is a bug here: never exit 0 on it.
   if (es == ExecutiveStatus::InvalidPeriod) {

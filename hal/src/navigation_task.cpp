@@ -10,6 +10,18 @@ Real NavigationTask::seconds_since(Nanoseconds epoch, Nanoseconds t) {
   return static_cast<Real>(d / static_cast<double>(kNanosecondsPerSecond));
 }
 
+wire::CommandVerdict NavigationTask::on_can_frame(const wire::CanFrame& frame, Nanoseconds rx_time,
+                                                 wire::CommandFrame* out) {
+  if (!commands_on_) return wire::CommandVerdict::Ignored;
+  wire::CommandFrame c;
+  const wire::CommandVerdict v = gate_.on_frame(frame, rx_time, c);
+  if (v == wire::CommandVerdict::New) {
+    if (c.command == wire::OperatorCommand::Rearm) request_rearm();
+    if (out != nullptr) *out = c;
+  }
+  return v;
+}
+
 void NavigationTask::read(const TickContext&) {
   read_result_ = source_.poll(frame_, capture_time_);
 }

@@ -213,13 +213,23 @@ TEST(NavigationTask, AnOverrunStreakAndTheInputWatchdogStopTheNavigatorItself) {
   for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
 }
 
-// The operator's re-arm through the task: a latched SetLost stays on the wire until
-// request_rearm(); the next tick then steps the re-armed navigator (Resuming, then motion).
+// The operator's re-arm through the task: a latched SetLost stays on the wire until a Rearm
+// command frame (on_can_frame, once however often it is repeated) or request_rearm(); the next
+// tick then steps the re-armed navigator (Resuming, then motion).
 TEST(NavigationTask, ARearmRequestLiftsALatchedSetLostBeforeTheNextStep) {
   const auto& e = exp1();
   Exp1TaskRig rig;
   ASSERT_TRUE(rig.loaded);
-  NavigationTask task(*rig.nav, rig.source, rig.sink, NavigationTaskConfig{});
+  NavigationTaskConfig cfg;
+  cfg.command_input = true;
+  NavigationTask task(*rig.nav, rig.source, rig.sink, cfg);
+  ASSERT_TRUE(task.commands_on());
+  NavigationTask no_commands(*rig.nav, rig.source, rig.sink, NavigationTaskConfig{});
+  EXPECT_FALSE(no_commands.commands_on());
+  CanFrame rearm;
+  ASSERT_EQ(wire::encode_command_frame(wire::kDefaultCommandId, 9, wire::OperatorCommand::Rearm, rearm),
+            wire::WireStatus::Ok);
+  EXPECT_EQ(no_commands.on_can_frame(rearm, 0), wire::CommandVerdict::Ignored);
   std::uint64_t k = 0;
   auto tick = [&](bool empty) {
     TrackedFrame f = rig.f0;
@@ -236,9 +246,14 @@ TEST(NavigationTask, ARearmRequestLiftsALatchedSetLostBeforeTheNextStep) {
   for (Count n = 0; n < e.scenario.nav.lost_ticks_to_fault; ++n) d = tick(true);
   ASSERT_EQ(d.st.fault, static_cast<int>(FaultReason::SetLost));
   for (int n = 0; n < 5; ++n) EXPECT_EQ(tick(false).st.fault, static_cast<int>(FaultReason::SetLost));
-  task.request_rearm();
+  wire::CommandFrame c;
+  EXPECT_EQ(task.on_can_frame(rearm, tick_at(k).release, &c), wire::CommandVerdict::New);
+  EXPECT_EQ(c.counter, 9);
+  EXPECT_EQ(task.on_can_frame(rearm, tick_at(k).release + 1000, &c), wire::CommandVerdict::Repeat);
   task.request_rearm();  // one request until the next update
   d = tick(false);
+  EXPECT_EQ(task.command_counters().accepted, 1u);
+  EXPECT_EQ(task.command_counters().repeats, 1u);
   EXPECT_EQ(task.counters().rearms, 1u);
   EXPECT_EQ(task.counters().rearms_refused, 1u);
   EXPECT_EQ(d.st.fault, static_cast<int>(FaultReason::Resuming));  // this tick's step, re-armed

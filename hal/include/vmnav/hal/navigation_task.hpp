@@ -7,8 +7,8 @@
 //           (guard NoInput) until frames come back, and report FaultReason::Watchdog to the
 //           navigator (so it resumes by its resume rule, from zero); overrun_streak_to_fault
 //           overruns in a row report FaultReason::OverrunStreak the same way
-//           an operator's re-arm (request_rearm(), e.g. from the CAN command frame) is applied
-//           first, before this tick's step: Navigator::rearm()
+//           an operator's re-arm (request_rearm(), or a Rearm command frame passed to
+//           on_can_frame()) is applied first, before this tick's step: Navigator::rearm()
 //   write:  send velocity + status (every tick, zero included) with deadline
 //           release + send_budget; the status flag "stepped" marks the first tick that
 //           delivers a new navigator output (the step's own tick, or the next complete one
@@ -23,6 +23,7 @@
 #include "vmnav/hal/executive.hpp"
 #include "vmnav/hal/feature_source.hpp"
 #include "vmnav/hal/velocity_sink.hpp"
+#include "vmnav/wire/operator_command.hpp"
 
 namespace vmnav::hal {
 
@@ -31,6 +32,11 @@ struct NavigationTaskConfig {
   Nanoseconds send_budget{0};             ///< deadline = release + budget; <= 0: one period
   bool stop_at_end_of_stream{true};       ///< EndOfStream ends the run (after one more tick)
   std::uint32_t overrun_streak_to_fault{3}; ///< consecutive overrun ticks -> OverrunStreak; 0: off
+  /// The operator command frame (wire/operator_command.hpp) taken by on_can_frame(); off: every
+  /// frame is Ignored. The gate's id and repeat window; an invalid one (id above 0x7FF, window
+  /// <= 0) leaves the input off (commands_on() false).
+  bool command_input{false};
+  wire::CommandGateConfig commands{};
 };
 
 struct NavigationTaskCounters {
@@ -53,7 +59,9 @@ class NavigationTask final : public PeriodicTask {
   /// unloaded navigator steps to state Unloaded and zero velocity, which is still sent).
   NavigationTask(Navigator& navigator, FeatureSource& source, VelocitySink& sink,
                  const NavigationTaskConfig& config)
-      : nav_(navigator), source_(source), sink_(sink), config_(config) {}
+      : nav_(navigator), source_(source), sink_(sink), config_(config) {
+    commands_on_ = config.command_input && gate_.configure(config.commands) == wire::WireStatus::Ok;
+  }
 
   void read(const TickContext& tick) override;
   void update(const TickContext& tick) override;
@@ -66,6 +74,12 @@ class NavigationTask final : public PeriodicTask {
   /// the next update(), before its step; counted in rearms / rearms_refused. Requests before
   /// that update are one request. Not while stopping.
   void request_rearm() { rearm_pending_ = true; }
+  /// A received CAN data frame [rx_time: the port's clock]: the operator command frame goes
+  /// through the gate (once per command), a new Rearm becomes request_rearm(); `out` (may be
+  /// null) gets the command of a New verdict. Other ids, or the input off: Ignored.
+  wire::CommandVerdict on_can_frame(const wire::CanFrame& frame, Nanoseconds rx_time, wire::CommandFrame* out = nullptr);
+  bool commands_on() const { return commands_on_; }
+  const wire::CommandGateCounters& command_counters() const { return gate_.counters(); }
 
   const NavOutput& last_output() const { return output_; }
   SinkResult last_sink_result() const { return last_sink_; }
@@ -107,6 +121,8 @@ class NavigationTask final : public PeriodicTask {
   bool running_{true};
   bool stopping_{false};
   bool rearm_pending_{false};
+  wire::CommandGate gate_{};
+  bool commands_on_{false};
   SinkResult last_sink_{SinkResult::Ok};
   NavigationTaskCounters counters_{};
 };

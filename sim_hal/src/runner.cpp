@@ -120,8 +120,17 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   int first_drop_tick = -1;
   Count last_set = -1;
   Vec6 last_v = Vec6::Zero();
+  std::size_t next_bump = 0;
   for (int tick = 0; tick < max_it; ++tick) {
     const Real t = static_cast<Real>(tick) * sc.sim.dt;
+    // Robot bumps (fault_injection.hpp): the robot displaced before this tick's frame, by what
+    // its model makes of the displacement applied over one dt.
+    while (next_bump < sc.faults.robot_bumps.size() &&
+           seconds_to_ns(sc.faults.robot_bumps[next_bump].at_s) <= seconds_to_ns(t)) {
+      (void)robot->step(sc.faults.robot_bumps[next_bump].displacement / sc.sim.dt, sc.sim.dt);
+      log("tick " + std::to_string(tick) + ": robot bumped");
+      ++next_bump;
+    }
     TickRecord rec;
     rec.tick = tick;
     rec.t = t;

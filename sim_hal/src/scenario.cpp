@@ -343,7 +343,8 @@ const char* dof_to_string(DofSelection d) {
 }
 
 namespace {
-// "faults" (docs/scenario-format.md): windows of failure types, tick delays, clock jumps.
+// "faults" (docs/scenario-format.md): windows of failure types, tick delays, clock jumps,
+// robot bumps, operator re-arms.
 std::vector<FailureWindow> parse_failure_windows(Obj& parent, const std::string& key, bool can_port) {
   std::vector<FailureWindow> out;
   if (!parent.has(key)) return out;
@@ -408,6 +409,29 @@ FaultPlan parse_faults(const json& j, const std::string& path) {
       if (!(c.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
       w.finish();
       plan.clock_jumps.push_back(c);
+    }
+  }
+  if (o.has("robot_bumps")) {
+    const json& arr = o.at("robot_bumps");
+    if (!arr.is_array()) o.fail_key("robot_bumps", "must be an array");
+    for (std::size_t k = 0; k < arr.size(); ++k) {
+      Obj w(arr[k], o.sub("robot_bumps[" + std::to_string(k) + "]"));
+      RobotBump b;
+      b.at_s = w.num_req("at_s");
+      if (!(b.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
+      b.displacement.head<3>() = w.vec3("translation_m", Vec3::Zero());
+      b.displacement.tail<3>() = w.vec3("rotation_rad", Vec3::Zero());
+      w.finish();
+      plan.robot_bumps.push_back(b);
+    }
+  }
+  if (o.has("operator_rearms_s")) {
+    const json& arr = o.at("operator_rearms_s");
+    if (!arr.is_array()) o.fail_key("operator_rearms_s", "must be an array of times [s]");
+    for (std::size_t k = 0; k < arr.size(); ++k) {
+      if (!arr[k].is_number() || !(arr[k].get<double>() >= 0))
+        o.fail_key("operator_rearms_s", "element " + std::to_string(k) + " must be a time >= 0 [s]");
+      plan.operator_rearms_s.push_back(static_cast<Real>(arr[k].get<double>()));
     }
   }
   o.finish();

@@ -77,6 +77,7 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
   port_ = std::make_unique<FaultyCanPort>(bus_, faults_.can_port, faults_.seed ^ 0xC0FFEEull, injection_, wc);
   sink_ = std::make_unique<hal::CanVelocitySink>(*port_, wc);
   hal::NavigationTaskConfig tc;
+  tc.command_input = true;  // the operator's command frame, as vmnav-fw's default
   task_ = std::make_unique<hal::NavigationTask>(*nav_, *source_, *sink_, tc);
   wire::ReceiverConfig rc;
   rc.wire = wc;
@@ -98,6 +99,17 @@ NavOutput HalController::step(const TrackedFrame& frame, Real t) {
     clock_offset_s_ += faults_.clock_jumps[next_jump_].jump_s;
     ++next_jump_;
     ++injection_.clock_jumps;
+  }
+  // The operator's re-arm: a command frame received before this tick's read (counter k + 1).
+  while (next_rearm_ < faults_.operator_rearms_s.size() &&
+         to_nanoseconds(faults_.operator_rearms_s[next_rearm_]) <= now) {
+    hal::CanFrame cmd;
+    const auto counter = static_cast<std::uint8_t>(next_rearm_ + 1);
+    if (wire::encode_command_frame(wire::kDefaultCommandId, counter, wire::OperatorCommand::Rearm, cmd) ==
+        wire::WireStatus::Ok)
+      (void)task_->on_can_frame(cmd, to_nanoseconds(t + clock_offset_s_));
+    ++next_rearm_;
+    ++injection_.operator_rearms;
   }
   // Tick delays: this tick starts late (the frame was taken on time).
   Real delay = 0;

@@ -68,12 +68,18 @@ const Case kCases[] = {
 };
 // clang-format on
 
-Scenario faulty_exp1(const Case& c) {
+// Experiment 1 as the fault runs take it: noisy, and not stopped by a long fault.
+Scenario exp1_for_faults() {
   Scenario sc = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json");
   sc.sim.noise_px = 0.1;             // a live camera: a stopped robot's frames still differ
   sc.sim.fault_stop_ticks = 100000;  // the run goes on through the faults
   sc.sim.max_iterations = 4000;
   sc.nav.final_threshold = 5e-4;     // ~0.4 px RMS: reachable with 0.1 px noise (1e-5 is not)
+  return sc;
+}
+
+Scenario faulty_exp1(const Case& c) {
+  Scenario sc = exp1_for_faults();
   FailureWindow w;
   w.type = c.type;
   w.start_s = kStart;
@@ -159,6 +165,57 @@ TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
 
 INSTANTIATE_TEST_SUITE_P(Exp1, Faults, ::testing::ValuesIn(kCases),
                          [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
+
+// The robot bumped while it moves (0.15 rad of pan at once, ~120 px of image motion): the track
+// continuity check stops it (TrackJump), and since the points never come back it holds it,
+// stopped, to the end of the run. The operator's re-arm frame 2 s later lifts the fault in
+// place (the interest set kept): the run converges from where the robot was pushed.
+TEST(RobotBump, AHeldTrackJumpStopsTheRobotUntilTheOperatorRearmsIt) {
+  for (const bool rearm : {false, true}) {
+    Scenario sc = exp1_for_faults();
+    RobotBump bump;
+    bump.at_s = kStart;
+    bump.displacement(4) = 0.15;
+    sc.faults.robot_bumps.push_back(bump);
+    if (rearm) sc.faults.operator_rearms_s.push_back(kStart + kDuration);
+    const RenderedPath rp = render_path(sc);
+    RunOptions o;
+    o.quiet = true;
+    const RunResult r = run_scenario(sc, rp, o);
+    const RunSummary& S = r.summary;
+    FaultReason first = FaultReason::None;
+    Count set_before = -1, set_after = -1;
+    int moving_until_rearm = 0, moving_after = 0;
+    for (const TickRecord& k : r.ticks) {
+      ASSERT_TRUE(k.v.allFinite());
+      if (k.t < kStart) set_before = k.status.interest_set;
+      if (k.t >= kStart && first == FaultReason::None && k.status.state == NavState::Fault) first = k.status.fault;
+      // The receiver's last command may be applied for the tick of the bump: from 0.1 s on, zero.
+      if (k.t >= kStart + 0.1 && k.t < kStart + kDuration) moving_until_rearm += !k.v.isZero(0);
+      if (k.t >= kStart + kDuration) {
+        moving_after += !k.v.isZero(0);
+        if (set_after < 0 && !k.v.isZero(0)) set_after = k.status.interest_set;
+      }
+    }
+    std::printf("[fault] robot_bump%s converged %d in %d ticks, final %.2g mm; first fault %s; moving ticks "
+                "in the 2 s after the bump %d, after %d; interest set %d before, %d when moving again\n",
+                rearm ? "_rearmed" : "        ", S.converged, S.iterations, S.final_translation_error_m * 1e3,
+                to_string(first), moving_until_rearm, moving_after, static_cast<int>(set_before),
+                static_cast<int>(set_after));
+    EXPECT_EQ(first, FaultReason::TrackJump);
+    EXPECT_EQ(moving_until_rearm, 0);
+    if (!rearm) {
+      EXPECT_FALSE(S.converged);
+      EXPECT_EQ(moving_after, 0) << "a held TrackJump let the robot move";
+      EXPECT_EQ(S.final_fault, FaultReason::TrackJump);
+    } else {
+      EXPECT_TRUE(S.converged) << to_string(S.final_state) << " / " << to_string(S.final_fault);
+      EXPECT_LT(S.final_translation_error_m, 0.01);
+      EXPECT_GE(set_after, set_before);  // in place, not from M_0
+      EXPECT_GT(set_before, 0);
+    }
+  }
+}
 
 }  // namespace
 

@@ -257,7 +257,9 @@ TEST(SimScenario, FaultsBlockIsParsedStrictly) {
     "can_port": [{"type": "bus_off", "start_s": 5, "duration_s": 1},
                  {"type": "delayed", "start_s": 30, "duration_s": 1, "delay_s": 0.08}],
     "tick_delays": [{"start_s": 12, "duration_s": 0.5, "delay_s": 0.05}],
-    "clock_jumps": [{"at_s": 15, "jump_s": -1.5}]})");
+    "clock_jumps": [{"at_s": 15, "jump_s": -1.5}],
+    "robot_bumps": [{"at_s": 8, "rotation_rad": [0, 0.15, 0]}, {"at_s": 9, "translation_m": [0.1, 0, -0.2]}],
+    "operator_rearms_s": [10, 11.5]})");
   const Scenario sc = parse_scenario(j.dump(), "test");
   EXPECT_EQ(sc.faults.seed, 42u);
   ASSERT_EQ(sc.faults.feature_source.size(), 2u);
@@ -274,6 +276,12 @@ TEST(SimScenario, FaultsBlockIsParsedStrictly) {
   EXPECT_DOUBLE_EQ(sc.faults.tick_delays[0].delay_s, 0.05);
   ASSERT_EQ(sc.faults.clock_jumps.size(), 1u);
   EXPECT_DOUBLE_EQ(sc.faults.clock_jumps[0].jump_s, -1.5);
+  ASSERT_EQ(sc.faults.robot_bumps.size(), 2u);
+  EXPECT_DOUBLE_EQ(sc.faults.robot_bumps[0].at_s, 8);
+  EXPECT_EQ(sc.faults.robot_bumps[0].displacement, (Vec6() << 0, 0, 0, 0, 0.15, 0).finished());
+  EXPECT_EQ(sc.faults.robot_bumps[1].displacement, (Vec6() << 0.1, 0, -0.2, 0, 0, 0).finished());
+  ASSERT_EQ(sc.faults.operator_rearms_s.size(), 2u);
+  EXPECT_DOUBLE_EQ(sc.faults.operator_rearms_s[1], 11.5);
   EXPECT_TRUE(parse_scenario(base.dump(), "test").faults.empty());
 
   auto bad = [&](const char* faults_json) {
@@ -288,6 +296,12 @@ TEST(SimScenario, FaultsBlockIsParsedStrictly) {
             std::string::npos);
   EXPECT_NE(bad(R"({"tick_delays": [{"start_s": 1}]})").find("delay_s: missing"), std::string::npos);
   EXPECT_NE(bad(R"({"clock_jumps": {}})").find("must be an array"), std::string::npos);
+  EXPECT_NE(bad(R"({"robot_bumps": [{"rotation_rad": [0, 1, 0]}]})").find("at_s: missing"), std::string::npos);
+  EXPECT_NE(bad(R"({"robot_bumps": [{"at_s": 1, "rotation_rad": [0, 1]}]})").find("3 numbers"), std::string::npos);
+  EXPECT_NE(bad(R"({"robot_bumps": [{"at_s": -1}]})").find("at_s: must be >= 0"), std::string::npos);
+  EXPECT_NE(bad(R"({"robot_bumps": [{"at_s": 1, "yaw": 1}]})").find("unknown key 'yaw'"), std::string::npos);
+  EXPECT_NE(bad(R"({"operator_rearms_s": [1, -2]})").find("element 1 must be a time >= 0"), std::string::npos);
+  EXPECT_NE(bad(R"({"operator_rearms_s": 3})").find("must be an array"), std::string::npos);
 }
 
 // A key given twice in one object is an error naming the key and the object (nlohmann::json

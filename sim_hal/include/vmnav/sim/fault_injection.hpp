@@ -4,7 +4,9 @@
 //     `failure` command names them: ok, off, stuck, garbage, wrong, slow, delayed, intermittent
 //     (and bus_off for the CAN port);
 //   - tick delays (the controller's tick starts late: overruns, missed send deadlines);
-//   - clock jumps (the controller's clock steps forward or back).
+//   - clock jumps (the controller's clock steps forward or back);
+//   - robot bumps (the robot displaced at once: pushed, or moved by hand while stopped) and the
+//     operator's re-arm command frames (wire/operator_command.hpp) that lift what they cause.
 // They act in HalController (sim_hal.hpp), i.e. on the real NavigationTask, wire format and
 // reference receiver. Seeded: the same scenario gives the same run.
 #pragma once
@@ -73,14 +75,28 @@ struct ClockJump {
   Real jump_s{0};  ///< the controller's clock steps by this (negative: back) [s]
 };
 
+struct RobotBump {
+  Real at_s{0};  ///< simulation time: before the frame of the first tick at or after it [s]
+  /// The displacement (translation [m], rotation vector [rad], in the current camera frame;
+  /// scenario keys translation_m, rotation_rad), applied by the robot model as the twist
+  /// displacement / dt over one dt, on top of the commands: what its degrees of freedom make
+  /// of it (a ground robot cannot be lifted).
+  Vec6 displacement{Vec6::Zero()};
+};
+
 struct FaultPlan {
   std::vector<FailureWindow> feature_source;
   std::vector<FailureWindow> can_port;
   std::vector<TickDelay> tick_delays;
   std::vector<ClockJump> clock_jumps;
+  std::vector<RobotBump> robot_bumps;
+  /// Times [s] the operator sends a Rearm command frame (counter 1, 2, ...) to the controller:
+  /// taken by the navigation task at the first tick at or after each.
+  std::vector<Real> operator_rearms_s;
   std::uint64_t seed{7};
   bool empty() const {
-    return feature_source.empty() && can_port.empty() && tick_delays.empty() && clock_jumps.empty();
+    return feature_source.empty() && can_port.empty() && tick_delays.empty() && clock_jumps.empty() &&
+           robot_bumps.empty() && operator_rearms_s.empty();
   }
 };
 
@@ -97,6 +113,8 @@ struct InjectionCounters {
   std::uint64_t can_refused{0};      ///< sends refused (off, bus_off, slow)
   std::uint64_t delayed_ticks{0};
   std::uint64_t clock_jumps{0};
+  std::uint64_t robot_bumps{0};
+  std::uint64_t operator_rearms{0};  ///< Rearm frames handed to the navigation task
 };
 
 /// A hal::FeatureSource in front of another one, failing as the plan's feature_source windows

@@ -101,6 +101,7 @@ class HalController final : public Controller {
   std::unique_ptr<FaultyCanPort> port_;
   Real clock_offset_s_{0};           ///< the controller's clock minus the simulation's (jumps)
   std::size_t next_jump_{0};
+  std::size_t next_rearm_{0};
   std::uint64_t overruns_{0};
   std::unique_ptr<hal::CanVelocitySink> sink_;
   std::unique_ptr<hal::NavigationTask> task_;

@@ -556,9 +556,17 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // The 8-point estimate current <- psi_{j+1} on every correspondence, once: RANSAC's refit
   // when it was fit on exactly the kept ones, else fitted here; the reference choice (the set's
   // tracked points are a subset of the correspondences) and eq. (1)-(2) both use it.
-  if (m >= 8 && ns >= 8 && !has_corr_cf_)
+  // A look-ahead set's view (robust = false: the selection reads n_inside and the tracked
+  // positions only) needs no geometry when every point of M_j is tracked: nothing to transfer.
+  // Skipped, with its sticky reference points left as they were (a set taken as the interest
+  // set chooses them afresh): ~18 % of a 16-point tick. Outputs unchanged on exp1 and exp3
+  // (pinned hashes) and in 800 Monte Carlo runs; a look-ahead set that later loses a point may
+  // choose other reference points than it would have (another virtual plane, the same transfer
+  // up to noise).
+  const bool need_geometry = robust || ns < set.count;
+  if (need_geometry && m >= 8 && ns >= 8 && !has_corr_cf_)
     has_corr_cf_ = estimate_fundamental_8pt_conditioned(corr_a_, corr_c_, m, corr_cf_) == Status::Ok;
-  if (m >= 8 && ns >= 8 && has_corr_cf_) {
+  if (need_geometry && m >= 8 && ns >= 8 && has_corr_cf_) {
     Count ref_sub[4] = {-1, -1, -1, -1};
     bool have_refs = false;
     if (old_ref_count == 4) {  // sticky references: the virtual plane stays the same
@@ -598,9 +606,11 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       }
     }
   }
-  set_ref_count_[j] = view.ref_count;
-  for (Count r = 0; r < 4; ++r) set_ref_ids_[j][r] = view.ref_ids[r];
-  if (!view.has_geometry && m >= 4) {  // planar case: beta = 0
+  if (need_geometry) {
+    set_ref_count_[j] = view.ref_count;
+    for (Count r = 0; r < 4; ++r) set_ref_ids_[j][r] = view.ref_ids[r];
+  }
+  if (need_geometry && !view.has_geometry && m >= 4) {  // planar case: beta = 0
     AffineStructure cSn;
     if (estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok) {
       view.cHn = cSn.bHa;

@@ -364,8 +364,9 @@ TEST(FaultWindows, DelayedFramesArriveAFixedNumberOfTicksLate) {
   EXPECT_EQ(missing_ticks(got, 100), (std::vector<int>{10, 11, 12, 13, 14}));
 }
 
-// Through HalController: the camera, CAN port and tick-delay windows and the clock jumps act on
-// the tick whose time (in ns) reaches them; a tick delay of one period is an overrun.
+// Through HalController: the camera, CAN port and tick-delay windows, the clock jumps and the
+// operator's re-arms act on the tick whose time (in ns) reaches them; a tick delay of one
+// period is an overrun.
 TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
   const auto path = std::make_unique<ImagePath>();
   FaultPlan plan;
@@ -373,8 +374,9 @@ TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
   plan.can_port.push_back({FailureType::Off, 0.33, 0.06});
   plan.tick_delays.push_back({0.33, 0.06, 0.01});
   plan.clock_jumps.push_back({0.33, 1.0});
+  plan.operator_rearms_s = {0.33, 0.36};
   HalController hc(*path, NavigatorParams{}, kDt, /*must_load=*/false, plan);
-  std::vector<int> dropped, refused, delayed;
+  std::vector<int> dropped, refused, delayed, rearmed;
   for (int tick = 0; tick < 20; ++tick) {
     const InjectionCounters before = hc.injection();
     hc.step(frame_of_tick(tick), static_cast<Real>(tick) * kDt);
@@ -382,6 +384,7 @@ TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
     if (after.frames_dropped > before.frames_dropped) dropped.push_back(tick);
     if (after.can_refused > before.can_refused) refused.push_back(tick);
     if (after.delayed_ticks > before.delayed_ticks) delayed.push_back(tick);
+    if (after.operator_rearms > before.operator_rearms) rearmed.push_back(tick);
     if (after.clock_jumps > before.clock_jumps) {
       EXPECT_EQ(tick, 11);
     }
@@ -390,6 +393,11 @@ TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
   EXPECT_EQ(refused, (std::vector<int>{11, 12}));
   EXPECT_EQ(delayed, (std::vector<int>{11, 12}));
   EXPECT_EQ(hc.injection().clock_jumps, 1u);
+  // Each re-arm frame (counters 1 and 2) reached the task: a new command each, with nothing to
+  // lift (the navigator is unloaded here).
+  EXPECT_EQ(rearmed, (std::vector<int>{11, 12}));
+  EXPECT_EQ(hc.task().command_counters().accepted, 2u);
+  EXPECT_EQ(hc.task().counters().rearms_refused, 2u);
 
   // delay_s = dt: each tick of the window overruns, a streak of 3 reports OverrunStreak.
   FaultPlan late;

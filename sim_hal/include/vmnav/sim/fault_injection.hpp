@@ -113,7 +113,6 @@ struct InjectionCounters {
   std::uint64_t can_refused{0};      ///< sends refused (off, bus_off, slow)
   std::uint64_t delayed_ticks{0};
   std::uint64_t clock_jumps{0};
-  std::uint64_t robot_bumps{0};
   std::uint64_t operator_rearms{0};  ///< Rearm frames handed to the navigation task
 };
 

@@ -12,7 +12,6 @@ Real NavigationTask::seconds_since(Nanoseconds epoch, Nanoseconds t) {
 
 wire::CommandVerdict NavigationTask::on_can_frame(const wire::CanFrame& frame, Nanoseconds rx_time,
                                                  wire::CommandFrame* out) {
-  if (!commands_on_) return wire::CommandVerdict::Ignored;
   wire::CommandFrame c;
   const wire::CommandVerdict v = gate_.on_frame(frame, rx_time, c);
   if (v == wire::CommandVerdict::New) {

@@ -343,15 +343,25 @@ const char* dof_to_string(DofSelection d) {
 }
 
 namespace {
+// An optional array of objects under `key`: `read` takes each one (named "key[k]" in errors),
+// then its unknown keys are refused; not an array: `not_array` on the key.
+template <class Read>
+void each_object(Obj& parent, const std::string& key, const char* not_array, Read&& read) {
+  if (!parent.has(key)) return;
+  const json& arr = parent.at(key);
+  if (!arr.is_array()) parent.fail_key(key, not_array);
+  for (std::size_t k = 0; k < arr.size(); ++k) {
+    Obj w(arr[k], parent.sub(key + "[" + std::to_string(k) + "]"));
+    read(w);
+    w.finish();
+  }
+}
+
 // "faults" (docs/scenario-format.md): windows of failure types, tick delays, clock jumps,
 // robot bumps, operator re-arms.
 std::vector<FailureWindow> parse_failure_windows(Obj& parent, const std::string& key, bool can_port) {
   std::vector<FailureWindow> out;
-  if (!parent.has(key)) return out;
-  const json& arr = parent.at(key);
-  if (!arr.is_array()) parent.fail_key(key, "must be an array of failure windows");
-  for (std::size_t k = 0; k < arr.size(); ++k) {
-    Obj w(arr[k], parent.sub(key + "[" + std::to_string(k) + "]"));
+  each_object(parent, key, "must be an array of failure windows", [&](Obj& w) {
     FailureWindow fw;
     const std::string type = w.str("type", "");
     if (!failure_type_from_string(type.c_str(), fw.type))
@@ -369,9 +379,8 @@ std::vector<FailureWindow> parse_failure_windows(Obj& parent, const std::string&
     if (!(fw.rate >= 0 && fw.rate <= 1)) w.fail_key("rate", "must be in [0, 1]");
     if (!(fw.delay_s >= 0)) w.fail_key("delay_s", "must be >= 0");
     if (!(fw.period_s > 0)) w.fail_key("period_s", "must be > 0");
-    w.finish();
     out.push_back(fw);
-  }
+  });
   return out;
 }
 
@@ -383,48 +392,30 @@ FaultPlan parse_faults(const json& j, const std::string& path) {
   plan.seed = static_cast<std::uint64_t>(seed);
   plan.feature_source = parse_failure_windows(o, "feature_source", false);
   plan.can_port = parse_failure_windows(o, "can_port", true);
-  if (o.has("tick_delays")) {
-    const json& arr = o.at("tick_delays");
-    if (!arr.is_array()) o.fail_key("tick_delays", "must be an array");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      Obj w(arr[k], o.sub("tick_delays[" + std::to_string(k) + "]"));
-      TickDelay d;
-      d.start_s = w.num("start_s", 0);
-      d.duration_s = w.num("duration_s", 0);
-      d.delay_s = w.num_req("delay_s");
-      if (!(d.start_s >= 0 && d.duration_s >= 0)) w.fail("start_s, duration_s must be >= 0");
-      if (!(d.delay_s >= 0)) w.fail_key("delay_s", "must be >= 0");
-      w.finish();
-      plan.tick_delays.push_back(d);
-    }
-  }
-  if (o.has("clock_jumps")) {
-    const json& arr = o.at("clock_jumps");
-    if (!arr.is_array()) o.fail_key("clock_jumps", "must be an array");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      Obj w(arr[k], o.sub("clock_jumps[" + std::to_string(k) + "]"));
-      ClockJump c;
-      c.at_s = w.num_req("at_s");
-      c.jump_s = w.num_req("jump_s");
-      if (!(c.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
-      w.finish();
-      plan.clock_jumps.push_back(c);
-    }
-  }
-  if (o.has("robot_bumps")) {
-    const json& arr = o.at("robot_bumps");
-    if (!arr.is_array()) o.fail_key("robot_bumps", "must be an array");
-    for (std::size_t k = 0; k < arr.size(); ++k) {
-      Obj w(arr[k], o.sub("robot_bumps[" + std::to_string(k) + "]"));
-      RobotBump b;
-      b.at_s = w.num_req("at_s");
-      if (!(b.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
-      b.displacement.head<3>() = w.vec3("translation_m", Vec3::Zero());
-      b.displacement.tail<3>() = w.vec3("rotation_rad", Vec3::Zero());
-      w.finish();
-      plan.robot_bumps.push_back(b);
-    }
-  }
+  each_object(o, "tick_delays", "must be an array", [&](Obj& w) {
+    TickDelay d;
+    d.start_s = w.num("start_s", 0);
+    d.duration_s = w.num("duration_s", 0);
+    d.delay_s = w.num_req("delay_s");
+    if (!(d.start_s >= 0 && d.duration_s >= 0)) w.fail("start_s, duration_s must be >= 0");
+    if (!(d.delay_s >= 0)) w.fail_key("delay_s", "must be >= 0");
+    plan.tick_delays.push_back(d);
+  });
+  each_object(o, "clock_jumps", "must be an array", [&](Obj& w) {
+    ClockJump c;
+    c.at_s = w.num_req("at_s");
+    c.jump_s = w.num_req("jump_s");
+    if (!(c.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
+    plan.clock_jumps.push_back(c);
+  });
+  each_object(o, "robot_bumps", "must be an array", [&](Obj& w) {
+    RobotBump b;
+    b.at_s = w.num_req("at_s");
+    if (!(b.at_s >= 0)) w.fail_key("at_s", "must be >= 0");
+    b.displacement.head<3>() = w.vec3("translation_m", Vec3::Zero());
+    b.displacement.tail<3>() = w.vec3("rotation_rad", Vec3::Zero());
+    plan.robot_bumps.push_back(b);
+  });
   if (o.has("operator_rearms_s")) {
     const json& arr = o.at("operator_rearms_s");
     if (!arr.is_array()) o.fail_key("operator_rearms_s", "must be an array of times [s]");

@@ -136,6 +136,13 @@ class FwProcess {
     return status_;
   }
   void signal(int sig) { kill(pid_, sig); }
+  /// SIGTERM, then the exit status must be 0 (a clean stop); returns the log.
+  std::string stop_cleanly() {
+    signal(SIGTERM);
+    const int status = wait();
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log();
+    return log();
+  }
   std::string log() const {
     std::ifstream in(log_);
     std::stringstream ss;
@@ -1025,10 +1032,7 @@ TEST(VmnavFw, InterfaceDownMidRunIsReportedAndRecovered) {
   }
   EXPECT_GE(gap, 10) << "counter gap over the down time";
   ASSERT_TRUE(fw->running()) << fw->log();
-  fw->signal(SIGTERM);
-  const int status = fw->wait();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  const std::string log = fw->log();
+  const std::string log = fw->stop_cleanly();
   EXPECT_NE(log.find("bus down"), std::string::npos) << log;
   EXPECT_NE(log.find("send down"), std::string::npos) << log;
 }
@@ -1100,10 +1104,7 @@ TEST(VmnavFw, ARearmCommandFrameLiftsALatchedSetLost) {
   ASSERT_GE(faults_seen.size(), 2u);
   EXPECT_EQ(faults_seen.back(), static_cast<int>(FaultReason::None));
   EXPECT_EQ(faults_seen[faults_seen.size() - 2], static_cast<int>(FaultReason::Resuming));
-  fw->signal(SIGTERM);
-  const int status = fw->wait();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  const std::string log = fw->log();
+  const std::string log = fw->stop_cleanly();
   EXPECT_NE(log.find("operator command rearm (counter 1)"), std::string::npos) << log;
   EXPECT_NE(log.find("operator command frame refused (bad crc)"), std::string::npos) << log;
   EXPECT_NE(log.find("commands: 1 accepted, 2 repeats dropped, 1 invalid"), std::string::npos) << log;

@@ -60,7 +60,7 @@ class NavigationTask final : public PeriodicTask {
   NavigationTask(Navigator& navigator, FeatureSource& source, VelocitySink& sink,
                  const NavigationTaskConfig& config)
       : nav_(navigator), source_(source), sink_(sink), config_(config) {
-    commands_on_ = config.command_input && gate_.configure(config.commands) == wire::WireStatus::Ok;
+    if (config.command_input) (void)gate_.configure(config.commands);  // unconfigured: Ignored
   }
 
   void read(const TickContext& tick) override;
@@ -78,7 +78,7 @@ class NavigationTask final : public PeriodicTask {
   /// through the gate (once per command), a new Rearm becomes request_rearm(); `out` (may be
   /// null) gets the command of a New verdict. Other ids, or the input off: Ignored.
   wire::CommandVerdict on_can_frame(const wire::CanFrame& frame, Nanoseconds rx_time, wire::CommandFrame* out = nullptr);
-  bool commands_on() const { return commands_on_; }
+  bool commands_on() const { return gate_.configured(); }
   const wire::CommandGateCounters& command_counters() const { return gate_.counters(); }
 
   const NavOutput& last_output() const { return output_; }
@@ -121,8 +121,7 @@ class NavigationTask final : public PeriodicTask {
   bool running_{true};
   bool stopping_{false};
   bool rearm_pending_{false};
-  wire::CommandGate gate_{};
-  bool commands_on_{false};
+  wire::CommandGate gate_{};  ///< unconfigured (every frame Ignored) unless config.command_input
   SinkResult last_sink_{SinkResult::Ok};
   NavigationTaskCounters counters_{};
 };

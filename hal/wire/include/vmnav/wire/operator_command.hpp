@@ -78,6 +78,8 @@ class CommandGate {
   WireStatus configure(const CommandGateConfig& config);
   /// rx_time [ns]: when the frame was received (the port's clock).
   CommandVerdict on_frame(const CanFrame& frame, std::int64_t rx_time, CommandFrame& out);
+  /// configure() succeeded: frames of the id are taken (else every frame is Ignored).
+  bool configured() const { return valid_; }
   const CommandGateCounters& counters() const { return counters_; }
 
  private:

@@ -266,6 +266,7 @@ std::uint64_t frame_hash(const TrackedFrame& frame) {
 Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   path_ = nullptr;
   last_ = NavOutput{};
+  predicted_count_ = predicted_dropped_ = 0;
   v_prev_ = Vec6::Zero();
   has_last_t_ = false;
   interest_set_ = 0;
@@ -450,7 +451,26 @@ Status Navigator::rearm() {
   return Status::Ok;
 }
 
+void Navigator::record_prediction(PointId id, const Vec2& xp, Count set, bool parallax) {
+  PredictedPoint p;
+  p.id = id;
+  p.u = static_cast<float>(xp.x());
+  p.v = static_cast<float>(xp.y());
+  p.set = static_cast<std::int16_t>(set);
+  p.parallax = parallax;
+  for (Count k = 0; k < predicted_count_; ++k)
+    if (predicted_[k].id == id) {
+      predicted_[k] = p;  // a later view of this tick: the interest set's comes last
+      return;
+    }
+  if (predicted_count_ < kMaxPredictedPoints)
+    predicted_[predicted_count_++] = p;
+  else
+    ++predicted_dropped_;
+}
+
 NavOutput Navigator::fault(FaultReason reason, Status detail) {
+  predicted_count_ = predicted_dropped_ = 0;  // no geometry to trust
   NavOutput out{};
   out.status = last_.status;
   out.status.state = (reason == FaultReason::PathNotLoaded) ? NavState::Unloaded : NavState::Fault;
@@ -647,7 +667,10 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     for (Count r = 0; r < view.ref_count; ++r)
       if (view.ref_ids[r] == id) view.ref_pos[r] = view.n;
     Real margin = 0;
-    if (inside_image(path, xc, margin)) ++view.n_inside;
+    if (inside_image(path, xc, margin)) {
+      ++view.n_inside;
+      if (t < 0) record_prediction(id, path.K.to_pixel(xc), j, view.general);
+    }
     if (first || margin < min_margin) min_margin = margin;
     first = false;
     view.x[view.n] = xc;
@@ -912,6 +935,7 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
 
 NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   last_.status.tick += 1;
+  predicted_count_ = predicted_dropped_ = 0;
   if (path_ == nullptr) return fault(FaultReason::PathNotLoaded, Status::InvalidArgument);
   if (set_lost_latched_) return fault(FaultReason::SetLost, Status::TooFewPoints);
 

@@ -103,6 +103,11 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   else throw ScenarioError("unknown controller '" + opt.controller + "' (qualitative | baseline)");
   Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
   tracker.set_outlier_rate(sc.sim.outlier_rate);
+  if (sc.sim.handover_radius_px > 0 && opt.controller == "baseline")
+    throw ScenarioError("simulation.handover_radius_px: the baseline controller transfers no points, so "
+                        "its tracker could never start on a later image's points");
+  tracker.set_handover(sc.sim.handover_radius_px);
+  bool handover_counted = false;
   auto frame = std::make_unique<TrackedFrame>();
 
   S.scenario = sc.name;
@@ -154,6 +159,15 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     const ImagePath& path = *path_ptr;
     const NavOutput out = ctrl->step(*frame, t);
     if (opt.on_tick) opt.on_tick(*frame, t, out);
+    // Handover: the tracker starts on what the navigator predicts in this view (next frame on).
+    if (sc.sim.handover_radius_px > 0) {
+      if (tick > 0) {
+        const int f = frame->count;
+        S.handover_min_followed = handover_counted ? std::min(S.handover_min_followed, f) : f;
+        handover_counted = true;
+      }
+      if (opt.handover_acquires) S.handover_acquired += tracker.acquire(rec.pose, ctrl->predictions());
+    }
     rec.v = out.v;
     rec.status = out.status;
     const Pose rel = relative(goal, rec.pose);
@@ -217,6 +231,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
         planned.push_back(std::move(plan.path));
         path_ptr = planned.back().get();
         ctrl = make_qualitative(*path_ptr, true);
+        tracker.set_handover(sc.sim.handover_radius_px);  // started anew on the view planned from
         ++S.replans;
         S.replan_ticks.push_back(tick);
         last_set = -1;
@@ -348,6 +363,8 @@ std::string summary_json(const RunResult& r) {
     j["replan_ticks"] = S.replan_ticks;
   }
   j["occluded_ticks"] = S.occluded_ticks;
+  j["handover_acquired"] = S.handover_acquired;
+  j["handover_min_followed"] = S.handover_min_followed;
   j["interest_set_changes"] = S.interest_set_changes;
   j["path_length_m"] = S.path_length_m;
   j["max_velocity_jump"] = S.max_velocity_jump;

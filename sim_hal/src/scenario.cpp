@@ -576,6 +576,7 @@ Scenario parse_scenario_unguarded(const std::string& json_text, const std::strin
     sc.sim.noise_px = s.num("noise_px", sc.sim.noise_px);
     sc.sim.loss_rate = s.num("loss_rate", sc.sim.loss_rate);
     sc.sim.outlier_rate = s.num("outlier_rate", sc.sim.outlier_rate);
+    sc.sim.handover_radius_px = s.num("handover_radius_px", sc.sim.handover_radius_px);
     const long long seed = s.integer("seed", 1);
     if (seed < 0) s.fail_key("seed", "must be >= 0");
     sc.sim.seed = static_cast<std::uint64_t>(seed);
@@ -584,6 +585,8 @@ Scenario parse_scenario_unguarded(const std::string& json_text, const std::strin
     if (!(sc.sim.noise_px >= 0)) s.fail_key("noise_px", "must be >= 0");
     if (!(sc.sim.loss_rate >= 0 && sc.sim.loss_rate < 1)) s.fail_key("loss_rate", "must be in [0, 1)");
     if (!(sc.sim.outlier_rate >= 0 && sc.sim.outlier_rate < 1)) s.fail_key("outlier_rate", "must be in [0, 1)");
+    if (!(sc.sim.handover_radius_px >= 0 && sc.sim.handover_radius_px <= 1000))
+      s.fail_key("handover_radius_px", "must be in [0, 1000]");
     if (sc.sim.fault_stop_ticks < 1) s.fail_key("fault_stop_ticks", "must be >= 1");
     if (s.has("occlusions")) {
       const json& oc = s.at("occlusions");

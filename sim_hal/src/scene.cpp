@@ -118,12 +118,47 @@ Tracker::Tracker(const Scene& scene, const Camera& cam, Real noise_px, Real loss
 
 Real Tracker::uniform01() { return u01(rng_); }
 
+void Tracker::set_handover(Real acquire_radius_px) {
+  handover_ = acquire_radius_px > 0;
+  acquire_radius_px_ = acquire_radius_px;
+  started_ = false;
+  followed_.assign(scene_.points.size(), 0);
+}
+
+int Tracker::followed_count() const {
+  int n = 0;
+  for (const std::uint8_t f : followed_) n += f;
+  return n;
+}
+
+int Tracker::acquire(const Pose& T_wc, const Predictions& predictions) {
+  if (!handover_) return 0;
+  int started = 0;
+  for (Count q = 0; q < predictions.count; ++q) {
+    const PredictedPoint& p = predictions.points[q];
+    const int k = scene_.find(p.id);
+    if (k < 0 || followed_[static_cast<std::size_t>(k)]) continue;
+    const Projection pr = project_point(scene_, cam_, T_wc, k, cam_.max_incidence_deg);
+    if (!pr.visible) continue;
+    if ((pr.xp - Vec2(p.u, p.v)).norm() > acquire_radius_px_) continue;
+    followed_[static_cast<std::size_t>(k)] = 1;
+    ++started;
+  }
+  return started;
+}
+
 int Tracker::track(const Pose& T_wc, TrackedFrame& frame) {
   frame.count = 0;
   int dropped = 0;
+  const bool start = handover_ && !started_;
+  started_ = started_ || handover_;
   for (std::size_t k = 0; k < scene_.points.size(); ++k) {
     const Projection pr = project_point(scene_, cam_, T_wc, static_cast<int>(k), cam_.max_incidence_deg);
-    if (!pr.visible) continue;
+    if (!pr.visible) {
+      if (handover_) followed_[k] = 0;  // out of view: the track is gone
+      continue;
+    }
+    if (start) followed_[k] = 1;
     // Fixed draws per visible point: 2 uniforms (Box-Muller) + 1 uniform (loss), whether used or not.
     const Real u1 = uniform01(), u2 = uniform01(), u3 = uniform01();
     Vec2 xp = pr.xp;
@@ -131,13 +166,20 @@ int Tracker::track(const Pose& T_wc, TrackedFrame& frame) {
       const Real r = std::sqrt(-2 * std::log(1 - u1));  // 1 - u1 in (0, 1]
       xp.x() += noise_px_ * r * std::cos(2 * Real(M_PI) * u2);
       xp.y() += noise_px_ * r * std::sin(2 * Real(M_PI) * u2);
-      if (!(xp.x() >= 0 && xp.x() < cam_.width && xp.y() >= 0 && xp.y() < cam_.height)) continue;
+      if (!(xp.x() >= 0 && xp.x() < cam_.width && xp.y() >= 0 && xp.y() < cam_.height)) {
+        if (handover_) followed_[k] = 0;
+        continue;
+      }
     }
-    if (loss_rate_ > 0 && u3 < loss_rate_) continue;
+    if (loss_rate_ > 0 && u3 < loss_rate_) {
+      if (handover_) followed_[k] = 0;
+      continue;
+    }
     if (outlier_rate_ > 0) {
       const Real u4 = uniform01(), u5 = uniform01(), u6 = uniform01();
       if (u4 < outlier_rate_) xp = Vec2(u5 * cam_.width, u6 * cam_.height);
     }
+    if (handover_ && !followed_[k]) continue;  // visible, but nobody started a track on it
     if (frame.count >= kMaxTrackedPoints) {
       ++dropped;
       continue;

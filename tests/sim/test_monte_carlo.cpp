@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "noisy_camera.hpp"
 #include "vmnav/sim/runner.hpp"
 #include "vmnav/sim/se3.hpp"
 
@@ -47,14 +48,7 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
     Scenario sc = nominal;
     const std::uint64_t seed = 7000 + static_cast<std::uint64_t>(k);
     sc.sim.seed = seed;
-    sc.sim.noise_px = 0.5;
-    sc.sim.outlier_rate = 0.05;
-    sc.nav.final_threshold = 1.5e-3;
-    if (sc.nav.final_servo == FinalServoKind::GroundRobot) {
-      sc.nav.final_ibvs_distance_m = 0;
-      sc.nav.final_position_tolerance_m = 0.01;
-      sc.nav.final_heading_tolerance_rad = 0.005;
-    }
+    test::use_noisy_camera(sc);
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<Real> u(-1, 1);
     Vec3 dt(0.05 * u(rng), ground ? 0.0 : 0.05 * u(rng), 0.05 * u(rng));

@@ -703,6 +703,94 @@ TEST_F(NavigatorTest, OccludedPointsAreTransferredAndTheLoopStillConverges) {
   EXPECT_EQ(r.status.state, NavState::Converged) << to_string(r.status.fault);
 }
 
+// The paper's step 2 for the tracker: the points it does not follow, predicted in view.
+TEST_F(NavigatorTest, PredictionsAreTheUntrackedPointsInViewWhereTheyTrulyAre) {
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  EXPECT_EQ(nav->predictions().count, 0);
+  std::vector<bool> hidden(world.points.size(), false);
+  for (size_t k = 0; k < hidden.size(); k += 4) hidden[k] = true;  // a quarter never tracked
+  const Pose pose = keys[0];
+  world.render(pose, *frame, &hidden);
+  NavOutput out = nav->step(*frame, 0);
+  ASSERT_NE(out.status.state, NavState::Fault) << to_string(out.status.fault);
+  const Predictions p = nav->predictions();
+  ASSERT_GT(p.count, 0);
+  EXPECT_EQ(p.dropped, 0);
+  const auto truth = [&](PointId id, Vec2& xp) {
+    Vec2 xn;
+    if (!test::project(pose, world.points[static_cast<size_t>(id)], xn)) return false;
+    xp = world.K.to_pixel(xn);
+    return true;
+  };
+  for (Count q = 0; q < p.count; ++q) {
+    const PredictedPoint& pp = p.points[q];
+    ASSERT_GE(pp.id, 0);
+    EXPECT_TRUE(hidden[static_cast<size_t>(pp.id)]) << "point " << pp.id << " is tracked";
+    for (Count r = 0; r < q; ++r) EXPECT_NE(p.points[r].id, pp.id);  // each id once
+    Vec2 xp;
+    ASSERT_TRUE(truth(pp.id, xp));
+    EXPECT_TRUE(pp.parallax);
+    EXPECT_NEAR(pp.u, xp.x(), 0.01) << pp.id;  // noise-free: the transfer with parallax is exact
+    EXPECT_NEAR(pp.v, xp.y(), 0.01) << pp.id;
+    EXPECT_GE(pp.u, 0);
+    EXPECT_LE(pp.u, world.width);
+    EXPECT_GE(pp.set, out.status.interest_set);
+  }
+  // Every hidden point of the interest set truly inside the image is among them.
+  const PointSet& set = path->sets[out.status.interest_set];
+  Count expected = 0;
+  for (Count k = 0; k < set.count; ++k) {
+    Vec2 xp;
+    const PointId id = set.ids[k];
+    if (!hidden[static_cast<size_t>(id)] || !truth(id, xp)) continue;
+    if (xp.x() < 1 || xp.x() > world.width - 1 || xp.y() < 1 || xp.y() > world.height - 1) continue;
+    ++expected;
+    bool found = false;
+    for (Count q = 0; q < p.count; ++q) found = found || p.points[q].id == id;
+    EXPECT_TRUE(found) << "point " << id << " of M_" << out.status.interest_set;
+  }
+  EXPECT_GT(expected, 0);
+
+  // Every point in view tracked: nothing to predict.
+  world.render(pose, *frame);
+  out = nav->step(*frame, 0.04);
+  ASSERT_NE(out.status.state, NavState::Fault);
+  EXPECT_EQ(nav->predictions().count, 0);
+  // A fault: no geometry to trust, no predictions.
+  world.render(pose, *frame, &hidden);
+  (void)nav->step(*frame, 0.08);
+  EXPECT_GT(nav->predictions().count, 0);
+  frame->points[0].xp.x() = std::numeric_limits<Real>::quiet_NaN();
+  out = nav->step(*frame, 0.12);
+  EXPECT_EQ(out.status.fault, FaultReason::NonFiniteInput);
+  EXPECT_EQ(nav->predictions().count, 0);
+  world.render(pose, *frame, &hidden);
+  (void)nav->step(*frame, 0.16);
+  EXPECT_GT(nav->predictions().count, 0);
+  EXPECT_EQ(nav->report_fault(FaultReason::Watchdog), Status::Ok);
+  EXPECT_EQ(nav->predictions().count, 0);
+
+  // The back wall never tracked: M_2 has 6 tracked correspondences from psi_3, too few for the
+  // parallax; its planar fallback (a homography of points on two planes) is flagged, and is
+  // far from the truth for points off that fit (the tracker is told to search wider).
+  Navigator nav2;
+  ASSERT_EQ(nav2.load(path.get(), params), Status::Ok);
+  std::vector<bool> back_wall(world.points.size(), false);
+  for (size_t k = 0; k < back_wall.size(); k += 3) back_wall[k] = true;
+  world.render(pose, *frame, &back_wall);
+  (void)nav2.step(*frame, 0);
+  const Predictions planar = nav2.predictions();
+  ASSERT_GT(planar.count, 0);
+  Real worst = 0;
+  for (Count q = 0; q < planar.count; ++q) {
+    EXPECT_FALSE(planar.points[q].parallax) << planar.points[q].id;
+    Vec2 xp;
+    ASSERT_TRUE(truth(planar.points[q].id, xp));
+    worst = std::max(worst, (Vec2(planar.points[q].u, planar.points[q].v) - xp).norm());
+  }
+  EXPECT_GT(worst, 10);
+}
+
 TEST_F(NavigatorTest, WithoutLookaheadTheQualitativeLawWalksEverySet) {
   params.selection_lookahead = 0;  // advance only when M_i is satisfied (METHOD.md 6.3)
   Navigator n;

@@ -18,6 +18,9 @@ class Controller {
   virtual ~Controller() = default;
   virtual const char* name() const = 0;
   virtual NavOutput step(const TrackedFrame& frame, Real t) = 0;
+  /// The path points the last step predicted in view without a track (Navigator::predictions);
+  /// none for a controller without transfer (the baseline).
+  virtual Predictions predictions() const { return Predictions{}; }
 };
 
 /// Wraps vmnav::Navigator (loaded on the rendered path). Throws ScenarioError if load() fails,
@@ -32,6 +35,7 @@ class QualitativeController : public Controller {
   QualitativeController(const ImagePath& path, const NavigatorParams& params, bool must_load = true);
   const char* name() const override { return "qualitative"; }
   NavOutput step(const TrackedFrame& frame, Real t) override { return nav_->step(frame, t); }
+  Predictions predictions() const override { return nav_->predictions(); }
 
  private:
   std::unique_ptr<Navigator> nav_;

@@ -54,6 +54,10 @@ struct RunSummary {
   int replans{0};                       ///< successful re-plans after the interest set was lost
   std::vector<int> replan_ticks;
   int occluded_ticks{0};                ///< ticks with an occlusion window active
+  /// Handover tracker (sim.handover_radius_px > 0): tracks started from the navigator's
+  /// predictions, and the fewest points followed on a tick after the first (0 when off).
+  int handover_acquired{0};
+  int handover_min_followed{0};
   Real initial_m0_visible_fraction{0};
   Real sim_time_s{0};                   ///< time of the last simulated tick (last CSV row)
   /// Visible points that did not fit the tracked frame (kMaxTrackedPoints), summed over the
@@ -75,6 +79,9 @@ struct RunOptions {
   /// simulated CAN bus, reference receiver) instead of calling it directly.
   bool through_hal{false};
   int goal_node{-1};
+  /// Handover tracker only (sim.handover_radius_px > 0): false, it never starts on the
+  /// navigator's predictions and follows psi_0's points alone (tests: what the handover carries).
+  bool handover_acquires{true};
   /// Called every tick with the controller's exact input and output (recording, replay).
   std::function<void(const TrackedFrame&, Real t, const NavOutput&)> on_tick;
 };

@@ -70,6 +70,10 @@ struct SimParams {
   Real loss_rate{0};              ///< per point and frame probability of a tracking loss
   Real outlier_rate{0};           ///< per point and frame probability of a wrong track (random pixel)
   std::uint64_t seed{1};          ///< seed of the tracker's random stream
+  /// > 0: the tracker follows only the points it was started on and the predicted points it
+  /// finds within this radius of the prediction (Tracker::set_handover); 0: every visible
+  /// point, by its true id (the oracle tracker) [px]
+  Real handover_radius_px{0};
   int fault_stop_ticks{25};       ///< stop after this many consecutive Fault ticks
   std::vector<Occlusion> occlusions;
 };

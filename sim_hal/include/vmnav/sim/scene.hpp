@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vmnav/core/nav/image_path.hpp"
+#include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/sim/se3.hpp"
 
@@ -97,9 +98,28 @@ class Tracker {
   /// pixel of the image (a tracker's false match). 0 (default) draws nothing extra, so the
   /// noise and loss sequences of a seed do not change.
   void set_outlier_rate(Real rate) { outlier_rate_ = rate; }
+  /// Handover (sim.handover_radius_px > 0): a tracker that follows only the points it was
+  /// started on, as a real one does, instead of every visible point by its true id. The
+  /// first frame starts it on every point then visible (psi_0 is that view); afterwards a
+  /// point is delivered only while followed, and stops being followed when it leaves the view
+  /// or is lost (loss_rate, noise off the image). acquire() starts following a predicted
+  /// point. The random draws per visible point are the same as without handover.
+  void set_handover(Real acquire_radius_px);
+  /// Handover: starts following each predicted point (Navigator::predictions()) not followed
+  /// yet, visible from T_wc (the pose of the frame the prediction was made on) and truly
+  /// within the acquire radius of the prediction: a tracker seeded there converges onto it.
+  /// A prediction of an id the scene does not have (a fresh chain label) or too far off is
+  /// refused. It is delivered from the next frame on. Returns the number started.
+  int acquire(const Pose& T_wc, const Predictions& predictions);
+  /// Handover: how many points are followed now.
+  int followed_count() const;
 
  private:
   Real uniform01();
+  bool handover_{false};
+  bool started_{false};
+  Real acquire_radius_px_{0};
+  std::vector<std::uint8_t> followed_;  ///< per scene point (handover)
   const Scene& scene_;
   Camera cam_;
   Real noise_px_, loss_rate_;

@@ -83,6 +83,7 @@ class HalController final : public Controller {
                 const FaultPlan& faults = FaultPlan{});
   const char* name() const override { return "qualitative"; }
   NavOutput step(const TrackedFrame& frame, Real t) override;
+  Predictions predictions() const override { return nav_->predictions(); }
 
   const hal::NavigationTask& task() const { return *task_; }
   const wire::CommandReceiver& receiver() const { return receiver_; }

@@ -216,6 +216,32 @@ struct NavOutput {
   NavStatus status{};
 };
 
+/// A path point the tracker does not follow, predicted inside the current view by the transfer
+/// (eq. 4): where a tracker should start following it. The paper's step 2 ("it enables to
+/// determinate if new points get inside the camera field of view"): a tracker that knows only
+/// the points it was started on (psi_0's) picks up the later images' points from these.
+struct PredictedPoint {
+  PointId id{kInvalidPointId};
+  float u{0};             ///< pixel column in the current view (inside the image)
+  float v{0};             ///< pixel row
+  std::int16_t set{-1};   ///< the set M_j whose transfer placed it
+  /// true: the transfer with parallax (eq. 4, 8 or more tracked correspondences), exact up to
+  /// the tracking noise; false: the planar fallback (beta = 0, fewer correspondences), exact
+  /// only for points on the plane its homography was fit on: a tracker should search wider.
+  bool parallax{false};
+};
+
+/// Room for the predictions of one tick: two sets' worth (the interest set and the next one
+/// seen, the points a tracker needs next). More are counted (Predictions::dropped), not kept.
+constexpr Count kMaxPredictedPoints = 2 * kMaxPointsPerSet;
+
+/// The predictions of the last step() (Navigator::predictions()).
+struct Predictions {
+  const PredictedPoint* points{nullptr};
+  Count count{0};    ///< entries of points[0, count)
+  Count dropped{0};  ///< predicted inside the image but beyond kMaxPredictedPoints this tick
+};
+
 namespace detail {
 /// The smallest power of two >= n (n >= 1): the size of the navigator's id table.
 constexpr Count power_of_two_at_least(Count n) {
@@ -278,6 +304,13 @@ class Navigator {
   /// Returns Ok (something was lifted), or InvalidArgument (nothing changed: unloaded,
   /// converged, or neither fault held).
   Status rearm();
+  /// The path points the last step() predicted inside the image without a track: every set
+  /// it viewed (the look-ahead sets of the selection, then the interest set), each id once,
+  /// the interest set's position winning (its view is the one cleared of wrong tracks, where
+  /// a rejected track's point is predicted too). In the order first found; valid until the
+  /// next step(), load() or fault. Empty when every point seen was tracked (nothing to
+  /// transfer), and after any fault (no geometry to trust): a tracker acquires from here.
+  Predictions predictions() const { return Predictions{predicted_, predicted_count_, predicted_dropped_}; }
   /// The parameters of the last successful load (defaults before).
   const NavigatorParams& params() const { return params_; }
 
@@ -398,6 +431,12 @@ class Navigator {
   NavOutput step_once(const TrackedFrame& frame, Real t);
   /// True when `frame` (indexed in the id table) jumped away from track_ref_.
   bool tracks_jumped(const TrackedFrame& frame) const;
+  /// predictions(): filled by compute_set_view, cleared by each step and fault.
+  PredictedPoint predicted_[kMaxPredictedPoints]{};
+  Count predicted_count_{0};
+  Count predicted_dropped_{0};
+  /// Records (or, from a later set view, moves) the prediction of `id` at pixel xp.
+  void record_prediction(PointId id, const Vec2& xp, Count set, bool parallax);
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

@@ -53,6 +53,12 @@ Input:
                             repeat:FILE: the one feature datagram stored in FILE, handed out as
                             a new frame every tick (capture time = tick time): a benchmark of
                             the full navigator step at the configured rate
+  --predictions SINK        none (default), or unix:SOCKET: after each step, send the path
+                            points the navigator predicts in view without a track (where the
+                            tracker should start following them: the paper's point transfer)
+                            as one datagram to the UNIX datagram socket bound at SOCKET, the
+                            tracker's (docs/wire-format.md, "Prediction datagram"); never
+                            blocks: with no listener or a full queue it is dropped, counted
   --input-timeout-ticks N   ticks without a new frame before zero is forced (default 10);
                             in between the last command is held
   --overrun-streak N        N overrun ticks in a row stop the navigator (fault OverrunStreak,
@@ -95,8 +101,9 @@ Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' 
 retried for a period, at least 20 ms, while the transmit queue is full);
 SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
 execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
-Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source,
-5 clock / watchdog, 6 the last zero tick could not be sent (the receiver's deadman stops it).
+Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source or
+prediction sink, 5 clock / watchdog, 6 the last zero tick could not be sent (the receiver's
+deadman stops it).
 )";
 
 PeriodicExecutive* g_executive = nullptr;
@@ -166,7 +173,7 @@ bool parse_double(const char* s, double& out) {
 }
 
 struct Options {
-  std::string can, path, features{"none"};
+  std::string can, path, features{"none"}, predictions{"none"};
   double rate_hz{25};
   std::uint64_t ticks{0};
   std::uint32_t input_timeout_ticks{10};
@@ -385,6 +392,10 @@ int main(int argc, char** argv) {
       o.path = v;
     } else if (a == "--features") {
       o.features = v;
+    } else if (a == "--predictions") {
+      if (std::strcmp(v, "none") != 0 && std::strncmp(v, "unix:", 5) != 0)
+        return bad_value(a, v, "none or unix:SOCKET");
+      o.predictions = v;
     } else if (a == "--rate") {
       // Also refuses nan: a period that llround cannot represent would reach the executive.
       if (!parse_double(v, o.rate_hz) || !(o.rate_hz >= kMinRateHz && o.rate_hz <= kMaxRateHz))
@@ -519,6 +530,18 @@ int main(int argc, char** argv) {
     return usage_error("--features: none, unix:SOCKET or repeat:FILE");
   }
 
+  UnixPredictionSink prediction_sink;
+  PredictionSink* predictions = nullptr;
+  if (o.predictions != "none") {
+    std::string msg;
+    if (!prediction_sink.open(o.predictions.substr(5), msg)) {
+      (void)std::fprintf(stderr, "vmnav-fw: --predictions: %s\n", msg.c_str());
+      return 4;
+    }
+    predictions = &prediction_sink;
+    if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
+  }
+
   const RealtimeOutcome rt = apply_realtime({o.rt_priority, o.mlock});
   if (!rt.message.empty()) (void)std::fputs(rt.message.c_str(), stderr);
 
@@ -531,7 +554,7 @@ int main(int argc, char** argv) {
   nav_cfg.send_budget = static_cast<Nanoseconds>(std::llround(o.send_budget_us * 1e3));
   nav_cfg.command_input = o.command_input;
   nav_cfg.commands.id = o.command_id;
-  NavigationTask nav_task(g_navigator, *source, sink, nav_cfg);
+  NavigationTask nav_task(g_navigator, *source, sink, nav_cfg, predictions);
 
   SignalWatchdog watchdog;
   Watchdog* wd = nullptr;
@@ -584,6 +607,7 @@ int main(int argc, char** argv) {
   print_tick_statistics(stderr, executive.statistics(), period);
   print_can_counters(stderr, port->counters(), port->bus_state());
   if (source == &unix_source) print_feature_counters(stderr, unix_source.counters());
+  if (predictions != nullptr) print_prediction_counters(stderr, prediction_sink.counters());
   print_sink_counters(stderr, sink.counters());
   print_navigation_counters(stderr, nav_task.counters(), g_navigator.status());
   if (o.command_input) print_command_counters(stderr, nav_task.command_counters());

@@ -123,6 +123,16 @@ void NavigationTask::write(const TickContext& tick) {
   } else {
     undelivered_ = false;
   }
+  // The tracker's next points, after the command went out (a step this tick only: between
+  // frames there is nothing new to say).
+  if (stepped_ && predictions_ != nullptr) {
+    last_prediction_ = predictions_->publish(nav_.predictions(), capture_time_);
+    if (last_prediction_ == PredictionResult::Ok) {
+      ++counters_.predictions_published;
+    } else {
+      ++counters_.prediction_failures;
+    }
+  }
   // EndOfStream: the zero/Stopped tick above went out; end the run if configured.
   if (end_of_stream_ && config_.stop_at_end_of_stream) running_ = false;
 }

@@ -1,6 +1,7 @@
 // to_string of every hal result code (static strings, never null).
 #include "vmnav/hal/can_port.hpp"
 #include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/prediction_sink.hpp"
 #include "vmnav/hal/velocity_sink.hpp"
 #include "vmnav/hal/watchdog.hpp"
 
@@ -60,6 +61,16 @@ const char* to_string(SinkResult r) {
     case SinkResult::Down: return "down";
     case SinkResult::Error: return "error";
     case SinkResult::InvalidConfig: return "invalid config";
+  }
+  return "unknown";
+}
+
+const char* to_string(PredictionResult r) {
+  switch (r) {
+    case PredictionResult::Ok: return "ok";
+    case PredictionResult::NoListener: return "no listener";
+    case PredictionResult::WouldBlock: return "would block";
+    case PredictionResult::Error: return "error";
   }
   return "unknown";
 }

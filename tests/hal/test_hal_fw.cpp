@@ -54,7 +54,7 @@ int exit_code(const FwRun& r) { return WIFEXITED(r.status) ? WEXITSTATUS(r.statu
 TEST(VmnavFwCli, HelpDocumentsEveryOption) {
   const FwRun r = run_fw({"--help"});
   EXPECT_EQ(exit_code(r), 0);
-  for (const char* opt : {"--can", "--path", "--features", "--input-timeout-ticks", "--overrun-streak", "--rate", "--ticks",
+  for (const char* opt : {"--can", "--path", "--features", "--predictions", "--input-timeout-ticks", "--overrun-streak", "--rate", "--ticks",
                           "--send-budget-us", "--rt-priority", "--mlock", "--watchdog-ms", "--linear-id",
                           "--angular-id", "--status-id", "--command-id", "--max-linear", "--max-angular", "--inject-enobufs",
                           "--quiet", "SIGUSR1", "Exit status"})

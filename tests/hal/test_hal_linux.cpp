@@ -120,7 +120,8 @@ std::string printed(void (*print)(std::FILE*)) {
 TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   static_assert(sizeof(FeatureSourceCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(CanSinkCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
-  static_assert(sizeof(NavigationTaskCounters) == 10 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(NavigationTaskCounters) == 12 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(PredictionSinkCounters) == 4 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(wire::CommandGateCounters) == 3 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   const std::string features = printed([](std::FILE* f) {
     FeatureSourceCounters c;
@@ -144,7 +145,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
     NavigationTaskCounters c;
     c.frames = 401, c.no_frame_ticks = 402, c.malformed_frames = 403, c.source_errors = 404;
     c.input_timeouts = 405, c.sink_failures = 406, c.overrun_faults = 407, c.watchdog_faults = 408;
-    c.rearms = 409, c.rearms_refused = 410;
+    c.rearms = 409, c.rearms_refused = 410, c.predictions_published = 411, c.prediction_failures = 412;
     NavStatus st;
     st.state = NavState::Fault;
     st.fault = FaultReason::TrackJump;
@@ -152,7 +153,8 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   });
   for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
                             "404 source errors", "405 input-timeout", "406 sink failures", "407 overrun-streak",
-                            "408 watchdog", "409 re-arms", "410 with nothing to lift",
+                            "408 watchdog", "409 re-arms", "410 with nothing to lift", "411 predictions published",
+                            "412 refused",
                             "final state fault (fault: tracked points jumped)"})
     EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
   const std::string commands = printed([](std::FILE* f) {
@@ -180,6 +182,82 @@ TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {
   EXPECT_EQ(port.send(f, clock.now() + 1000000000), CanSendResult::Error);
   EXPECT_EQ(port.send(f, clock.now() - 1), CanSendResult::DeadlineMissed);
   EXPECT_EQ(port.counters().deadline_missed, 1u);
+}
+
+TEST(StatisticsReport, EveryPredictionSinkCounterIsPrinted) {
+  const std::string text = printed([](std::FILE* f) {
+    PredictionSinkCounters c;
+    c.published = 601, c.no_listener = 602, c.would_block = 603, c.errors = 604;
+    print_prediction_counters(f, c);
+  });
+  for (const char* field : {"601 published", "602 without a listener", "603 queue full", "604 errors"})
+    EXPECT_NE(text.find(field), std::string::npos) << field << " missing from: " << text;
+}
+
+Predictions sample_predictions(std::vector<PredictedPoint>& pts, Count n) {
+  pts.assign(static_cast<std::size_t>(n), PredictedPoint{});
+  for (Count k = 0; k < n; ++k) {
+    pts[k].id = 1000 + 7 * k;
+    pts[k].u = 0.5f + 3.25f * static_cast<float>(k);
+    pts[k].v = 479.875f - 1.5f * static_cast<float>(k);
+    pts[k].set = static_cast<std::int16_t>(k % 5);
+    pts[k].parallax = k % 3 != 0;
+  }
+  return Predictions{pts.data(), n, 70000};
+}
+
+TEST(PredictionDatagram, RoundTripIsExactAndMalformedOnesLeaveTheOutputAlone) {
+  std::vector<PredictedPoint> pts;
+  const Predictions p = sample_predictions(pts, kMaxPredictedPoints);
+  std::vector<std::uint8_t> buf(kPredictionMaxBytes);
+  const std::size_t n = encode_prediction_datagram(p, 41, -123456789012345LL, buf.data(), buf.size());
+  ASSERT_EQ(n, kPredictionMaxBytes);
+  auto d = std::make_unique<PredictionDatagram>();
+  ASSERT_TRUE(decode_prediction_datagram(buf.data(), n, *d));
+  EXPECT_EQ(d->sequence, 41u);
+  EXPECT_EQ(d->capture_time, -123456789012345LL);
+  EXPECT_EQ(d->dropped, 0xFFFF);  // saturated
+  ASSERT_EQ(d->count, p.count);
+  for (Count k = 0; k < p.count; ++k) {
+    EXPECT_EQ(d->points[k].id, pts[k].id);
+    EXPECT_EQ(d->points[k].u, pts[k].u);  // f32 bits
+    EXPECT_EQ(d->points[k].v, pts[k].v);
+    EXPECT_EQ(d->points[k].set, pts[k].set);
+    EXPECT_EQ(d->points[k].parallax, pts[k].parallax);
+  }
+  // Header only: no prediction this step (every point tracked, or a fault).
+  EXPECT_EQ(encode_prediction_datagram(Predictions{}, 42, 5, buf.data(), buf.size()), kPredictionHeaderBytes);
+  ASSERT_TRUE(decode_prediction_datagram(buf.data(), kPredictionHeaderBytes, *d));
+  EXPECT_EQ(d->count, 0);
+  EXPECT_EQ(d->sequence, 42u);
+  // Refused on encode: too small a buffer, a count beyond the capacity, no points.
+  EXPECT_EQ(encode_prediction_datagram(p, 1, 0, buf.data(), 100), 0u);
+  EXPECT_EQ(encode_prediction_datagram(Predictions{pts.data(), kMaxPredictedPoints + 1, 0}, 1, 0, buf.data(),
+                                       buf.size()), 0u);
+  EXPECT_EQ(encode_prediction_datagram(Predictions{nullptr, 1, 0}, 1, 0, buf.data(), buf.size()), 0u);
+  // Refused on decode, each alone, and the output keeps the last good datagram.
+  const std::size_t m = encode_prediction_datagram(sample_predictions(pts, 3), 43, 6, buf.data(), buf.size());
+  ASSERT_TRUE(decode_prediction_datagram(buf.data(), m, *d));
+  const auto refused = [&](std::size_t offset, std::uint8_t value, std::size_t size) {
+    std::vector<std::uint8_t> b(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+    if (offset < b.size()) b[offset] = value;
+    const bool ok = decode_prediction_datagram(b.data(), size, *d);
+    return !ok && d->sequence == 43u && d->count == 3;
+  };
+  EXPECT_TRUE(refused(0, 0x00, m));                            // magic
+  EXPECT_TRUE(refused(m, 0, m - 1));                           // size short of the count
+  EXPECT_TRUE(refused(16, 4, m));                              // count says 4
+  EXPECT_TRUE(refused(kPredictionHeaderBytes + 3, 0x80, m));   // a negative id
+  {
+    std::vector<std::uint8_t> b(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+    b[kPredictionHeaderBytes + 6] = 0x80;  // u of point 0: exponent all ones, a NaN
+    b[kPredictionHeaderBytes + 7] = 0x7F;
+    EXPECT_FALSE(decode_prediction_datagram(b.data(), m, *d));
+    EXPECT_EQ(d->count, 3);
+  }
+  EXPECT_TRUE(refused(kPredictionHeaderBytes + 14, 0x02, m));  // an undefined flag
+  EXPECT_TRUE(refused(kPredictionHeaderBytes + 15, 0x01, m));  // the reserved byte
+  EXPECT_FALSE(decode_prediction_datagram(nullptr, m, *d));
 }
 
 TEST(FeatureDatagram, RoundTripIsExact) {
@@ -347,4 +425,46 @@ TEST(MonotonicClock, SleepsToAnAbsoluteTime) {
   EXPECT_EQ(clock.sleep_until(t0 + 2000000), SleepResult::Ok);
   EXPECT_GE(clock.now(), t0 + 2000000);  // never early (no upper bound: noisy machine)
   EXPECT_EQ(clock.sleep_until(t0), SleepResult::Ok);  // the past: returns at once
+}
+
+TEST(UnixPredictionSink, ReachesTheTrackersSocketAndCountsWhenNobodyListens) {
+  const std::string path = "/tmp/vmnav-pred-" + std::to_string(getpid()) + ".sock";
+  unlink(path.c_str());
+  UnixPredictionSink sink;
+  std::string msg;
+  EXPECT_EQ(sink.publish(Predictions{}, 0), PredictionResult::Error);  // not open
+  EXPECT_FALSE(sink.open(std::string(200, 'x'), msg));                 // too long for sun_path
+  ASSERT_TRUE(sink.open(path, msg)) << msg;
+  std::vector<PredictedPoint> pts;
+  EXPECT_EQ(sink.publish(sample_predictions(pts, 5), 10), PredictionResult::NoListener);  // no tracker yet
+  {
+    UnixPredictionReceiver tracker;
+    ASSERT_TRUE(tracker.open(path, msg)) << msg;
+    auto d = std::make_unique<PredictionDatagram>();
+    EXPECT_FALSE(tracker.receive(*d, 0));  // nothing sent while nobody listened is queued
+    EXPECT_EQ(sink.publish(sample_predictions(pts, 5), 20), PredictionResult::Ok);
+    ASSERT_TRUE(tracker.receive(*d, 1000));
+    EXPECT_EQ(d->sequence, 3u);  // the two steps not delivered used 1 and 2: a gap the tracker sees
+    EXPECT_EQ(d->capture_time, 20);
+    ASSERT_EQ(d->count, 5);
+    EXPECT_EQ(d->points[4].id, pts[4].id);
+    EXPECT_TRUE(send_raw_datagram(path, reinterpret_cast<const std::uint8_t*>("junk"), 4));
+    EXPECT_EQ(sink.publish(Predictions{}, 30), PredictionResult::Ok);
+    ASSERT_TRUE(tracker.receive(*d, 1000));  // the junk is skipped, counted
+    EXPECT_EQ(tracker.malformed(), 1u);
+    EXPECT_EQ(d->count, 0);
+    EXPECT_EQ(d->capture_time, 30);
+    // A tracker that does not read: its queue fills, the sink never blocks.
+    int full = 0;
+    for (int k = 0; k < 100000 && full == 0; ++k)
+      full += sink.publish(sample_predictions(pts, kMaxPredictedPoints), 40 + k) == PredictionResult::WouldBlock;
+    EXPECT_EQ(full, 1);
+  }
+  // The tracker went away (its socket file removed): no listener again.
+  EXPECT_EQ(sink.publish(Predictions{}, 50), PredictionResult::NoListener);
+  const PredictionSinkCounters& c = sink.counters();
+  EXPECT_EQ(c.no_listener, 2u);
+  EXPECT_EQ(c.would_block, 1u);
+  EXPECT_EQ(c.errors, 1u);
+  EXPECT_GE(c.published, 3u);
 }

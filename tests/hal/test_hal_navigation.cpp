@@ -4,6 +4,8 @@
 // and the reference receiver.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <fcntl.h>
@@ -27,6 +29,7 @@
 #include "vmnav/hal/can_velocity_sink.hpp"
 #include "vmnav/hal/linux/feature_datagram.hpp"
 #include "vmnav/hal/linux/image_path_file.hpp"
+#include "vmnav/hal/linux/unix_feature_source.hpp"
 #include "vmnav/hal/navigation_task.hpp"
 #include "vmnav/sim/robot.hpp"
 #include "vmnav/sim/scene.hpp"
@@ -265,6 +268,78 @@ TEST(NavigationTask, ARearmRequestLiftsALatchedSetLostBeforeTheNextStep) {
   task.request_rearm();
   tick(false);
   EXPECT_EQ(task.counters().rearms + task.counters().rearms_refused, 2u);
+}
+
+namespace {
+/// Records each publish: when (CAN frames already sent), for which frame, what.
+class RecordingPredictionSink final : public PredictionSink {
+ public:
+  explicit RecordingPredictionSink(const RecordingCanPort& port) : port_(port) {}
+  struct Call {
+    Nanoseconds capture_time;
+    std::size_t frames_sent_before;
+    std::vector<PredictedPoint> points;
+  };
+  std::vector<Call> calls;
+  PredictionResult result{PredictionResult::Ok};
+  PredictionResult publish(const Predictions& p, Nanoseconds capture_time) override {
+    calls.push_back({capture_time, port_.sent.size(), std::vector<PredictedPoint>(p.points, p.points + p.count)});
+    return result;
+  }
+
+ private:
+  const RecordingCanPort& port_;
+};
+}  // namespace
+
+TEST(NavigationTask, EachStepPublishesItsPredictionsAfterTheCommand) {
+  Exp1TaskRig rig;
+  ASSERT_TRUE(rig.loaded);
+  RecordingPredictionSink predictions(rig.port);
+  NavigationTask task(*rig.nav, rig.source, rig.sink, NavigationTaskConfig{}, &predictions);
+  // Every fourth point of the initial view not tracked.
+  TrackedFrame f = rig.f0;
+  Count n = 0;
+  std::vector<PointId> untracked;
+  for (Count i = 0; i < f.count; ++i) {
+    if (i % 4 == 0)
+      untracked.push_back(f.points[i].id);
+    else
+      f.points[n++] = f.points[i];
+  }
+  f.count = n;
+  rig.source.items.push_back({FeatureResult::NewFrame, f, 7 * kPeriod});
+  run_tick(task, rig.clock, 0);
+  ASSERT_EQ(task.last_output().status.state, NavState::Navigating);
+  ASSERT_EQ(predictions.calls.size(), 1u);
+  const auto& c = predictions.calls[0];
+  EXPECT_EQ(c.capture_time, 7 * kPeriod);
+  EXPECT_EQ(c.frames_sent_before, 3u);  // the tick's three CAN frames went first
+  ASSERT_FALSE(c.points.empty());
+  const Predictions direct = rig.nav->predictions();
+  ASSERT_EQ(static_cast<std::size_t>(direct.count), c.points.size());
+  int some_untracked = 0;
+  for (std::size_t q = 0; q < c.points.size(); ++q) {
+    EXPECT_EQ(c.points[q].id, direct.points[q].id);
+    for (Count i = 0; i < f.count; ++i) EXPECT_NE(c.points[q].id, f.points[i].id);  // none tracked
+    some_untracked += std::find(untracked.begin(), untracked.end(), c.points[q].id) != untracked.end();
+  }
+  EXPECT_GT(some_untracked, 0);  // among them the points taken out of the view
+  EXPECT_EQ(task.counters().predictions_published, 1u);
+  // No new frame: nothing new to say.
+  run_tick(task, rig.clock, 1);
+  EXPECT_EQ(predictions.calls.size(), 1u);
+  // A refused publish is counted; an empty frame (a lost tick: a fault) publishes none.
+  predictions.result = PredictionResult::NoListener;
+  TrackedFrame empty = rig.f0;
+  empty.count = 0;
+  rig.source.items.push_back({FeatureResult::NewFrame, empty, 9 * kPeriod});
+  run_tick(task, rig.clock, 2);
+  ASSERT_EQ(predictions.calls.size(), 2u);
+  EXPECT_TRUE(predictions.calls[1].points.empty());
+  EXPECT_EQ(task.last_prediction_result(), PredictionResult::NoListener);
+  EXPECT_EQ(task.counters().predictions_published, 1u);
+  EXPECT_EQ(task.counters().prediction_failures, 1u);
 }
 
 TEST(NavigationTask, NoInputBeforeTheFirstFrameAndStopAtEndOfStream) {
@@ -772,13 +847,22 @@ TEST(CanVelocitySink, GuardedTicksAreCountedByReason) {
 #ifdef VMNAV_FW_BIN
 // vmnav-fw says at start when the path lets the navigator command more than the bus limits
 // (the wire guard then sends zero: the robot stops at speed), and counts those ticks.
+namespace {
+/// exp1's image path written to `file` for vmnav-fw; false (with the reason) when it is not.
+::testing::AssertionResult save_exp1_path(const TempFile& file) {
+  if (!file.ok()) return ::testing::AssertionFailure() << "no temporary file";
+  const auto& e = exp1();
+  std::string msg;
+  if (!linux_impl::save_image_path_file(file.path, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg))
+    return ::testing::AssertionFailure() << msg;
+  return ::testing::AssertionSuccess();
+}
+}  // namespace
+
 TEST(VmnavFwCli, APathFasterThanTheBusLimitsIsWarnedAbout) {
   const auto& e = exp1();
   TempFile path;
-  ASSERT_TRUE(path.ok());
-  std::string msg;
-  ASSERT_TRUE(linux_impl::save_image_path_file(path.path, *e.path.path, e.scenario.nav.alpha_px, e.scenario.nav, msg))
-      << msg;
+  ASSERT_TRUE(save_exp1_path(path));
   ASSERT_GT(e.scenario.nav.v_max, 0.1);
   TempFile log;
   ASSERT_TRUE(log.ok());
@@ -804,6 +888,73 @@ TEST(VmnavFwCli, APathFasterThanTheBusLimitsIsWarnedAbout) {
   EXPECT_NE(slow_bus.find("warning: the path's v_max"), std::string::npos) << slow_bus;
   const std::string fast_bus = run("3");
   EXPECT_EQ(fast_bus.find("warning"), std::string::npos) << fast_bus;
+}
+
+// The tracker's loop with the real program: frames in on one UNIX socket, each step's
+// predictions back on the tracker's own (--predictions), with no CAN needed (--can null).
+TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
+  TempFile path;
+  ASSERT_TRUE(save_exp1_path(path));
+  std::string msg;
+  const std::string base = "/tmp/vmnav-pred-fw-" + std::to_string(getpid());
+  const std::string features = base + "-features.sock", tracker_sock = base + "-tracker.sock";
+  unlink(features.c_str());
+  linux_impl::UnixPredictionReceiver tracker;
+  ASSERT_TRUE(tracker.open(tracker_sock, msg)) << msg;
+  TempFile log;
+  ASSERT_TRUE(log.ok());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
+    dup2(fd, 2);
+    dup2(fd, 1);
+    vmnav::test::exec_fw({"--can", "null", "--path", path.path, "--features", "unix:" + features, "--predictions",
+                          "unix:" + tracker_sock, "--rate", "200", "--input-timeout-ticks", "100000",
+                          "--overrun-streak", "0"});
+    _exit(127);
+  }
+  for (int k = 0; k < 500 && access(features.c_str(), F_OK) != 0; ++k) usleep(10000);
+  linux_impl::UnixFeatureSender camera;
+  ASSERT_TRUE(camera.open(features, msg)) << msg;
+  // The initial view with every fourth point not tracked, three frames 40 ms apart.
+  TrackedFrame f = initial_frame();
+  Count n = 0;
+  for (Count i = 0; i < f.count; ++i)
+    if (i % 4 != 0) f.points[n++] = f.points[i];
+  f.count = n;
+  auto d = std::make_unique<linux_impl::PredictionDatagram>();
+  int received = 0;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    const Nanoseconds t = 5000000000LL + static_cast<Nanoseconds>(k) * kPeriod;
+    ASSERT_TRUE(camera.send(f, k + 1, t));
+    ASSERT_TRUE(tracker.receive(*d, 5000)) << "no prediction datagram for frame " << k;
+    ++received;
+    EXPECT_EQ(d->capture_time, t);  // the answer names the frame it is for
+    EXPECT_GT(d->count, 0);
+    for (Count q = 0; q < d->count; ++q)
+      for (Count i = 0; i < f.count; ++i) ASSERT_NE(d->points[q].id, f.points[i].id);  // none tracked
+  }
+  ASSERT_TRUE(camera.send_end_of_stream(4));
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(log.path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string out = ss.str();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  EXPECT_NE(out.find("predictions: 3 published, 0 without a listener"), std::string::npos) << out;
+  EXPECT_NE(out.find("3 predictions published (0 refused)"), std::string::npos) << out;
+  EXPECT_EQ(received, 3);
+  // A sink that is not none or unix: is a usage error.
+  const pid_t bad = fork();
+  if (bad == 0) {
+    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
+    dup2(fd, 2);
+    vmnav::test::exec_fw({"--can", "null", "--predictions", "tcp:1234", "--ticks", "1"});
+    _exit(127);
+  }
+  waitpid(bad, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
 }
 #endif
 

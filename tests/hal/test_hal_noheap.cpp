@@ -1,5 +1,6 @@
 // No heap in the portable hal code (it runs on the bare-metal image too): encoder, decoder,
-// reference receiver, operator command gate, executive, CAN velocity sink and navigation task, under the allocation
+// reference receiver, operator command gate, executive, CAN velocity sink and navigation task (with a
+// prediction sink), under the allocation
 // counter of tests/support.
 #include <gtest/gtest.h>
 
@@ -44,6 +45,16 @@ class FixedSource final : public FeatureSource {
     f.count = 0;
     t = calls;
     return FeatureResult::NewFrame;
+  }
+};
+
+// Counts the predictions it is handed (a fixed-size sink: no container).
+class CountingPredictionSink final : public PredictionSink {
+ public:
+  int calls{0};
+  PredictionResult publish(const Predictions&, Nanoseconds) override {
+    ++calls;
+    return PredictionResult::Ok;
   }
 };
 
@@ -105,7 +116,8 @@ TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   CountingPort port;
   CanVelocitySink sink(port, wire::WireConfig{});
   FixedSource source;
-  NavigationTask task(nav, source, sink, NavigationTaskConfig{});
+  CountingPredictionSink predictions;
+  NavigationTask task(nav, source, sink, NavigationTaskConfig{}, &predictions);
   SteppingClock clock;
   PeriodicExecutive exec(clock);
   test::AllocScope scope;
@@ -114,4 +126,5 @@ TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_EQ(port.n, 600);
   EXPECT_EQ(task.counters().rearms_refused, 1u);
+  EXPECT_EQ(predictions.calls, 100);  // one a step: every second tick has a frame
 }

@@ -635,9 +635,19 @@ struct BusSimResult {
   wire::ReceiverCounters rx;
   bool timed_out{false};
   std::uint64_t command_hash{1469598103934665603ull};  // FNV-1a of every applied command's bits
+  int prediction_datagrams{0};   ///< handover: received, one per answered frame
+  int tracks_started{0};         ///< handover: tracks the simulated tracker started from them
 };
 
-BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
+/// A tracker that knows no ids (sim::Tracker::set_handover): it follows psi_0's points and
+/// those vmnav-fw's prediction datagrams (--predictions) point it to.
+struct BusHandover {
+  linux_impl::UnixPredictionReceiver* predictions{nullptr};  ///< bound at vmnav-fw's --predictions
+  double radius_px{3};
+  double loss_rate{0};
+};
+
+BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandover* handover = nullptr) {
   const auto& e = test::exp1();
   const sim::Scenario& sc = e.scenario;
   BusSimResult res;
@@ -655,8 +665,11 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
   rc.pair_window_ns = 500 * kMs;
   rx.configure(rc);
   auto robot = sim::make_robot(sc);
-  sim::Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, sc.sim.loss_rate, sc.sim.seed);
+  sim::Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, handover ? handover->loss_rate : sc.sim.loss_rate,
+                       sc.sim.seed);
+  if (handover != nullptr) tracker.set_handover(handover->radius_px);
   auto frame = std::make_unique<TrackedFrame>();
+  auto predicted = std::make_unique<linux_impl::PredictionDatagram>();
   const auto dt_ns = static_cast<Nanoseconds>(sc.sim.dt * 1e9 + 0.5);
   // The robot starts once the controller's stream (zero, guard no-input) has unlatched the
   // receiver: every answered command is then applied from the first frame on, and the run
@@ -674,8 +687,10 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
   res.timed_out = rx.state() != wire::ReceiverState::Active;
   int fault_run = 0;
   for (int k = 0; k < max_ticks && !res.timed_out; ++k) {
-    tracker.track(robot->camera_pose(), *frame);
-    if (!sender.send(*frame, static_cast<std::uint32_t>(k + 1), static_cast<Nanoseconds>(k) * dt_ns))
+    const sim::Pose pose = robot->camera_pose();
+    tracker.track(pose, *frame);
+    const Nanoseconds capture_time = static_cast<Nanoseconds>(k) * dt_ns;
+    if (!sender.send(*frame, static_cast<std::uint32_t>(k + 1), capture_time))
       throw std::runtime_error("feature datagram not sent");
     // Wait for the tick that stepped this frame (status flag), its command accepted.
     bool answered = false;
@@ -695,6 +710,19 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks) {
     if (!answered) {
       res.timed_out = true;
       break;
+    }
+    // The same step's predictions (sent after its CAN frames): the tracker starts on them.
+    if (handover != nullptr) {
+      bool got = false;
+      while (!got && handover->predictions->receive(*predicted, 3000))
+        got = predicted->capture_time == capture_time;  // an older step's are skipped
+      if (!got) {
+        res.timed_out = true;
+        break;
+      }
+      ++res.prediction_datagrams;
+      res.tracks_started +=
+          tracker.acquire(pose, Predictions{predicted->points, predicted->count, predicted->dropped});
     }
     res.ticks = k + 1;
     res.state = static_cast<NavState>(rx.last_status().state);
@@ -750,6 +778,45 @@ TEST(VmnavFw, ClosedLoopExp1OverTheBusConverges) {
   EXPECT_LT(r.err_deg, 0.1);
   EXPECT_EQ(r.rx.bad_crc, 0u);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << fw.log();
+}
+
+// The robot's whole data flow in three parts: vmnav-fw; the bus and the robot; and a tracker that
+// knows no ids. The tracker follows psi_0's points and starts new tracks where vmnav-fw's
+// prediction datagrams say (--predictions). It loses 1 % of its points a frame, so without the
+// predictions the interest set is lost (tests/sim/test_sim_handover.cpp, in-process).
+TEST(VmnavFw, ClosedLoopExp1WithATrackerThatKnowsNoIdsConverges) {
+  REQUIRE_VCAN();
+  const std::string sock = temp_path("handover") + ".sock";
+  const std::string tracker_sock = temp_path("handover-tracker") + ".sock";
+  unlink(sock.c_str());
+  linux_impl::UnixPredictionReceiver predictions;
+  std::string msg;
+  ASSERT_TRUE(predictions.open(tracker_sock, msg)) << msg;
+  FwProcess fw({"--can", kIface, "--path", exp1_path_file(), "--features", "unix:" + sock, "--predictions",
+                "unix:" + tracker_sock, "--rate", "200", "--input-timeout-ticks", "1000", "--send-budget-us",
+                "2000000", "--overrun-streak", "0", "--quiet"},
+               temp_path("handover") + ".log");
+  ASSERT_TRUE(wait_for_file(sock, 5000)) << fw.log();
+  BusHandover handover;
+  handover.predictions = &predictions;
+  handover.loss_rate = 0.01;
+  const BusSimResult r = run_bus_sim(sock, test::exp1().scenario.sim.max_iterations, &handover);
+  for (int k = 0; k < 100 && fw.running(); ++k) usleep(20000);
+  const int status = fw.wait();
+  std::printf("exp1 over vcan0, tracker without ids (1 %% lost a frame): %s after %d camera ticks, %.3g m, "
+              "%.3g deg; %d prediction datagrams, %d tracks started from them\n",
+              to_string(r.state), r.ticks, r.err_m, r.err_deg, r.prediction_datagrams, r.tracks_started);
+  EXPECT_FALSE(r.timed_out) << fw.log();
+  EXPECT_EQ(r.state, NavState::Converged) << fw.log();
+  EXPECT_LT(r.err_m, 1e-3);
+  EXPECT_LT(r.err_deg, 0.1);
+  EXPECT_EQ(r.prediction_datagrams, r.ticks);
+  EXPECT_GT(r.tracks_started, 100);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << fw.log();
+  const std::string log = fw.log();
+  EXPECT_NE(log.find("predictions: " + std::to_string(r.ticks) + " published, 0 without a listener, 0 queue full"),
+            std::string::npos)
+      << log;
 }
 
 namespace {

@@ -50,6 +50,12 @@ void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c) {
                      c.errors);
 }
 
+void print_prediction_counters(std::FILE* out, const PredictionSinkCounters& c) {
+  (void)std::fprintf(out, "predictions: %" PRIu64 " published, %" PRIu64 " without a listener, %" PRIu64
+                     " queue full, %" PRIu64 " errors\n",
+                     c.published, c.no_listener, c.would_block, c.errors);
+}
+
 void print_sink_counters(std::FILE* out, const CanSinkCounters& c) {
   (void)std::fprintf(out, "output: %" PRIu64 " ticks, %" PRIu64 " complete, %" PRIu64 " cut short; %" PRIu64
                      " sent as zero by the guard (non-finite %" PRIu64 ", out-of-range %" PRIu64 ", no-input %" PRIu64
@@ -62,10 +68,12 @@ void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, 
   (void)std::fprintf(out, "navigation: %" PRIu64 " frames stepped, %" PRIu64 " ticks without a frame, %" PRIu64
                      " malformed frames, %" PRIu64 " source errors, %" PRIu64 " input-timeout ticks, %" PRIu64
                      " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64 " watchdog faults, %" PRIu64
-                     " re-arms (%" PRIu64 " with nothing to lift); final state %s (fault: %s)\n",
+                     " re-arms (%" PRIu64 " with nothing to lift), %" PRIu64 " predictions published (%" PRIu64
+                     " refused); final state %s (fault: %s)\n",
                      c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
                      c.sink_failures, c.overrun_faults, c.watchdog_faults, c.rearms, c.rearms_refused,
-                     to_string(final_status.state), to_string(final_status.fault));
+                     c.predictions_published, c.prediction_failures, to_string(final_status.state),
+                     to_string(final_status.fault));
   (void)std::fflush(out);
 }
 

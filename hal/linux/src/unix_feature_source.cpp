@@ -1,10 +1,12 @@
 #include "vmnav/hal/linux/unix_feature_source.hpp"
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 namespace vmnav::hal::linux_impl {
@@ -39,6 +41,17 @@ double bits_double(std::uint64_t u) {
   return d;
 }
 
+std::uint32_t float_bits(float f) {
+  std::uint32_t u;
+  std::memcpy(&u, &f, sizeof(u));
+  return u;
+}
+float bits_float(std::uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, sizeof(f));
+  return f;
+}
+
 bool make_address(const std::string& path, sockaddr_un& addr, std::string& message) {
   addr = sockaddr_un{};
   addr.sun_family = AF_UNIX;
@@ -49,6 +62,29 @@ bool make_address(const std::string& path, sockaddr_un& addr, std::string& messa
   }
   std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
   return true;
+}
+
+/// socket(AF_UNIX, SOCK_DGRAM | flags | SOCK_CLOEXEC), or -1 with the reason in `message`.
+int datagram_socket(int flags, std::string& message) {
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | flags | SOCK_CLOEXEC, 0);
+  if (fd < 0) message = std::string("socket(AF_UNIX, SOCK_DGRAM) failed: ") + std::strerror(errno);
+  return fd;
+}
+
+/// A non-blocking datagram socket bound at `path` (a stale socket file there is removed
+/// first: one left by a previous run), or -1 with the reason in `message`.
+int bound_datagram_socket(const std::string& path, std::string& message) {
+  sockaddr_un addr;
+  if (!make_address(path, addr, message)) return -1;
+  const int fd = datagram_socket(SOCK_NONBLOCK, message);
+  if (fd < 0) return -1;
+  ::unlink(path.c_str());
+  if (bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
+    message = "bind(" + path + ") failed: " + std::strerror(errno);
+    ::close(fd);
+    return -1;
+  }
+  return fd;
 }
 
 }  // namespace
@@ -115,19 +151,8 @@ void UnixFeatureSource::close() {
 
 bool UnixFeatureSource::open(const std::string& path, std::string& message) {
   close();
-  sockaddr_un addr;
-  if (!make_address(path, addr, message)) return false;
-  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) {
-    message = std::string("socket(AF_UNIX, SOCK_DGRAM) failed: ") + std::strerror(errno);
-    return false;
-  }
-  ::unlink(path.c_str());  // a socket file left by a previous run
-  if (bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
-    message = "bind(" + path + ") failed: " + std::strerror(errno);
-    ::close(fd);
-    return false;
-  }
+  const int fd = bound_datagram_socket(path, message);
+  if (fd < 0) return false;
   // Room for a few full frames: the sender never blocks on a slow controller.
   const int buffer_bytes = static_cast<int>(8 * kFeatureMaxBytes);
   setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &buffer_bytes, sizeof(buffer_bytes));
@@ -192,11 +217,8 @@ UnixFeatureSender::~UnixFeatureSender() {
 bool UnixFeatureSender::open(const std::string& path, std::string& message) {
   sockaddr_un addr;
   if (!make_address(path, addr, message)) return false;
-  fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) {
-    message = std::string("socket(AF_UNIX, SOCK_DGRAM) failed: ") + std::strerror(errno);
-    return false;
-  }
+  fd_ = datagram_socket(0, message);
+  if (fd_ < 0) return false;
   if (connect(fd_, reinterpret_cast<const sockaddr*>(&addr), sizeof(addr)) != 0) {
     message = "connect(" + path + ") failed: " + std::strerror(errno);
     ::close(fd_);
@@ -217,6 +239,140 @@ bool UnixFeatureSender::send_end_of_stream(std::uint32_t sequence) {
   static const TrackedFrame empty{};
   const std::size_t n = encode_feature_datagram(empty, sequence, 0, true, buffer, sizeof(buffer));
   return n > 0 && fd_ >= 0 && ::send(fd_, buffer, n, MSG_DONTWAIT) == static_cast<ssize_t>(n);
+}
+
+std::size_t encode_prediction_datagram(const Predictions& predictions, std::uint32_t sequence,
+                                       Nanoseconds capture_time, std::uint8_t* buffer, std::size_t capacity) {
+  const Count count = predictions.count;
+  if (count < 0 || count > kMaxPredictedPoints || buffer == nullptr || (count > 0 && predictions.points == nullptr))
+    return 0;
+  const std::size_t size = kPredictionHeaderBytes + kPredictionPointBytes * static_cast<std::size_t>(count);
+  if (capacity < size) return 0;
+  put_u32(buffer, kPredictionMagic);
+  put_u32(buffer + 4, sequence);
+  put_u64(buffer + 8, static_cast<std::uint64_t>(capture_time));
+  const Count dropped = predictions.dropped < 0 ? 0 : (predictions.dropped > 0xFFFF ? 0xFFFF : predictions.dropped);
+  buffer[16] = static_cast<std::uint8_t>(count & 0xFF);
+  buffer[17] = static_cast<std::uint8_t>(count >> 8);
+  buffer[18] = static_cast<std::uint8_t>(dropped & 0xFF);
+  buffer[19] = static_cast<std::uint8_t>(dropped >> 8);
+  for (Count k = 0; k < count; ++k) {
+    const PredictedPoint& pp = predictions.points[k];
+    std::uint8_t* p = buffer + kPredictionHeaderBytes + kPredictionPointBytes * static_cast<std::size_t>(k);
+    put_u32(p, static_cast<std::uint32_t>(pp.id));
+    put_u32(p + 4, float_bits(pp.u));
+    put_u32(p + 8, float_bits(pp.v));
+    const auto set = static_cast<std::uint16_t>(pp.set);
+    p[12] = static_cast<std::uint8_t>(set & 0xFF);
+    p[13] = static_cast<std::uint8_t>(set >> 8);
+    p[14] = pp.parallax ? kPredictionFlagParallax : 0;
+    p[15] = 0;
+  }
+  return size;
+}
+
+bool decode_prediction_datagram(const std::uint8_t* buffer, std::size_t size, PredictionDatagram& out) {
+  if (buffer == nullptr || size < kPredictionHeaderBytes || get_u32(buffer) != kPredictionMagic) return false;
+  const std::size_t count = static_cast<std::size_t>(buffer[16] | (buffer[17] << 8));
+  if (count > static_cast<std::size_t>(kMaxPredictedPoints) || size != kPredictionHeaderBytes + kPredictionPointBytes * count)
+    return false;
+  // Everything checked before anything is written: a malformed datagram leaves `out` as it was.
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint8_t* p = buffer + kPredictionHeaderBytes + kPredictionPointBytes * k;
+    if (static_cast<std::int32_t>(get_u32(p)) < 0) return false;
+    if (!std::isfinite(bits_float(get_u32(p + 4))) || !std::isfinite(bits_float(get_u32(p + 8)))) return false;
+    if ((p[14] & ~kPredictionFlagParallax) != 0 || p[15] != 0) return false;
+  }
+  out.sequence = get_u32(buffer + 4);
+  out.capture_time = static_cast<Nanoseconds>(get_u64(buffer + 8));
+  out.count = static_cast<Count>(count);
+  out.dropped = static_cast<Count>(buffer[18] | (buffer[19] << 8));
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint8_t* p = buffer + kPredictionHeaderBytes + kPredictionPointBytes * k;
+    PredictedPoint& pp = out.points[k];
+    pp.id = static_cast<PointId>(get_u32(p));
+    pp.u = bits_float(get_u32(p + 4));
+    pp.v = bits_float(get_u32(p + 8));
+    pp.set = static_cast<std::int16_t>(static_cast<std::uint16_t>(p[12] | (p[13] << 8)));
+    pp.parallax = (p[14] & kPredictionFlagParallax) != 0;
+  }
+  return true;
+}
+
+UnixPredictionSink::~UnixPredictionSink() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool UnixPredictionSink::open(const std::string& path, std::string& message) {
+  sockaddr_un addr;
+  if (!make_address(path, addr, message)) return false;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = datagram_socket(SOCK_NONBLOCK, message);
+  if (fd_ < 0) return false;
+  path_ = path;
+  message = "predictions to " + path;
+  return true;
+}
+
+PredictionResult UnixPredictionSink::publish(const Predictions& predictions, Nanoseconds capture_time) {
+  ++sequence_;  // every step's number is used, sent or not: the tracker sees the gaps
+  static thread_local std::uint8_t buffer[kPredictionMaxBytes];
+  sockaddr_un addr;
+  std::string message;
+  const std::size_t n = encode_prediction_datagram(predictions, sequence_, capture_time, buffer, sizeof(buffer));
+  if (fd_ < 0 || n == 0 || !make_address(path_, addr, message)) {
+    ++counters_.errors;
+    return PredictionResult::Error;
+  }
+  const ssize_t sent = ::sendto(fd_, buffer, n, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr),
+                                sizeof(addr));
+  if (sent == static_cast<ssize_t>(n)) {
+    ++counters_.published;
+    return PredictionResult::Ok;
+  }
+  if (sent < 0 && (errno == ENOENT || errno == ECONNREFUSED)) {
+    ++counters_.no_listener;
+    return PredictionResult::NoListener;
+  }
+  if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+    ++counters_.would_block;
+    return PredictionResult::WouldBlock;
+  }
+  ++counters_.errors;
+  return PredictionResult::Error;
+}
+
+UnixPredictionReceiver::~UnixPredictionReceiver() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(path_.c_str());
+  }
+}
+
+bool UnixPredictionReceiver::open(const std::string& path, std::string& message) {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(path_.c_str());
+  }
+  const int fd = bound_datagram_socket(path, message);
+  if (fd < 0) return false;
+  fd_ = fd;
+  path_ = path;
+  return true;
+}
+
+bool UnixPredictionReceiver::receive(PredictionDatagram& out, int timeout_ms) {
+  if (fd_ < 0) return false;
+  static thread_local std::uint8_t buffer[kPredictionMaxBytes + 1];
+  for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
+    pollfd pfd{fd_, POLLIN, 0};
+    if (::poll(&pfd, 1, timeout_ms) <= 0) return false;
+    const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
+    if (n < 0) return false;
+    if (decode_prediction_datagram(buffer, static_cast<std::size_t>(n), out)) return true;
+    ++malformed_;
+  }
+  return false;
 }
 
 }  // namespace vmnav::hal::linux_impl

@@ -12,7 +12,8 @@
 //   write:  send velocity + status (every tick, zero included) with deadline
 //           release + send_budget; the status flag "stepped" marks the first tick that
 //           delivers a new navigator output (the step's own tick, or the next complete one
-//           if that tick's frames were dropped)
+//           if that tick's frames were dropped); then, after a step, the step's predictions
+//           to the PredictionSink if there is one (the tracker's next points)
 // Portable, no heap (the frame buffer is a member).
 #pragma once
 
@@ -22,6 +23,7 @@
 #include "vmnav/hal/clock.hpp"
 #include "vmnav/hal/executive.hpp"
 #include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/prediction_sink.hpp"
 #include "vmnav/hal/velocity_sink.hpp"
 #include "vmnav/wire/operator_command.hpp"
 
@@ -51,15 +53,18 @@ struct NavigationTaskCounters {
   std::uint64_t rearms{0};             ///< re-arm requests that lifted a held fault
   std::uint64_t rearms_refused{0};     ///< re-arm requests with nothing to lift (Navigator::rearm
                                        ///< returned InvalidArgument: no fault held, converged, unloaded)
+  std::uint64_t predictions_published{0};  ///< steps whose predictions the PredictionSink took
+  std::uint64_t prediction_failures{0};    ///< ... refused (PredictionResult other than Ok)
 };
 
 class NavigationTask final : public PeriodicTask {
  public:
   /// All three must outlive the task; the navigator must be loaded by the caller (an
   /// unloaded navigator steps to state Unloaded and zero velocity, which is still sent).
+  /// `predictions` (optional, must outlive the task too): each step's Navigator::predictions().
   NavigationTask(Navigator& navigator, FeatureSource& source, VelocitySink& sink,
-                 const NavigationTaskConfig& config)
-      : nav_(navigator), source_(source), sink_(sink), config_(config) {
+                 const NavigationTaskConfig& config, PredictionSink* predictions = nullptr)
+      : nav_(navigator), source_(source), sink_(sink), predictions_(predictions), config_(config) {
     if (config.command_input) (void)gate_.configure(config.commands);  // unconfigured: Ignored
   }
 
@@ -83,6 +88,8 @@ class NavigationTask final : public PeriodicTask {
 
   const NavOutput& last_output() const { return output_; }
   SinkResult last_sink_result() const { return last_sink_; }
+  /// The PredictionSink's answer for the last step (Ok when there is no sink or no step yet).
+  PredictionResult last_prediction_result() const { return last_prediction_; }
   wire::OutputGuard last_forced_guard() const { return forced_; }
   const NavigationTaskCounters& counters() const { return counters_; }
   /// The time [s] of the last step: the frame's capture time minus the first frame's (so
@@ -96,6 +103,7 @@ class NavigationTask final : public PeriodicTask {
   Navigator& nav_;
   FeatureSource& source_;
   VelocitySink& sink_;
+  PredictionSink* predictions_;
   NavigationTaskConfig config_;
   TrackedFrame frame_{};
   Nanoseconds capture_time_{0};
@@ -123,6 +131,7 @@ class NavigationTask final : public PeriodicTask {
   bool rearm_pending_{false};
   wire::CommandGate gate_{};  ///< unconfigured (every frame Ignored) unless config.command_input
   SinkResult last_sink_{SinkResult::Ok};
+  PredictionResult last_prediction_{PredictionResult::Ok};
   NavigationTaskCounters counters_{};
 };
 

@@ -4,6 +4,12 @@
 //   0  u32 magic 0x31464D56 ("VMF1")     4  u32 sequence number
 //   8  i64 capture time [ns]             16 u16 point count (0xFFFF: end of stream)
 //   18 u16 reserved (0)                  20 count x { i32 id, f64 u [px], f64 v [px] }
+// and the prediction datagram, the answer vmnav-fw sends the tracker after each step
+// (docs/wire-format.md, "Prediction datagram"), little-endian:
+//   0  u32 magic 0x31504D56 ("VMP1")     4  u32 sequence number (+1 per step published)
+//   8  i64 capture time [ns] of the frame stepped   16 u16 point count (<= kMaxPredictedPoints)
+//   18 u16 predictions dropped that step (saturated at 0xFFFF)
+//   20 count x { i32 id, f32 u [px], f32 v [px], i16 set, u8 flags (bit 0: parallax), u8 0 }
 #pragma once
 
 #include <cstddef>
@@ -32,5 +38,31 @@ std::size_t encode_feature_datagram(const TrackedFrame& frame, std::uint32_t seq
 FeatureResult decode_feature_datagram(const std::uint8_t* buffer, std::size_t size,
                                       TrackedFrame& frame, std::uint32_t& sequence,
                                       Nanoseconds& capture_time);
+
+constexpr std::uint32_t kPredictionMagic = 0x31504D56;
+constexpr std::size_t kPredictionHeaderBytes = 20;
+constexpr std::size_t kPredictionPointBytes = 16;
+constexpr std::size_t kPredictionMaxBytes =
+    kPredictionHeaderBytes + kPredictionPointBytes * static_cast<std::size_t>(kMaxPredictedPoints);
+constexpr std::uint8_t kPredictionFlagParallax = 0x01;
+
+/// A decoded prediction datagram.
+struct PredictionDatagram {
+  std::uint32_t sequence{0};
+  Nanoseconds capture_time{0};
+  Count count{0};
+  Count dropped{0};
+  PredictedPoint points[kMaxPredictedPoints]{};
+};
+
+/// Writes a datagram; returns its size, or 0 if `capacity` is too small, count is outside
+/// [0, kMaxPredictedPoints] or points is null with count > 0. dropped is saturated at 0xFFFF.
+std::size_t encode_prediction_datagram(const Predictions& predictions, std::uint32_t sequence,
+                                       Nanoseconds capture_time, std::uint8_t* buffer, std::size_t capacity);
+
+/// Parses a datagram into `out`; false (out unchanged) when it is malformed: bad magic, size
+/// not matching the count, count > kMaxPredictedPoints, a negative id, a pixel that is not
+/// finite, or a flag / reserved bit set that version 1 does not define.
+bool decode_prediction_datagram(const std::uint8_t* buffer, std::size_t size, PredictionDatagram& out);
 
 }  // namespace vmnav::hal::linux_impl

@@ -19,6 +19,8 @@ void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState st
 /// vmnav-fw's exit lines, one a component, every counter (tests/hal/test_hal_linux.cpp checks
 /// each is printed): "features: ...", "output: ...", "navigation: ... final state S (fault: F)".
 void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c);
+/// "predictions: N published, N without a listener, N queue full, N errors"
+void print_prediction_counters(std::FILE* out, const PredictionSinkCounters& c);
 void print_sink_counters(std::FILE* out, const CanSinkCounters& c);
 void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, const NavStatus& final_status);
 /// "commands: ..." (the operator command frame, wire::CommandGate).

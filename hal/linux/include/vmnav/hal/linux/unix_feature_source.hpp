@@ -1,13 +1,15 @@
 // vmnav/hal/linux/unix_feature_source.hpp -- FeatureSource on a UNIX datagram socket bound
 // at a path: each datagram is one frame (feature_datagram.hpp). Non-blocking; poll() drains
 // up to 64 pending datagrams and returns the newest valid frame (older ones are counted as
-// dropped). Also a sender, for simulators and tests.
+// dropped). Also a sender, for simulators and tests; and the way back, the predictions of each
+// step to the tracker's own socket (UnixPredictionSink, UnixPredictionReceiver).
 #pragma once
 
 #include <cstdint>
 #include <string>
 
 #include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/prediction_sink.hpp"
 #include "vmnav/hal/linux/feature_datagram.hpp"
 
 namespace vmnav::hal::linux_impl {
@@ -57,6 +59,49 @@ class UnixFeatureSender {
 
  private:
   int fd_{-1};
+};
+
+struct PredictionSinkCounters {
+  std::uint64_t published{0};    ///< datagrams the kernel took
+  std::uint64_t no_listener{0};  ///< no socket bound at the path (ENOENT, ECONNREFUSED)
+  std::uint64_t would_block{0};  ///< the tracker's queue full (EAGAIN, ENOBUFS)
+  std::uint64_t errors{0};       ///< any other failure, or publish() before open()
+};
+
+/// PredictionSink sending each step's predictions as one datagram (feature_datagram.hpp) to
+/// the UNIX datagram socket bound at a path: the tracker's. Non-blocking (MSG_DONTWAIT): a
+/// slow or absent tracker costs a counted drop, never a late tick. Nobody needs to listen at
+/// open(); a tracker may bind the path, go away and come back at any time.
+class UnixPredictionSink final : public PredictionSink {
+ public:
+  ~UnixPredictionSink();
+  /// An unbound SOCK_DGRAM socket that sends to `path` (false: path too long, no socket).
+  bool open(const std::string& path, std::string& message);
+  PredictionResult publish(const Predictions& predictions, Nanoseconds capture_time) override;
+  const PredictionSinkCounters& counters() const { return counters_; }
+
+ private:
+  int fd_{-1};
+  std::string path_;
+  std::uint32_t sequence_{0};
+  PredictionSinkCounters counters_{};
+};
+
+/// The tracker's end: binds the path and receives prediction datagrams.
+class UnixPredictionReceiver {
+ public:
+  ~UnixPredictionReceiver();
+  /// Binds a SOCK_DGRAM socket at `path` (a stale socket file there is removed first).
+  bool open(const std::string& path, std::string& message);
+  /// Waits up to timeout_ms (0: not at all) for one datagram; true when a valid one was
+  /// decoded into `out`. Malformed datagrams are counted and skipped.
+  bool receive(PredictionDatagram& out, int timeout_ms);
+  std::uint64_t malformed() const { return malformed_; }
+
+ private:
+  int fd_{-1};
+  std::string path_;
+  std::uint64_t malformed_{0};
 };
 
 }  // namespace vmnav::hal::linux_impl

@@ -34,11 +34,14 @@ endfunction()
 
 vmnav_add_fuzzer(memory_file 450000 fuzz_memory_file.cpp vmnav::core)
 vmnav_add_fuzzer(wire 150000 fuzz_wire.cpp vmnav::wire)
+if(TARGET vmnav::hal_linux)
+  vmnav_add_fuzzer(datagrams 3000000 fuzz_datagrams.cpp vmnav::hal_linux)
+endif()
 if(TARGET vmnav::sim)
   vmnav_add_fuzzer(scenario 37500 fuzz_scenario.cpp vmnav::sim)
 endif()
 
 # Regenerates the committed seed corpus from real inputs (tests/fuzz/make_corpus.sh).
 add_executable(vmnav-fuzz-corpus make_corpus.cpp)
-target_link_libraries(vmnav-fuzz-corpus PRIVATE vmnav::wire)
+target_link_libraries(vmnav-fuzz-corpus PRIVATE vmnav::wire vmnav::hal_linux)
 target_compile_options(vmnav-fuzz-corpus PRIVATE -Wall -Wextra)

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "vmnav/core/memory/memory_file.hpp"
+#include "vmnav/hal/linux/feature_datagram.hpp"
 #include "vmnav/wire/wire_format.hpp"
 
 using namespace vmnav;
@@ -153,6 +154,40 @@ std::vector<Tick> fault_and_resume() {
   return ticks;
 }
 
+// datagrams/: a mode byte (fuzz_datagrams.cpp) + a datagram as the encoders write it.
+bool datagram_seed(const std::string& path, std::uint8_t mode, const std::uint8_t* bytes, std::size_t n) {
+  std::vector<std::uint8_t> seed(1, mode);
+  seed.insert(seed.end(), bytes, bytes + n);
+  return write_file(path, seed);
+}
+
+bool datagram_seeds(const std::string& dir) {
+  using namespace vmnav::hal::linux_impl;
+  static TrackedFrame frame{};
+  frame.count = 6;
+  for (Count k = 0; k < frame.count; ++k) {
+    frame.points[k].id = 100 + 3 * k;
+    frame.points[k].xp = Vec2(40.25 + 90 * k, 300.5 - 35 * k);
+  }
+  std::vector<std::uint8_t> b(kFeatureMaxBytes > kPredictionMaxBytes ? kFeatureMaxBytes : kPredictionMaxBytes);
+  std::size_t n = encode_feature_datagram(frame, 12, 480000000, false, b.data(), b.size());
+  bool ok = n > 0 && datagram_seed(dir + "/feature_6", 0, b.data(), n);
+  n = encode_feature_datagram(frame, 13, 0, true, b.data(), b.size());
+  ok = ok && n > 0 && datagram_seed(dir + "/feature_end", 0, b.data(), n);
+  PredictedPoint pts[4];
+  for (int k = 0; k < 4; ++k) {
+    pts[k].id = 200 + k;
+    pts[k].u = 10.5f + 100.0f * static_cast<float>(k);
+    pts[k].v = 470.25f - 50.0f * static_cast<float>(k);
+    pts[k].set = static_cast<std::int16_t>(k / 2);
+    pts[k].parallax = k != 3;
+  }
+  n = encode_prediction_datagram(Predictions{pts, 4, 1}, 12, 480000000, b.data(), b.size());
+  ok = ok && n > 0 && datagram_seed(dir + "/prediction_4", 1, b.data(), n);
+  n = encode_prediction_datagram(Predictions{}, 13, 520000000, b.data(), b.size());
+  return ok && n > 0 && datagram_seed(dir + "/prediction_empty", 1, b.data(), n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -176,6 +211,8 @@ int main(int argc, char** argv) {
        write_file(out + "/wire/fault_resume_raw", raw_stream(fault_and_resume())) &&
        write_file(out + "/wire/ramp_encoded", encoded_stream(ramp())) &&
        write_file(out + "/wire/fault_resume_encoded", encoded_stream(fault_and_resume()));
+  std::printf("datagrams/\n");
+  ok = ok && datagram_seeds(out + "/datagrams");
   if (!ok) {
     std::fprintf(stderr, "could not write the corpus\n");
     return 1;

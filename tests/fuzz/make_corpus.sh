@@ -5,6 +5,7 @@
 #                 the core's writer (vmnav-fuzz-corpus, make_corpus.cpp)
 #   scenario/     the scenario files of scenarios/
 #   wire/         frame streams produced by the wire encoder (vmnav-fuzz-corpus)
+#   datagrams/    feature and prediction datagrams as their encoders write them (vmnav-fuzz-corpus)
 # Usage: bash tests/fuzz/make_corpus.sh [BUILD_DIR (default build/fuzz)]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -12,8 +13,8 @@ bin=${1:-build/fuzz}/bin
 out=tests/fuzz/corpus
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-rm -rf "$out/memory_file" "$out/scenario" "$out/wire"
-mkdir -p "$out/memory_file" "$out/scenario" "$out/wire"
+rm -rf "$out/memory_file" "$out/scenario" "$out/wire" "$out/datagrams"
+mkdir -p "$out/memory_file" "$out/scenario" "$out/wire" "$out/datagrams"
 "$bin/vmnav-sim" memory build --scenario scenarios/exp1_object_5dof.json --out "$tmp/exp1.vmm" > "$tmp/learn.log"
 "$bin/vmnav-fuzz-corpus" "$tmp/exp1.vmm" "$out"
 cp scenarios/*.json "$out/scenario/"

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/hal/feature_source.hpp"
 

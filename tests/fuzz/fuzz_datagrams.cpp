@@ -1,0 +1,104 @@
+// libFuzzer target: the two datagrams of the tracker's sockets (hal/linux/feature_datagram.hpp):
+// the feature datagram vmnav-fw reads (untrusted input of the firmware) and the prediction
+// datagram it answers with (untrusted input of the tracker).
+//
+// Input: one mode byte, then the datagram's bytes.
+//   bit 0     0: decode_feature_datagram, 1: decode_prediction_datagram
+//   bit 1     the right magic is written over bytes 0-3, so that mutations reach the fields
+//   bit 2     the count field is set from the size (feature: (size - 20) / 20, prediction:
+//             (size - 20) / 16), so that the size check passes more often
+//
+// Invariants checked:
+//   - feature: NewFrame means a count <= kMaxTrackedPoints, the size 20 + 20 count, and a
+//     bit-exact round trip (encode_feature_datagram of the decoded frame, sequence and time
+//     gives the input back); EndOfStream means the header alone, and re-encodes to it but for
+//     the capture time (not part of an end of stream); Malformed leaves the frame untouched;
+//   - prediction: true means count <= kMaxPredictedPoints, ids >= 0, finite pixels, and a
+//     bit-exact round trip; false leaves the output untouched.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "fuzz_check.hpp"
+#include "vmnav/hal/linux/feature_datagram.hpp"
+
+using namespace vmnav;
+using namespace vmnav::hal;
+using namespace vmnav::hal::linux_impl;
+
+namespace {
+
+void put_magic(std::vector<std::uint8_t>& b, std::uint32_t magic) {
+  for (std::size_t k = 0; k < 4 && k < b.size(); ++k) b[k] = static_cast<std::uint8_t>(magic >> (8 * k));
+}
+
+void put_count(std::vector<std::uint8_t>& b, std::size_t point_bytes) {
+  if (b.size() < 18) return;
+  const std::size_t count = b.size() >= 20 ? (b.size() - 20) / point_bytes : 0;
+  b[16] = static_cast<std::uint8_t>(count & 0xFF);
+  b[17] = static_cast<std::uint8_t>((count >> 8) & 0xFF);
+}
+
+void check_feature(const std::vector<std::uint8_t>& b) {
+  static auto frame = std::make_unique<TrackedFrame>();
+  static auto again = std::make_unique<std::uint8_t[]>(kFeatureMaxBytes);
+  frame->count = -7;  // a sentinel: Malformed must not touch it
+  std::uint32_t seq = 0xDEADBEEF;
+  Nanoseconds t = -3;
+  const FeatureResult r = decode_feature_datagram(b.data(), b.size(), *frame, seq, t);
+  if (r == FeatureResult::NewFrame) {
+    VMNAV_FUZZ_CHECK(frame->count >= 0 && frame->count <= kMaxTrackedPoints);
+    VMNAV_FUZZ_CHECK(b.size() == kFeatureHeaderBytes + kFeaturePointBytes * static_cast<std::size_t>(frame->count));
+    const std::size_t n = encode_feature_datagram(*frame, seq, t, false, again.get(), kFeatureMaxBytes);
+    VMNAV_FUZZ_CHECK(n == b.size());
+    VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), n) == 0);
+  } else if (r == FeatureResult::EndOfStream) {
+    VMNAV_FUZZ_CHECK(b.size() == kFeatureHeaderBytes);
+    const std::size_t n = encode_feature_datagram(*frame, seq, 0, true, again.get(), kFeatureMaxBytes);
+    VMNAV_FUZZ_CHECK(n == kFeatureHeaderBytes);
+    VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), 8) == 0);
+    VMNAV_FUZZ_CHECK(std::memcmp(again.get() + 16, b.data() + 16, 4) == 0);
+  } else {
+    VMNAV_FUZZ_CHECK(r == FeatureResult::Malformed);
+    VMNAV_FUZZ_CHECK(frame->count == -7 && seq == 0xDEADBEEF && t == -3);
+  }
+}
+
+void check_prediction(const std::vector<std::uint8_t>& b) {
+  static auto d = std::make_unique<PredictionDatagram>();
+  static auto again = std::make_unique<std::uint8_t[]>(kPredictionMaxBytes);
+  d->sequence = 0xDEADBEEF;
+  d->count = -7;
+  if (!decode_prediction_datagram(b.data(), b.size(), *d)) {
+    VMNAV_FUZZ_CHECK(d->sequence == 0xDEADBEEF && d->count == -7);
+    return;
+  }
+  VMNAV_FUZZ_CHECK(d->count >= 0 && d->count <= kMaxPredictedPoints);
+  for (Count k = 0; k < d->count; ++k) {
+    VMNAV_FUZZ_CHECK(d->points[k].id >= 0);
+    VMNAV_FUZZ_CHECK(std::isfinite(d->points[k].u) && std::isfinite(d->points[k].v));
+  }
+  const std::size_t n = encode_prediction_datagram(Predictions{d->points, d->count, d->dropped}, d->sequence,
+                                                   d->capture_time, again.get(), kPredictionMaxBytes);
+  VMNAV_FUZZ_CHECK(n == b.size());
+  VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), n) == 0);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  const std::uint8_t mode = data[0];
+  std::vector<std::uint8_t> b(data + 1, data + size);
+  const bool prediction = (mode & 1) != 0;
+  if (mode & 2) put_magic(b, prediction ? kPredictionMagic : kFeatureMagic);
+  if (mode & 4) put_count(b, prediction ? kPredictionPointBytes : kFeaturePointBytes);
+  if (prediction)
+    check_prediction(b);
+  else
+    check_feature(b);
+  return 0;
+}

@@ -955,6 +955,20 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
   }
   waitpid(bad, &status, 0);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
+  // One that cannot be opened (a path longer than sun_path) is exit 4, with the reason.
+  const pid_t too_long = fork();
+  if (too_long == 0) {
+    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
+    dup2(fd, 2);
+    vmnav::test::exec_fw({"--can", "null", "--predictions", "unix:/tmp/" + std::string(200, 'p'), "--ticks", "1"});
+    _exit(127);
+  }
+  waitpid(too_long, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4);
+  std::ifstream again(log.path);
+  std::stringstream said;
+  said << again.rdbuf();
+  EXPECT_NE(said.str().find("vmnav-fw: --predictions: socket path"), std::string::npos) << said.str();
 }
 #endif
 

@@ -1,6 +1,7 @@
 // vmnav/hal/prediction_sink.hpp -- where each step's predictions go: back to the tracker, which
 // starts following the path points the navigator predicts in view (Navigator::predictions(),
-// the paper's step 2). A UNIX datagram on Linux (linux/unix_prediction_sink.hpp).
+// the paper's step 2). A UNIX datagram on Linux (linux/unix_feature_source.hpp:
+// UnixPredictionSink).
 #pragma once
 
 #include <cstdint>

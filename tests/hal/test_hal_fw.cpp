@@ -71,6 +71,14 @@ TEST(VmnavFwCli, UsageAndInputErrorsHaveTheirExitCodes) {
   EXPECT_NE(bad_path.output.find("cannot open"), std::string::npos) << bad_path.output;
   const FwRun bad_features = run_fw({"--can", "null", "--features", "repeat:/nonexistent"});
   EXPECT_EQ(exit_code(bad_features), 4);
+  // A prediction sink that is not none or unix: is a usage error; one that cannot be opened (a
+  // path longer than sun_path) is exit 4, with the reason.
+  EXPECT_EQ(exit_code(run_fw({"--can", "null", "--predictions", "tcp:1234", "--ticks", "1"})), 1);
+  const FwRun bad_predictions =
+      run_fw({"--can", "null", "--predictions", "unix:/tmp/" + std::string(200, 'p'), "--ticks", "1"});
+  EXPECT_EQ(exit_code(bad_predictions), 4);
+  EXPECT_NE(bad_predictions.output.find("vmnav-fw: --predictions: socket path"), std::string::npos)
+      << bad_predictions.output;
   const FwRun no_can = run_fw({"--can", "nosuchcan0", "--ticks", "1"});
   EXPECT_EQ(exit_code(no_can), 3) << no_can.output;
 }

@@ -945,30 +945,6 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
   EXPECT_NE(out.find("predictions: 3 published, 0 without a listener"), std::string::npos) << out;
   EXPECT_NE(out.find("3 predictions published (0 refused)"), std::string::npos) << out;
   EXPECT_EQ(received, 3);
-  // A sink that is not none or unix: is a usage error.
-  const pid_t bad = fork();
-  if (bad == 0) {
-    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
-    dup2(fd, 2);
-    vmnav::test::exec_fw({"--can", "null", "--predictions", "tcp:1234", "--ticks", "1"});
-    _exit(127);
-  }
-  waitpid(bad, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1);
-  // One that cannot be opened (a path longer than sun_path) is exit 4, with the reason.
-  const pid_t too_long = fork();
-  if (too_long == 0) {
-    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
-    dup2(fd, 2);
-    vmnav::test::exec_fw({"--can", "null", "--predictions", "unix:/tmp/" + std::string(200, 'p'), "--ticks", "1"});
-    _exit(127);
-  }
-  waitpid(too_long, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 4);
-  std::ifstream again(log.path);
-  std::stringstream said;
-  said << again.rdbuf();
-  EXPECT_NE(said.str().find("vmnav-fw: --predictions: socket path"), std::string::npos) << said.str();
 }
 #endif
 

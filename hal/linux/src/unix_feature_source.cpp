@@ -304,12 +304,10 @@ UnixPredictionSink::~UnixPredictionSink() {
 }
 
 bool UnixPredictionSink::open(const std::string& path, std::string& message) {
-  sockaddr_un addr;
-  if (!make_address(path, addr, message)) return false;
+  if (!make_address(path, addr_, message)) return false;
   if (fd_ >= 0) ::close(fd_);
   fd_ = datagram_socket(SOCK_NONBLOCK, message);
   if (fd_ < 0) return false;
-  path_ = path;
   message = "predictions to " + path;
   return true;
 }
@@ -317,15 +315,15 @@ bool UnixPredictionSink::open(const std::string& path, std::string& message) {
 PredictionResult UnixPredictionSink::publish(const Predictions& predictions, Nanoseconds capture_time) {
   ++sequence_;  // every step's number is used, sent or not: the tracker sees the gaps
   static thread_local std::uint8_t buffer[kPredictionMaxBytes];
-  sockaddr_un addr;
-  std::string message;
   const std::size_t n = encode_prediction_datagram(predictions, sequence_, capture_time, buffer, sizeof(buffer));
-  if (fd_ < 0 || n == 0 || !make_address(path_, addr, message)) {
+  if (fd_ < 0 || n == 0) {
     ++counters_.errors;
     return PredictionResult::Error;
   }
-  const ssize_t sent = ::sendto(fd_, buffer, n, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr),
-                                sizeof(addr));
+  // Not connected: a connected datagram socket would not reach a tracker that binds the path
+  // again after going away.
+  const ssize_t sent = ::sendto(fd_, buffer, n, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr_),
+                                sizeof(addr_));
   if (sent == static_cast<ssize_t>(n)) {
     ++counters_.published;
     return PredictionResult::Ok;

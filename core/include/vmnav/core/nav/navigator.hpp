@@ -217,9 +217,9 @@ struct NavOutput {
 };
 
 /// A path point the tracker does not follow, predicted inside the current view by the transfer
-/// (eq. 4): where a tracker should start following it. The paper's step 2 ("it enables to
-/// determinate if new points get inside the camera field of view"): a tracker that knows only
-/// the points it was started on (psi_0's) picks up the later images' points from these.
+/// (eq. 4): where a tracker should start following it. The paper's step 2: the transfer tells
+/// which further points come into the camera's field of view, so a tracker that knows only the
+/// points it was started on (psi_0's) picks up the later images' points from these.
 struct PredictedPoint {
   PointId id{kInvalidPointId};
   float u{0};             ///< pixel column in the current view (inside the image)

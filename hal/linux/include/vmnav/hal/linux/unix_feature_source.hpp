@@ -5,6 +5,8 @@
 // step to the tracker's own socket (UnixPredictionSink, UnixPredictionReceiver).
 #pragma once
 
+#include <sys/un.h>
+
 #include <cstdint>
 #include <string>
 
@@ -82,7 +84,7 @@ class UnixPredictionSink final : public PredictionSink {
 
  private:
   int fd_{-1};
-  std::string path_;
+  sockaddr_un addr_{};  ///< the tracker's path, built once by open()
   std::uint32_t sequence_{0};
   PredictionSinkCounters counters_{};
 };

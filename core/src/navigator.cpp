@@ -630,12 +630,24 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     set_ref_count_[j] = view.ref_count;
     for (Count r = 0; r < 4; ++r) set_ref_ids_[j][r] = view.ref_ids[r];
   }
-  if (need_geometry && !view.has_geometry && m >= 4) {  // planar case: beta = 0
+  // Planar case (beta = 0): cHn is exact only for the points on the plane of its
+  // correspondences. The key images tell which points of M_j are on it: the plane through the
+  // tracked points of M_j (a subset of those correspondences) maps psi_{j+1} to psi_j by a
+  // homography too, and a point off that plane misses it there by its parallax. An untracked point is transferred only when psi_j
+  // sees it within outlier_threshold_px of that plane homography (and the tracked points
+  // themselves fit it: they are coplanar), else it has no current position. Its error in the
+  // current view is then about that residual times the baseline ratio |current - psi_{j+1}| /
+  // |psi_j - psi_{j+1}|. Without it, points 10-140 px off were counted in view and selected.
+  // Not checked: cHn's own fit (tracked points of psi_{j+1} outside M_j on another plane).
+  AffineStructure key_plane;  // psi_{j+1} -> psi_j, planar
+  bool key_plane_ok = false;
+  if (need_geometry && !view.has_geometry && m >= 4) {
     AffineStructure cSn;
     if (estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok) {
       view.cHn = cSn.bHa;
       view.c_c = Vec3::Zero();
       view.has_geometry = true;
+      key_plane_ok = ns >= 4 && fit_key_plane(set, ns, key_plane);
     }
   }
 
@@ -659,6 +671,8 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       // beta_k of eq. (3) from the key images' cache (valid for these references when
       // general), 0 in the planar case.
       const Real beta = view.general ? key.beta[k] : static_cast<Real>(0);
+      if (!view.general && !(key_plane_ok && on_key_plane(key_plane, view.x_next[k], set_prev_[k])))
+        continue;
       if (transfer_point(cSn, view.x_next[k], beta, xc) != Status::Ok) continue;
       ++view.n_transferred;
     } else {
@@ -682,6 +696,29 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   }
   view.min_margin_px = min_margin;
   return view.n > 0 ? Status::Ok : Status::TooFewPoints;
+}
+
+// The planar fallback's check (compute_set_view): the homography psi_{j+1} -> psi_j of the
+// tracked points of M_j (sub_a_, and their psi_j positions written into sub_c_, which the
+// planar case no longer needs), accepted when every one of them is within
+// outlier_threshold_px of it in psi_j. False: no plane to trust (too few or not coplanar).
+bool Navigator::fit_key_plane(const PointSet& set, Count ns, AffineStructure& pSn) {
+  Count q = 0;
+  for (Count k = 0; k < set.count && q < ns; ++k)
+    if (find_tracked(set.ids[k]) >= 0) sub_c_[q++] = set_prev_[k];
+  if (q != ns || estimate_planar_structure(sub_a_, sub_c_, ns, pSn) != Status::Ok) return false;
+  for (Count r = 0; r < ns; ++r)
+    if (!on_key_plane(pSn, sub_a_[r], sub_c_[r])) return false;
+  return true;
+}
+
+// x_prev (psi_j) within outlier_threshold_px of the plane's transfer of x_next (psi_{j+1}).
+bool Navigator::on_key_plane(const AffineStructure& pSn, const Vec2& x_next, const Vec2& x_prev) const {
+  Vec2 xp;
+  if (transfer_point(pSn, x_next, 0, xp) != Status::Ok) return false;
+  const Real tol = params_.outlier_threshold_px / path_->K.fx;  // normalized, as RANSAC's
+  const Vec2 d = xp - x_prev;
+  return d.x() * d.x() + d.y() * d.y() <= tol * tol;
 }
 
 Navigator::KeyStructure& Navigator::key_slot(Count j) {

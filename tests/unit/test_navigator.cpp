@@ -769,26 +769,68 @@ TEST_F(NavigatorTest, PredictionsAreTheUntrackedPointsInViewWhereTheyTrulyAre) {
   EXPECT_GT(nav->predictions().count, 0);
   EXPECT_EQ(nav->report_fault(FaultReason::Watchdog), Status::Ok);
   EXPECT_EQ(nav->predictions().count, 0);
+}
 
-  // The back wall never tracked: M_2 has 6 tracked correspondences from psi_3, too few for the
-  // parallax; its planar fallback (a homography of points on two planes) is flagged, and is
-  // far from the truth for points off that fit (the tracker is told to search wider).
+// The planar fallback (fewer than 8 tracked correspondences): its homography is exact only on
+// the plane of the tracked points, so a point the key images place off that plane is not
+// transferred (it used to be, 10-140 px off, and counted in view by the selection).
+TEST_F(NavigatorTest, ThePlanarFallbackTransfersOnlyThePointsOnItsPlane) {
+  const auto truth = [&](const Pose& pose, PointId id, Vec2& xp) {
+    Vec2 xn;
+    if (!test::project(pose, world.points[static_cast<size_t>(id)], xn)) return false;
+    xp = world.K.to_pixel(xn);
+    return true;
+  };
+  const auto is_floor = [](PointId id) { return id % 3 == 2; };  // corner_scene's order
+  // Only 6 floor points tracked: every set's view is planar (6 < 8 correspondences).
+  std::vector<bool> hidden(world.points.size(), true);
+  int shown = 0;
+  for (size_t k = 2; k < hidden.size() && shown < 6; k += 6, ++shown) hidden[k] = false;
+  ASSERT_EQ(nav->load(path.get(), params), Status::Ok);
+  const Pose pose = camera_at(Vec3(0.05, 0, 0.3), 0.02);  // between psi_0 and psi_1
+  world.render(pose, *frame, &hidden);
+  ASSERT_EQ(frame->count, 6);
+  const NavOutput out = nav->step(*frame, 0);
+  ASSERT_NE(out.status.state, NavState::Fault) << to_string(out.status.fault);
+  const Predictions p = nav->predictions();
+  Count floor_predicted = 0;
+  for (Count q = 0; q < p.count; ++q) {
+    const PredictedPoint& pp = p.points[q];
+    EXPECT_FALSE(pp.parallax) << pp.id;
+    EXPECT_TRUE(is_floor(pp.id)) << "point " << pp.id << " is off the floor's plane";
+    Vec2 xp;
+    ASSERT_TRUE(truth(pose, pp.id, xp));
+    EXPECT_NEAR(pp.u, xp.x(), 0.01) << pp.id;  // on the plane: exact
+    EXPECT_NEAR(pp.v, xp.y(), 0.01) << pp.id;
+    floor_predicted += is_floor(pp.id) ? 1 : 0;
+  }
+  EXPECT_GT(floor_predicted, 0);
+  // The transferred count is the floor's untracked points in the interest set, no more.
+  const PointSet& set = path->sets[out.status.interest_set];
+  Count floor_untracked = 0;
+  for (Count k = 0; k < set.count; ++k)
+    floor_untracked += is_floor(set.ids[k]) && hidden[static_cast<size_t>(set.ids[k])] ? 1 : 0;
+  EXPECT_EQ(out.status.transferred_count, floor_untracked);
+  EXPECT_GT(floor_untracked, 0);
+
+  // The back wall never tracked: M_2's 6 correspondences from psi_3 are too few for the
+  // parallax. Its fallback no longer places the set's off-plane points in view, so the
+  // selection does not jump to it: every prediction is where the point truly is.
   Navigator nav2;
   ASSERT_EQ(nav2.load(path.get(), params), Status::Ok);
   std::vector<bool> back_wall(world.points.size(), false);
   for (size_t k = 0; k < back_wall.size(); k += 3) back_wall[k] = true;
-  world.render(pose, *frame, &back_wall);
-  (void)nav2.step(*frame, 0);
-  const Predictions planar = nav2.predictions();
-  ASSERT_GT(planar.count, 0);
-  Real worst = 0;
-  for (Count q = 0; q < planar.count; ++q) {
-    EXPECT_FALSE(planar.points[q].parallax) << planar.points[q].id;
+  world.render(keys[0], *frame, &back_wall);
+  const NavOutput out2 = nav2.step(*frame, 0);
+  ASSERT_NE(out2.status.state, NavState::Fault) << to_string(out2.status.fault);
+  EXPECT_EQ(out2.status.interest_set, 0);  // M_2 was taken at this tick, on 10-140 px errors
+  const Predictions q2 = nav2.predictions();
+  ASSERT_GT(q2.count, 0);
+  for (Count q = 0; q < q2.count; ++q) {
     Vec2 xp;
-    ASSERT_TRUE(truth(planar.points[q].id, xp));
-    worst = std::max(worst, (Vec2(planar.points[q].u, planar.points[q].v) - xp).norm());
+    ASSERT_TRUE(truth(keys[0], q2.points[q].id, xp));
+    EXPECT_LT((Vec2(q2.points[q].u, q2.points[q].v) - xp).norm(), 0.01) << q2.points[q].id;
   }
-  EXPECT_GT(worst, 10);
 }
 
 TEST_F(NavigatorTest, WithoutLookaheadTheQualitativeLawWalksEverySet) {

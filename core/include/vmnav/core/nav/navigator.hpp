@@ -15,6 +15,7 @@
 #pragma once
 
 #include "vmnav/core/geometry/robust.hpp"
+#include "vmnav/core/geometry/transfer.hpp"
 #include "vmnav/core/nav/image_path.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/core/control/twist_solver.hpp"
@@ -95,7 +96,9 @@ struct NavigatorParams {
   // leaves more than 10 % out; geometry/robust.hpp, seeded by the tick: deterministic); a
   // tracked point off the model is treated as not tracked (its position is transferred).
   bool reject_outliers{true};
-  Real outlier_threshold_px{2};    ///< inlier: transfer error / Sampson distance below this [px]
+  Real outlier_threshold_px{2};    ///< inlier: transfer error / Sampson distance below this
+                                   ///< [px]; also how far off the tracked points' plane in
+                                   ///< psi_j a point may be for the planar fallback to transfer it
   Count robust_iterations{20};     ///< RANSAC budget per model (stops at the first sample with
                                    ///< every point an inlier, else adaptively after 5) [1, 1000]
 
@@ -226,8 +229,10 @@ struct PredictedPoint {
   float v{0};             ///< pixel row
   std::int16_t set{-1};   ///< the set M_j whose transfer placed it
   /// true: the transfer with parallax (eq. 4, 8 or more tracked correspondences), exact up to
-  /// the tracking noise; false: the planar fallback (beta = 0, fewer correspondences), exact
-  /// only for points on the plane its homography was fit on: a tracker should search wider.
+  /// the tracking noise; false: the planar fallback (beta = 0, fewer correspondences). That
+  /// transfers only the points the key images place on the plane of the tracked points (within
+  /// outlier_threshold_px in psi_j); its error grows with the current view's distance to
+  /// psi_{j+1} against the key images' baseline: a tracker may search wider.
   bool parallax{false};
 };
 
@@ -437,6 +442,8 @@ class Navigator {
   Count predicted_dropped_{0};
   /// Records (or, from a later set view, moves) the prediction of `id` at pixel xp.
   void record_prediction(PointId id, const Vec2& xp, Count set, bool parallax);
+  bool fit_key_plane(const PointSet& set, Count ns, AffineStructure& pSn);
+  bool on_key_plane(const AffineStructure& pSn, const Vec2& x_next, const Vec2& x_prev) const;
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).
   SetView view_{};
   SetView candidate_{};

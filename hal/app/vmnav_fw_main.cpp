@@ -12,6 +12,8 @@
 #include <memory>
 #include <string>
 
+#include "vmnav/core/memory/memory_file.hpp"
+#include "vmnav/core/memory/path_planning.hpp"
 #include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/hal/can_velocity_sink.hpp"
 #include "vmnav/hal/executive.hpp"
@@ -45,7 +47,20 @@ Required:
 Input:
   --path FILE               image-path file (format: docs/wire-format.md, "Image-path file");
                             its 'param' lines set the navigator parameters. Without --path
-                            the navigator stays Unloaded: zero velocity + status every tick
+                            or --memory the navigator stays Unloaded: zero velocity + status
+                            every tick
+  --memory FILE.vmm         plan from the visual memory instead (docs/memory-format.md; e.g.
+                            vmnav-sim memory build): before its first tick vmnav-fw waits for
+                            the tracker's first view with descriptors (a view datagram on
+                            --features unix:SOCKET, docs/wire-format.md "View datagram"),
+                            localizes it in the memory, plans the image path from it to
+                            --goal and loads it. Keypoint k of that view is path point k: the
+                            tracker reports it as id k. Nothing is sent on CAN before the plan
+  --goal NODE               the memory image to reach (required with --memory)
+  --view-timeout-ms MS      how long --memory waits for the view datagram (default 10000)
+  --params FILE             navigator parameters for --memory: a first line 'vmnav-params 1',
+                            then 'param NAME VALUE' lines as in an image-path file (default:
+                            the NavigatorParams defaults)
   --features SOURCE         none (default): no input, zero velocity (guard no-input)
                             unix:SOCKET: bind a UNIX datagram socket at SOCKET and read feature
                             datagrams (docs/wire-format.md, "Feature datagram"); a datagram
@@ -101,9 +116,10 @@ Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' 
 retried for a period, at least 20 ms, while the transmit queue is full);
 SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
 execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
-Exit status: 0 ok, 1 usage, 2 image-path file, 3 CAN interface, 4 feature source or
-prediction sink, 5 clock / watchdog, 6 the last zero tick could not be sent (the receiver's
-deadman stops it).
+Exit status: 0 ok, 1 usage, 2 image-path, memory or params file, 3 CAN interface, 4 feature
+source or prediction sink (no view datagram in time included), 5 clock / watchdog, 6 the last
+zero tick could not be sent (the receiver's deadman stops it), 7 --memory: the view was not
+localized or no path could be planned to --goal.
 )";
 
 PeriodicExecutive* g_executive = nullptr;
@@ -173,7 +189,9 @@ bool parse_double(const char* s, double& out) {
 }
 
 struct Options {
-  std::string can, path, features{"none"}, predictions{"none"};
+  std::string can, path, features{"none"}, predictions{"none"}, memory, params;
+  long goal{-1};
+  std::uint32_t view_timeout_ms{10000};
   double rate_hz{25};
   std::uint64_t ticks{0};
   std::uint32_t input_timeout_ticks{10};
@@ -304,10 +322,41 @@ class StatsObserver final : public TickObserver {
   Nanoseconds period_;
 };
 
-// Large objects (the image path is ~200 KB): static storage, not the stack.
+// Large objects (the image path is ~200 KB, a full memory ~360 KB): static storage, not the stack.
 ImagePath g_path;
+memory::VisualMemory g_memory;
+memory::KeypointList g_view;
+memory::PlanWorkspace g_plan_workspace;
+memory::PlanResult g_plan;
 // NOLINTNEXTLINE(cert-err58-cpp): the implicit constructor only runs fixed-size Eigen/POD initializers (no heap, nothing throws)
 Navigator g_navigator;
+
+// --memory FILE.vmm: the whole file, checked by the core's loader (docs/memory-format.md).
+bool load_memory(const std::string& file, memory::VisualMemory& out, std::string& message) {
+  // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; f is closed below on every path
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (f == nullptr) {
+    message = file + ": cannot open (" + std::strerror(errno) + ")";
+    return false;
+  }
+  // A full memory: 64 images of 128 keypoints, 44 bytes each, and the edges: < 400 KB.
+  static std::uint8_t buffer[1u << 20];
+  const std::size_t n = std::fread(buffer, 1, sizeof(buffer), f);
+  const bool more = n == sizeof(buffer) && std::fgetc(f) != EOF;
+  (void)std::fclose(f);  // NOLINT(cppcoreguidelines-owning-memory): the fopen above; read-only
+  if (more) {
+    message = file + ": larger than " + std::to_string(sizeof(buffer)) + " bytes: not a memory file";
+    return false;
+  }
+  const memory::MemoryStatus st = memory::load_memory_file(buffer, n, out);
+  if (st != memory::MemoryStatus::Ok) {
+    message = file + ": not a valid memory file: " + memory::to_string(st);
+    return false;
+  }
+  message = file + ": memory of " + std::to_string(out.image_count) + " images, " + std::to_string(out.edge_count) +
+            " edges";
+  return true;
+}
 
 class NoFeatures final : public FeatureSource {
  public:
@@ -390,6 +439,17 @@ int main(int argc, char** argv) {
       o.can = v;
     } else if (a == "--path") {
       o.path = v;
+    } else if (a == "--memory") {
+      o.memory = v;
+    } else if (a == "--params") {
+      o.params = v;
+    } else if (a == "--goal") {
+      if (!parse_u32(v, u) || u >= static_cast<std::uint32_t>(memory::kMaxMemoryImages))
+        return bad_value(a, v, ("a memory node 0.." + std::to_string(memory::kMaxMemoryImages - 1)).c_str());
+      o.goal = static_cast<long>(u);
+    } else if (a == "--view-timeout-ms") {
+      if (!parse_u32(v, o.view_timeout_ms) || o.view_timeout_ms == 0 || o.view_timeout_ms > 2147483647u)
+        return bad_value(a, v, "decimal milliseconds 1..2147483647");
     } else if (a == "--features") {
       o.features = v;
     } else if (a == "--predictions") {
@@ -449,6 +509,12 @@ int main(int argc, char** argv) {
     }
   }
   if (o.can.empty()) return usage_error("--can IFACE is required");
+  if (!o.memory.empty() && !o.path.empty()) return usage_error("--memory and --path: one source of the image path");
+  if (!o.memory.empty() && o.features.rfind("unix:", 0) != 0)
+    return usage_error("--memory needs --features unix:SOCKET (the view datagram comes from the tracker)");
+  if (!o.memory.empty() && o.goal < 0) return usage_error("--memory needs --goal NODE");
+  if (o.memory.empty() && (o.goal >= 0 || !o.params.empty()))
+    return usage_error(o.goal >= 0 ? "--goal without --memory" : "--params without --memory (an image-path file has its own)");
   // A watchdog at or under one period fires on every healthy tick: the process would die on
   // the first one.
   if (o.watchdog_ms > 0 && static_cast<double>(o.watchdog_ms) * 1e-3 <= 1.0 / o.rate_hz)
@@ -480,6 +546,24 @@ int main(int argc, char** argv) {
                          "--max-angular %g: a larger command is sent as zero (guard out-of-range)\n",
                          static_cast<double>(params.v_max), static_cast<double>(params.w_max),
                          static_cast<double>(o.wire.max_linear), static_cast<double>(o.wire.max_angular));
+  }
+
+  if (!o.memory.empty()) {
+    std::string msg;
+    if (!o.params.empty() && !load_navigator_params_file(o.params, params, msg)) {
+      (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      return 2;
+    }
+    if (!load_memory(o.memory, g_memory, msg)) {
+      (void)std::fprintf(stderr, "vmnav-fw: %s\n", msg.c_str());
+      return 2;
+    }
+    if (o.goal >= g_memory.image_count) {
+      (void)std::fprintf(stderr, "vmnav-fw: --goal %ld: %s has images 0..%d\n", o.goal, o.memory.c_str(),
+                         static_cast<int>(g_memory.image_count) - 1);
+      return 2;
+    }
+    if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
   }
 
   MonotonicClock clock;
@@ -528,6 +612,43 @@ int main(int argc, char** argv) {
     }
   } else if (o.features != "none") {
     return usage_error("--features: none, unix:SOCKET or repeat:FILE");
+  }
+
+  if (!o.memory.empty()) {
+    // The tracker's first view, then the plan, before any tick: planning takes far longer than
+    // a period (localization over the memory), and the robot has no command to hold yet.
+    Nanoseconds view_time = 0;
+    const ViewWaitResult w = unix_source.wait_for_view(g_view, view_time, static_cast<int>(o.view_timeout_ms));
+    if (w != ViewWaitResult::View) {
+      (void)std::fprintf(stderr, "vmnav-fw: --memory: %s (%u ms)\n", to_string(w), static_cast<unsigned>(o.view_timeout_ms));
+      return 4;
+    }
+    memory::PlanParams plan_params;
+    plan_params.path.labeling = memory::PathLabeling::ChainFresh;  // keypoint k of the view = id k
+    plan_params.path.margin_px = params.alpha_px;
+    plan_params.include_current_view = true;
+    const memory::MemoryStatus ps = memory::plan_from_view(g_memory, g_view, static_cast<Count>(o.goal), plan_params,
+                                                          g_plan_workspace, g_path, g_plan);
+    const memory::LocalizationResult& loc = g_plan.localization;
+    if (ps != memory::MemoryStatus::Ok) {
+      (void)std::fprintf(stderr, "vmnav-fw: --memory: no plan from the view of %d keypoints to node %ld: %s "
+                         "(localized at node %d, best candidate %d with %d verified matches)\n",
+                         static_cast<int>(g_view.count), o.goal, memory::to_string(ps), static_cast<int>(loc.node),
+                         static_cast<int>(loc.best_candidate), static_cast<int>(loc.verified_matches));
+      return 7;
+    }
+    const Status st = g_navigator.load(&g_path, params);
+    if (st != Status::Ok) {
+      (void)std::fprintf(stderr, "vmnav-fw: --memory: the navigator refused the planned path: %s\n", to_string(st));
+      return 7;
+    }
+    std::string nodes;
+    for (Count k = 0; k < g_plan.nodes.count; ++k) nodes += (k ? " " : "") + std::to_string(g_plan.nodes.nodes[k]);
+    // Said even with --quiet: what the robot is about to do.
+    (void)std::fprintf(stderr, "[vmnav-fw] planned: view of %d keypoints localized at memory node %d (%d verified "
+                       "matches); path of %d images through nodes %s to %ld\n",
+                       static_cast<int>(g_view.count), static_cast<int>(loc.node), static_cast<int>(loc.verified_matches),
+                       static_cast<int>(g_path.image_count), nodes.c_str(), o.goal);
   }
 
   UnixPredictionSink prediction_sink;

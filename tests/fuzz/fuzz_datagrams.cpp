@@ -1,12 +1,13 @@
-// libFuzzer target: the two datagrams of the tracker's sockets (hal/linux/feature_datagram.hpp):
-// the feature datagram vmnav-fw reads (untrusted input of the firmware) and the prediction
-// datagram it answers with (untrusted input of the tracker).
+// libFuzzer target: the three datagrams of the tracker's sockets (hal/linux/feature_datagram.hpp):
+// the feature and view datagrams vmnav-fw reads (untrusted inputs of the firmware) and the
+// prediction datagram it answers with (untrusted input of the tracker).
 //
 // Input: one mode byte, then the datagram's bytes.
-//   bit 0     0: decode_feature_datagram, 1: decode_prediction_datagram
+//   bit 0     0: decode_feature_datagram, 1: decode_prediction_datagram (bit 3 clear)
+//   bit 3     1: decode_view_datagram
 //   bit 1     the right magic is written over bytes 0-3, so that mutations reach the fields
 //   bit 2     the count field is set from the size (feature: (size - 20) / 20, prediction:
-//             (size - 20) / 16), so that the size check passes more often
+//             (size - 20) / 16, view: (size - 20) / 40), so that the size check passes more often
 //
 // Invariants checked:
 //   - feature: NewFrame means a count <= kMaxTrackedPoints, the size 20 + 20 count, and a
@@ -14,6 +15,8 @@
 //     gives the input back); EndOfStream means the header alone, and re-encodes to it but for
 //     the capture time (not part of an end of stream); Malformed leaves the frame untouched;
 //   - prediction: true means count <= kMaxPredictedPoints, ids >= 0, finite pixels, and a
+//     bit-exact round trip; false leaves the output untouched;
+//   - view: true means count <= kMaxKeypointsPerImage, finite pixels, no debug ids, and a
 //     bit-exact round trip; false leaves the output untouched.
 #include <cmath>
 #include <cstddef>
@@ -87,16 +90,39 @@ void check_prediction(const std::vector<std::uint8_t>& b) {
   VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), n) == 0);
 }
 
+void check_view(const std::vector<std::uint8_t>& b) {
+  static auto v = std::make_unique<memory::KeypointList>();
+  static auto again = std::make_unique<std::uint8_t[]>(kViewMaxBytes);
+  v->count = -7;
+  std::uint32_t seq = 0xDEADBEEF;
+  Nanoseconds t = -3;
+  if (!decode_view_datagram(b.data(), b.size(), *v, seq, t)) {
+    VMNAV_FUZZ_CHECK(v->count == -7 && seq == 0xDEADBEEF && t == -3);
+    return;
+  }
+  VMNAV_FUZZ_CHECK(v->count >= 0 && v->count <= memory::kMaxKeypointsPerImage);
+  for (Count k = 0; k < v->count; ++k) {
+    VMNAV_FUZZ_CHECK(std::isfinite(v->points[k].u) && std::isfinite(v->points[k].v));
+    VMNAV_FUZZ_CHECK(v->points[k].debug_id == memory::kNoDebugId);
+  }
+  const std::size_t n = encode_view_datagram(*v, seq, t, again.get(), kViewMaxBytes);
+  VMNAV_FUZZ_CHECK(n == b.size());
+  VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), n) == 0);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::uint8_t mode = data[0];
   std::vector<std::uint8_t> b(data + 1, data + size);
-  const bool prediction = (mode & 1) != 0;
-  if (mode & 2) put_magic(b, prediction ? kPredictionMagic : kFeatureMagic);
-  if (mode & 4) put_count(b, prediction ? kPredictionPointBytes : kFeaturePointBytes);
-  if (prediction)
+  const bool view = (mode & 8) != 0;
+  const bool prediction = !view && (mode & 1) != 0;
+  if (mode & 2) put_magic(b, view ? kViewMagic : prediction ? kPredictionMagic : kFeatureMagic);
+  if (mode & 4) put_count(b, view ? kViewKeypointBytes : prediction ? kPredictionPointBytes : kFeaturePointBytes);
+  if (view)
+    check_view(b);
+  else if (prediction)
     check_prediction(b);
   else
     check_feature(b);

@@ -185,7 +185,18 @@ bool datagram_seeds(const std::string& dir) {
   n = encode_prediction_datagram(Predictions{pts, 4, 1}, 12, 480000000, b.data(), b.size());
   ok = ok && n > 0 && datagram_seed(dir + "/prediction_4", 1, b.data(), n);
   n = encode_prediction_datagram(Predictions{}, 13, 520000000, b.data(), b.size());
-  return ok && n > 0 && datagram_seed(dir + "/prediction_empty", 1, b.data(), n);
+  ok = ok && n > 0 && datagram_seed(dir + "/prediction_empty", 1, b.data(), n);
+  static vmnav::memory::KeypointList view{};
+  view.count = 3;
+  for (Count k = 0; k < view.count; ++k) {
+    view.points[k].u = 20.5f + 200.0f * static_cast<float>(k);
+    view.points[k].v = 460.25f - 150.0f * static_cast<float>(k);
+    for (Count w = 0; w < vmnav::memory::kDescriptorWords; ++w)
+      view.points[k].descriptor.words[w] = 0x01234567u * static_cast<std::uint32_t>(8 * k + w + 1);
+  }
+  std::vector<std::uint8_t> v(kViewMaxBytes);
+  n = encode_view_datagram(view, 1, 400000000, v.data(), v.size());
+  return ok && n > 0 && datagram_seed(dir + "/view_3", 8, v.data(), n);
 }
 
 }  // namespace

@@ -81,6 +81,26 @@ TEST(VmnavFwCli, UsageAndInputErrorsHaveTheirExitCodes) {
       << bad_predictions.output;
   const FwRun no_can = run_fw({"--can", "nosuchcan0", "--ticks", "1"});
   EXPECT_EQ(exit_code(no_can), 3) << no_can.output;
+  // --memory: with --goal, from a tracker's socket, not with --path; --goal and --params only
+  // with it. A file that is not a memory is exit 2, with the loader's reason.
+  const std::string sock = "unix:/tmp/vmnav-usage-" + std::to_string(getpid()) + ".sock";
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--can", "null", "--memory", "/x.vmm", "--features", sock},
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "1"},
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "1", "--features", sock, "--path", "/x.path"},
+        {"--can", "null", "--goal", "1"},
+        {"--can", "null", "--params", "/x.params"},
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "99999", "--features", sock},
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "1", "--features", sock, "--view-timeout-ms", "0"}}) {
+    const FwRun r = run_fw(args);
+    EXPECT_EQ(exit_code(r), 1) << r.output;
+  }
+  const FwRun no_memory = run_fw({"--can", "null", "--memory", "/nonexistent.vmm", "--goal", "1", "--features", sock});
+  EXPECT_EQ(exit_code(no_memory), 2);
+  EXPECT_NE(no_memory.output.find("/nonexistent.vmm: cannot open"), std::string::npos) << no_memory.output;
+  const FwRun not_memory = run_fw({"--can", "null", "--memory", "/proc/self/cmdline", "--goal", "1", "--features", sock});
+  EXPECT_EQ(exit_code(not_memory), 2);
+  EXPECT_NE(not_memory.output.find("not a valid memory file"), std::string::npos) << not_memory.output;
 }
 
 TEST(VmnavFwCli, TheCommandIdIsCheckedAndShownOrTurnedOff) {

@@ -118,7 +118,7 @@ std::string printed(void (*print)(std::FILE*)) {
 }
 
 TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
-  static_assert(sizeof(FeatureSourceCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(FeatureSourceCounters) == 10 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(CanSinkCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(NavigationTaskCounters) == 12 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(PredictionSinkCounters) == 4 * sizeof(std::uint64_t), "a counter added: print it, test it here");
@@ -126,11 +126,14 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   const std::string features = printed([](std::FILE* f) {
     FeatureSourceCounters c;
     c.datagrams = 201, c.frames = 202, c.dropped_older = 203, c.malformed = 204, c.errors = 205;
-    c.sequence_gaps = 206, c.sequence_not_ahead = 207;
+    c.sequence_gaps = 206, c.sequence_not_ahead = 207, c.views = 208, c.frames_before_view = 209;
+    c.views_unexpected = 210;
     print_feature_counters(f, c);
   });
   for (const char* field : {"201 datagrams", "202 frames handed out", "203 superseded", "204 malformed",
-                            "206 missing by sequence", "207 not ahead", "205 receive errors"})
+                            "206 missing by sequence", "207 not ahead", "205 receive errors",
+                            "208 view datagrams planned from", "209 frames before the view",
+                            "210 views while navigating"})
     EXPECT_NE(features.find(field), std::string::npos) << field << " missing from: " << features;
   const std::string output = printed([](std::FILE* f) {
     CanSinkCounters c;
@@ -260,6 +263,72 @@ TEST(PredictionDatagram, RoundTripIsExactAndMalformedOnesLeaveTheOutputAlone) {
   EXPECT_FALSE(decode_prediction_datagram(nullptr, m, *d));
 }
 
+memory::KeypointList sample_view(int n) {
+  memory::KeypointList v;
+  v.count = n;
+  for (int k = 0; k < n; ++k) {
+    v.points[k].u = 0.5f + 3.25f * static_cast<float>(k);
+    v.points[k].v = 479.75f - 1.5f * static_cast<float>(k);
+    for (Count w = 0; w < memory::kDescriptorWords; ++w)
+      v.points[k].descriptor.words[w] = 0x9E3779B9u * static_cast<std::uint32_t>(k * 8 + w + 1);
+    v.points[k].debug_id = 5 + k;  // not sent
+  }
+  return v;
+}
+
+TEST(ViewDatagram, RoundTripIsExactAndMalformedOnesLeaveTheOutputAlone) {
+  auto v = std::make_unique<memory::KeypointList>(sample_view(memory::kMaxKeypointsPerImage));
+  std::vector<std::uint8_t> buf(kViewMaxBytes);
+  const std::size_t n = encode_view_datagram(*v, 9, 123456789012LL, buf.data(), buf.size());
+  ASSERT_EQ(n, kViewMaxBytes);
+  auto d = std::make_unique<memory::KeypointList>();
+  std::uint32_t seq = 0;
+  Nanoseconds t = 0;
+  ASSERT_TRUE(decode_view_datagram(buf.data(), n, *d, seq, t));
+  EXPECT_EQ(seq, 9u);
+  EXPECT_EQ(t, 123456789012LL);
+  ASSERT_EQ(d->count, v->count);
+  for (Count k = 0; k < v->count; ++k) {
+    EXPECT_EQ(d->points[k].u, v->points[k].u);  // f32 bits
+    EXPECT_EQ(d->points[k].v, v->points[k].v);
+    for (Count w = 0; w < memory::kDescriptorWords; ++w)
+      EXPECT_EQ(d->points[k].descriptor.words[w], v->points[k].descriptor.words[w]);
+    EXPECT_EQ(d->points[k].debug_id, memory::kNoDebugId);
+  }
+  // Refused on encode: too small a buffer, a count beyond the capacity, no buffer.
+  EXPECT_EQ(encode_view_datagram(*v, 1, 0, buf.data(), kViewMaxBytes - 1), 0u);
+  v->count = memory::kMaxKeypointsPerImage + 1;
+  EXPECT_EQ(encode_view_datagram(*v, 1, 0, buf.data(), buf.size()), 0u);
+  EXPECT_EQ(encode_view_datagram(sample_view(1), 1, 0, nullptr, buf.size()), 0u);
+  // Refused on decode, each alone: the output keeps the last good datagram.
+  const std::size_t m = encode_view_datagram(sample_view(3), 10, 6, buf.data(), buf.size());
+  ASSERT_EQ(m, kViewHeaderBytes + 3 * kViewKeypointBytes);
+  ASSERT_TRUE(decode_view_datagram(buf.data(), m, *d, seq, t));
+  const auto refused = [&](std::size_t offset, std::uint8_t value, std::size_t size) {
+    std::vector<std::uint8_t> b(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+    if (offset < b.size()) b[offset] = value;
+    const bool ok = decode_view_datagram(b.data(), size, *d, seq, t);
+    return !ok && seq == 10u && t == 6 && d->count == 3;
+  };
+  EXPECT_TRUE(refused(0, 0x00, m));       // magic
+  EXPECT_TRUE(refused(m, 0, m - 1));      // size short of the count
+  EXPECT_TRUE(refused(16, 4, m));         // count says 4
+  EXPECT_TRUE(refused(17, 0x01, m));      // count 259 > the capacity
+  EXPECT_TRUE(refused(18, 0x01, m));      // the reserved field
+  EXPECT_TRUE(refused(kViewHeaderBytes + kViewKeypointBytes + 7, 0xFF, m));  // v of keypoint 1: NaN
+  {
+    std::vector<std::uint8_t> b(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(m));
+    b[kViewHeaderBytes + 2] = 0x80;  // u of keypoint 0: exponent all ones, mantissa 0: inf
+    b[kViewHeaderBytes + 3] = 0x7F;
+    EXPECT_FALSE(decode_view_datagram(b.data(), m, *d, seq, t));
+    EXPECT_EQ(d->count, 3);
+  }
+  EXPECT_FALSE(decode_view_datagram(nullptr, m, *d, seq, t));
+  // A feature datagram is not a view datagram (nor the other way round).
+  const std::size_t f = encode_feature_datagram(sample_frame(3, 10), 1, 0, false, buf.data(), buf.size());
+  EXPECT_FALSE(decode_view_datagram(buf.data(), f, *d, seq, t));
+}
+
 TEST(FeatureDatagram, RoundTripIsExact) {
   auto f = std::make_unique<TrackedFrame>(sample_frame(kMaxTrackedPoints, 12.5));
   std::vector<std::uint8_t> buf(kFeatureMaxBytes);
@@ -326,6 +395,52 @@ TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
   EXPECT_EQ(frame->count, 3);
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
+}
+
+// vmnav-fw --memory's first input: the feature datagrams before the view belong to no plan.
+TEST(UnixFeatureSource, WaitForViewTakesTheViewAndDropsTheFramesBeforeIt) {
+  const std::string path = temp_socket_path("view");
+  UnixFeatureSource src;
+  std::string msg;
+  ASSERT_TRUE(src.open(path, msg)) << msg;
+  UnixFeatureSender tx;
+  ASSERT_TRUE(tx.open(path, msg)) << msg;
+  auto view = std::make_unique<memory::KeypointList>();
+  Nanoseconds t = 0;
+  EXPECT_EQ(src.wait_for_view(*view, t, 30), ViewWaitResult::Timeout);  // nothing sent
+  ASSERT_TRUE(tx.send(sample_frame(4, 1), 1, 10));
+  const std::uint8_t junk[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  ASSERT_TRUE(send_raw_datagram(path, junk, sizeof(junk)));
+  const memory::KeypointList sent = sample_view(memory::kMaxKeypointsPerImage);
+  ASSERT_TRUE(tx.send_view(sent, 2, 20));
+  ASSERT_TRUE(tx.send(sample_frame(5, 2), 3, 30));
+  ASSERT_EQ(src.wait_for_view(*view, t, 1000), ViewWaitResult::View);
+  EXPECT_EQ(t, 20);
+  ASSERT_EQ(view->count, sent.count);
+  EXPECT_EQ(view->points[7].descriptor.words[3], sent.points[7].descriptor.words[3]);
+  EXPECT_EQ(src.counters().views, 1u);
+  EXPECT_EQ(src.counters().frames_before_view, 1u);
+  EXPECT_EQ(src.counters().malformed, 1u);  // the junk
+  // The frame after the view is the first the navigator gets.
+  auto frame = std::make_unique<TrackedFrame>();
+  ASSERT_EQ(src.poll(*frame, t), FeatureResult::NewFrame);
+  EXPECT_EQ(frame->count, 5);
+  EXPECT_EQ(t, 30);
+  // A second view while navigating is dropped and counted (no re-planning), not a frame.
+  ASSERT_TRUE(tx.send_view(sent, 4, 40));
+  EXPECT_EQ(src.poll(*frame, t), FeatureResult::Malformed);
+  EXPECT_EQ(src.counters().views_unexpected, 1u);
+  EXPECT_EQ(src.counters().malformed, 1u);
+  // End of stream before any view.
+  UnixFeatureSource src2;
+  ASSERT_TRUE(src2.open(path + "2", msg)) << msg;
+  UnixFeatureSender tx2;
+  ASSERT_TRUE(tx2.open(path + "2", msg)) << msg;
+  ASSERT_TRUE(tx2.send_end_of_stream(1));
+  EXPECT_EQ(src2.wait_for_view(*view, t, 1000), ViewWaitResult::EndOfStream);
+  EXPECT_EQ(src2.wait_for_view(*view, t, 1000), ViewWaitResult::EndOfStream);  // remembered
+  UnixFeatureSource closed;
+  EXPECT_EQ(closed.wait_for_view(*view, t, 10), ViewWaitResult::Error);
 }
 
 // A nonzero reserved field is another format: Malformed. Sequence numbers are counted: the

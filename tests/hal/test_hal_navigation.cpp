@@ -31,6 +31,8 @@
 #include "vmnav/hal/linux/image_path_file.hpp"
 #include "vmnav/hal/linux/unix_feature_source.hpp"
 #include "vmnav/hal/navigation_task.hpp"
+#include "vmnav/sim/memory_learning.hpp"
+#include "vmnav/sim/memory_run.hpp"
 #include "vmnav/sim/robot.hpp"
 #include "vmnav/sim/scene.hpp"
 #include "vmnav/sim/se3.hpp"
@@ -661,6 +663,57 @@ TEST(ImagePathFile, AParameterOutOfTheNavigatorsRangeIsNamedAtItsLine) {
   EXPECT_EQ(msg.find(":0:"), std::string::npos) << "the line of the param: " << msg;
 }
 
+// vmnav-fw --params: the image-path file's 'param' lines alone, with its checks.
+TEST(NavigatorParamsFile, ReadsEveryParamOfTheImagePathFileAndNamesErrorsAtTheirLine) {
+  const auto& e = exp1();
+  const TempFile path_file, tmp;
+  ASSERT_TRUE(path_file.ok() && tmp.ok());
+  std::string msg;
+  NavigatorParams written = e.scenario.nav;
+  written.lambda = 0.75;  // not a default: each field must come from the file
+  ASSERT_TRUE(linux_impl::save_image_path_file(path_file.path, *e.path.path, written.alpha_px, written, msg)) << msg;
+  std::string params_text = "vmnav-params 1\n# exp1\n\n";
+  {
+    std::istringstream in(read_text(path_file.path.c_str()));
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("param ", 0) == 0) params_text += line + "\n";
+  }
+  const auto load = [&](const std::string& text, NavigatorParams& p) {
+    std::ofstream(tmp.path) << text;
+    return linux_impl::load_navigator_params_file(tmp.path, p, msg);
+  };
+  // Two parameter sets compared as the image-path file writes them (every field, %.17g).
+  const auto as_text = [&](const NavigatorParams& q) {
+    const TempFile f;
+    std::string m;
+    EXPECT_TRUE(linux_impl::save_image_path_file(f.path, *e.path.path, written.alpha_px, q, m)) << m;
+    return read_text(f.path);
+  };
+  NavigatorParams p;
+  ASSERT_TRUE(load(params_text, p)) << msg;
+  EXPECT_EQ(as_text(p), as_text(written)) << "a field not read back";
+  EXPECT_EQ(p.lambda, 0.75);
+  // Errors: the header, another keyword, an unknown or repeated param, a value out of range;
+  // each leaves the output as it was.
+  const std::string before = as_text(p);
+  for (const auto& bad : std::vector<std::pair<std::string, std::string>>{
+           {"param lambda 1\n", ":1: the first line must be 'vmnav-params 1'"},
+           {"vmnav-params 2\n", ":1: the first line must be 'vmnav-params 1'"},
+           {"vmnav-params 1\nimages 2\n", ":2: unknown keyword 'images'"},
+           {"vmnav-params 1\nparam lambdaa 1\n", ":2: unknown param 'lambdaa'"},
+           {"vmnav-params 1\nparam lambda\n", ":2: 'param NAME VALUE'"},
+           {"vmnav-params 1\nparam lambda 1\nparam lambda 2\n", ":3: param lambda given twice"},
+           {"vmnav-params 1\nparam lambda x\n", ":2: bad value 'x' for param lambda"},
+           {"vmnav-params 1\nparam min_visible_points 2\n", ":2: param min_visible_points must be in"},
+           {"", ":0: empty file"}}) {
+    EXPECT_FALSE(load(bad.first, p)) << bad.first;
+    EXPECT_NE(msg.find(bad.second), std::string::npos) << msg;
+    EXPECT_EQ(as_text(p), before) << bad.first;
+  }
+  EXPECT_FALSE(linux_impl::load_navigator_params_file("/nonexistent/params", p, msg));
+  EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
+}
+
 // Experiment 1 closed through the wire: navigator -> CanVelocitySink (quantized frames) ->
 // CommandReceiver -> simulated robot. Converges with the in-process bounds (< 1 mm, < 0.1 deg).
 TEST(WireClosedLoop, Exp1ConvergesThroughEncoderAndReceiver) {
@@ -857,6 +910,26 @@ namespace {
     return ::testing::AssertionFailure() << msg;
   return ::testing::AssertionSuccess();
 }
+
+// vmnav-fw in a child process, its stdout and stderr into `log`; the test talks to it meanwhile.
+pid_t spawn_fw(const TempFile& log, const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
+    dup2(fd, 2);
+    dup2(fd, 1);
+    vmnav::test::exec_fw(args);
+    _exit(127);
+  }
+  return pid;
+}
+
+// Waits for spawn_fw's child: its exit code (-1: killed by a signal) and what it printed.
+std::pair<int, std::string> wait_fw(pid_t pid, const TempFile& log) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, read_text(log.path)};
+}
 }  // namespace
 
 TEST(VmnavFwCli, APathFasterThanTheBusLimitsIsWarnedAbout) {
@@ -903,16 +976,9 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
   ASSERT_TRUE(tracker.open(tracker_sock, msg)) << msg;
   TempFile log;
   ASSERT_TRUE(log.ok());
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log.path.c_str(), O_WRONLY | O_TRUNC);
-    dup2(fd, 2);
-    dup2(fd, 1);
-    vmnav::test::exec_fw({"--can", "null", "--path", path.path, "--features", "unix:" + features, "--predictions",
-                          "unix:" + tracker_sock, "--rate", "200", "--input-timeout-ticks", "100000",
-                          "--overrun-streak", "0"});
-    _exit(127);
-  }
+  const pid_t pid = spawn_fw(log, {"--can", "null", "--path", path.path, "--features", "unix:" + features,
+                                   "--predictions", "unix:" + tracker_sock, "--rate", "200",
+                                   "--input-timeout-ticks", "100000", "--overrun-streak", "0"});
   for (int k = 0; k < 500 && access(features.c_str(), F_OK) != 0; ++k) usleep(10000);
   linux_impl::UnixFeatureSender camera;
   ASSERT_TRUE(camera.open(features, msg)) << msg;
@@ -935,16 +1001,144 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
       for (Count i = 0; i < f.count; ++i) ASSERT_NE(d->points[q].id, f.points[i].id);  // none tracked
   }
   ASSERT_TRUE(camera.send_end_of_stream(4));
-  int status = 0;
-  waitpid(pid, &status, 0);
-  std::ifstream in(log.path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string out = ss.str();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << out;
+  const auto [code, out] = wait_fw(pid, log);
+  EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("predictions: 3 published, 0 without a listener"), std::string::npos) << out;
   EXPECT_NE(out.find("3 predictions published (0 refused)"), std::string::npos) << out;
   EXPECT_EQ(received, 3);
+}
+
+// A robot's boot from the visual memory with the real program: the tracker's first view with
+// descriptors (a view datagram), the plan from it to the goal, then frames whose ids are that
+// view's keypoint indices, and each step's predictions back (--can null: no CAN needed).
+TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndNavigates) {
+  const auto& e = exp1();
+  const sim::BuiltMemory bm = sim::build_memory(e.scenario);
+  TempFile memory_file, params_file, path_file, log;
+  ASSERT_TRUE(memory_file.ok() && params_file.ok() && path_file.ok() && log.ok());
+  sim::save_memory_file(*bm.memory, memory_file.path);
+  {  // exp1's navigator parameters: the 'param' lines of its image-path file
+    std::string msg;
+    ASSERT_TRUE(linux_impl::save_image_path_file(path_file.path, *e.path.path, e.scenario.nav.alpha_px,
+                                                 e.scenario.nav, msg)) << msg;
+    std::ifstream in(path_file.path);
+    std::ofstream out(params_file.path);
+    out << "vmnav-params 1\n";
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("param ", 0) == 0) out << line << "\n";
+  }
+  auto view = std::make_unique<memory::KeypointList>();
+  sim::render_keypoints(e.scenario.scene, e.scenario.camera, e.scenario.initial_pose,
+                        e.scenario.camera.max_incidence_deg, e.scenario.memory.query,
+                        e.scenario.memory.query.seed, *view);
+  ASSERT_GT(view->count, 20);
+  const std::string base = "/tmp/vmnav-memory-fw-" + std::to_string(getpid());
+  const std::string features = base + "-features.sock", tracker_sock = base + "-tracker.sock";
+  unlink(features.c_str());
+  std::string msg;
+  linux_impl::UnixPredictionReceiver tracker;
+  ASSERT_TRUE(tracker.open(tracker_sock, msg)) << msg;
+  const pid_t pid = spawn_fw(log, {"--can", "null", "--memory", memory_file.path, "--goal",
+                                   std::to_string(bm.goal_node), "--params", params_file.path, "--features",
+                                   "unix:" + features, "--predictions", "unix:" + tracker_sock, "--rate", "200",
+                                   "--input-timeout-ticks", "100000", "--overrun-streak", "0", "--quiet"});
+  for (int k = 0; k < 500 && access(features.c_str(), F_OK) != 0; ++k) usleep(10000);
+  linux_impl::UnixFeatureSender camera;
+  ASSERT_TRUE(camera.open(features, msg)) << msg;
+  // The tracker starts on every keypoint of its first view and reports keypoint k as id k;
+  // every fourth one it loses at once. A frame sent before the view belongs to no plan.
+  auto f = std::make_unique<TrackedFrame>();
+  for (Count k = 0; k < view->count; ++k) {
+    if (k % 4 == 0) continue;
+    f->points[f->count].id = k;
+    f->points[f->count].xp = Vec2(view->points[k].u, view->points[k].v);
+    ++f->count;
+  }
+  ASSERT_TRUE(camera.send(*f, 1, 4000000000LL));
+  ASSERT_TRUE(camera.send_view(*view, 2, 4000000000LL));
+  auto d = std::make_unique<linux_impl::PredictionDatagram>();
+  int received = 0, near = 0, far = 0, rejected = 0;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    const Nanoseconds t = 5000000000LL + static_cast<Nanoseconds>(k) * kPeriod;
+    ASSERT_TRUE(camera.send(*f, k + 3, t));
+    // The plan runs before the first tick: the first answer may take a while.
+    ASSERT_TRUE(tracker.receive(*d, 20000)) << "no prediction datagram for frame " << k;
+    ++received;
+    EXPECT_EQ(d->capture_time, t);
+    EXPECT_GT(d->count, 0);
+    for (Count q = 0; q < d->count; ++q) {
+      const PointId id = d->points[q].id;
+      // A tracked keypoint is predicted only when the outlier rejection took it off its track.
+      if (id < view->count && id % 4 != 0) {
+        ++rejected;
+        continue;
+      }
+      // A lost keypoint of the first view is predicted where the view saw it (the transfer
+      // from psi_1, a memory image with its own keypoint noise).
+      if (id < view->count) {
+        const double err = std::hypot(d->points[q].u - view->points[id].u, d->points[q].v - view->points[id].v);
+        (err < 3.0 ? near : far) += 1;
+      }
+    }
+  }
+  ASSERT_TRUE(camera.send_end_of_stream(7));
+  const auto [code, out] = wait_fw(pid, log);
+  std::printf("%s", out.substr(0, out.find('\n') + 1).c_str());
+  std::printf("lost keypoints of the first view predicted: %d within 3 px of where it saw them, %d further; "
+              "%d tracked ones predicted (rejected as outliers)\n", near, far, rejected);
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("[vmnav-fw] planned: view of " + std::to_string(view->count) + " keypoints localized at memory node"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("to " + std::to_string(bm.goal_node) + "\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 view datagrams planned from, 1 frames before the view, 0 views while navigating"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("3 frames stepped"), std::string::npos) << out;
+  EXPECT_NE(out.find("predictions: 3 published"), std::string::npos) << out;
+  EXPECT_EQ(received, 3);
+  EXPECT_GT(near, 0);
+  EXPECT_EQ(far, 0);
+  EXPECT_LT(rejected, near);  // the outlier rejection's exceptions, not the rule
+}
+
+// --memory's failures before any tick: no view in time (exit 4), a view the memory does not
+// know (exit 7); both say why.
+TEST(VmnavFwCli, FromTheMemoryNoViewOrAnUnknownViewStopsBeforeTheFirstTick) {
+  const auto& e = exp1();
+  const sim::BuiltMemory bm = sim::build_memory(e.scenario);
+  TempFile memory_file, log;
+  ASSERT_TRUE(memory_file.ok() && log.ok());
+  sim::save_memory_file(*bm.memory, memory_file.path);
+  const std::string features = "/tmp/vmnav-memory-fail-" + std::to_string(getpid()) + ".sock";
+  const auto run = [&](const memory::KeypointList* view) {
+    unlink(features.c_str());
+    const pid_t pid = spawn_fw(log, {"--can", "null", "--memory", memory_file.path, "--goal",
+                                     std::to_string(bm.goal_node), "--features", "unix:" + features,
+                                     "--view-timeout-ms", "300", "--quiet"});
+    if (view != nullptr) {
+      for (int k = 0; k < 500 && access(features.c_str(), F_OK) != 0; ++k) usleep(10000);
+      linux_impl::UnixFeatureSender camera;
+      std::string msg;
+      EXPECT_TRUE(camera.open(features, msg)) << msg;
+      EXPECT_TRUE(camera.send_view(*view, 1, 0));
+    }
+    return wait_fw(pid, log);
+  };
+  const auto none = run(nullptr);
+  EXPECT_EQ(none.first, 4) << none.second;
+  EXPECT_NE(none.second.find("--memory: no view datagram in time (300 ms)"), std::string::npos) << none.second;
+  // Keypoints whose descriptors match nothing the memory has seen.
+  auto stranger = std::make_unique<memory::KeypointList>();
+  stranger->count = 60;
+  for (Count k = 0; k < stranger->count; ++k) {
+    stranger->points[k].u = static_cast<float>(10 + 10 * (k % 60));
+    stranger->points[k].v = static_cast<float>(20 + 7 * k);
+    for (Count w = 0; w < memory::kDescriptorWords; ++w)
+      stranger->points[k].descriptor.words[w] = 0x2545F491u * static_cast<std::uint32_t>(k * 8 + w + 7);
+  }
+  const auto unknown = run(stranger.get());
+  EXPECT_EQ(unknown.first, 7) << unknown.second;
+  EXPECT_NE(unknown.second.find("vmnav-fw: --memory: no plan from the view of 60 keypoints"), std::string::npos)
+      << unknown.second;
 }
 #endif
 

@@ -135,6 +135,110 @@ const ParamName* param_name(std::size_t i) {
   return i < sizeof(kParamFields) / sizeof(kParamFields[0]) ? &kParamFields[i].id : nullptr;
 }
 
+namespace {
+
+constexpr std::size_t kParamCount = sizeof(kParamFields) / sizeof(kParamFields[0]);
+
+// The next line with a keyword: `words` holds its text after the keyword (# comments and blank
+// lines skipped, line_no counted); false at the end of the file.
+bool next_keyword(std::istream& in, int& line_no, std::istringstream& words, std::string& key) {
+  std::string line;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    words.clear();
+    words.str(line);
+    if (words >> key) return true;
+  }
+  return false;
+}
+
+// One 'param NAME VALUE' line into p; false with `what` (unknown, twice, bad value).
+bool set_param(const std::string& name, const std::string& value, int line_no, NavigatorParams& p,
+               bool (&seen)[kParamCount], int (&line)[kParamCount], std::string& what) {
+  for (std::size_t fi = 0; fi < kParamCount; ++fi) {
+    const ParamField& f = kParamFields[fi];
+    if (name != f.id.name) continue;
+    if (seen[fi]) {
+      what = "param " + name + " given twice";
+      return false;
+    }
+    seen[fi] = true;
+    line[fi] = line_no;
+    bool ok = false;
+    switch (f.id.kind) {
+      case Kind::Real: ok = parse_real(value, p.*(f.real_field)); break;
+      case Kind::Count: ok = parse_count(value, kMaxParamCount, p.*(f.count_field)); break;
+      case Kind::Bool:
+        ok = value == "0" || value == "1";
+        if (ok) p.*(f.bool_field) = value == "1";
+        break;
+      case Kind::Dof: ok = value_of(value, kDofNames, p.dof); break;
+      case Kind::FinalServo: ok = value_of(value, kFinalServoNames, p.final_servo); break;
+    }
+    if (!ok) what = std::string("bad value '").append(value).append("' for param ").append(name);
+    return ok;
+  }
+  what = "unknown param '" + name + "'";
+  return false;
+}
+
+// The navigator's ranges (what Navigator::load refuses), named, at the line that gave it
+// (0: a default, or a pair such as final_servo and dof); true when they hold.
+bool check_param_ranges(const NavigatorParams& p, const int (&line)[kParamCount], int& line_no, std::string& what) {
+  const ParamsCheck check = check_params(p);
+  if (check.ok()) return true;
+  line_no = 0;
+  for (std::size_t fi = 0; fi < kParamCount; ++fi)
+    if (std::strcmp(kParamFields[fi].id.name, check.field) == 0) line_no = line[fi];
+  what = std::string("param ") + check.field + " " + check.rule;
+  return false;
+}
+
+}  // namespace
+
+bool load_navigator_params_file(const std::string& file, NavigatorParams& params, std::string& message) {
+  std::ifstream in(file);
+  if (!in) {
+    message = file + ": cannot open (" + std::strerror(errno) + ")";
+    return false;
+  }
+  NavigatorParams p = params;
+  bool header = false;
+  bool seen[kParamCount] = {};
+  int line_of[kParamCount] = {};
+  std::string what, key;
+  std::istringstream words;
+  int line_no = 0, given = 0;
+  auto fail = [&](const std::string& w) {
+    message = file + ":" + std::to_string(line_no) + ": " + w;
+    return false;
+  };
+  while (next_keyword(in, line_no, words, key)) {
+    std::string a0, a1, extra;
+    const bool two = static_cast<bool>(words >> a0) && static_cast<bool>(words >> a1);
+    if (words >> extra) return fail("too many values after '" + key + "'");
+    if (!header) {
+      if (key != "vmnav-params" || a0 != "1" || !a1.empty()) return fail("the first line must be 'vmnav-params 1'");
+      header = true;
+      continue;
+    }
+    if (key != "param") return fail("unknown keyword '" + key + "' (only 'param NAME VALUE')");
+    if (!two) return fail("'param NAME VALUE'");
+    if (!set_param(a0, a1, line_no, p, seen, line_of, what)) return fail(what);
+    ++given;
+  }
+  if (!header) {
+    line_no = 0;
+    return fail("empty file");
+  }
+  if (!check_param_ranges(p, line_of, line_no, what)) return fail(what);
+  params = p;
+  message = file + ": " + std::to_string(given) + " params";
+  return true;
+}
+
 bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorParams& params,
                           std::string& message) {
   std::ifstream in(file);
@@ -149,22 +253,17 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   // normalized coordinate without a word), and nothing may be given twice (the last one
   // silently winning is how a ground robot's final_servo got lost).
   bool header = false, have_images = false, have_K = false, have_size = false, have_margin = false;
-  bool param_seen[sizeof(kParamFields) / sizeof(kParamFields[0])] = {};
-  int param_line[sizeof(kParamFields) / sizeof(kParamFields[0])] = {};  // where each was given
+  bool param_seen[kParamCount] = {};
+  int param_line[kParamCount] = {};  // where each was given
   Count current = -1, remaining = 0, declared_images = 0, next_image = 0;
-  std::string line;
+  std::string key;
+  std::istringstream words;
   int line_no = 0;
   auto fail = [&](const std::string& what) {
     message = file + ":" + std::to_string(line_no) + ": " + what;
     return false;
   };
-  while (std::getline(in, line)) {
-    ++line_no;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    std::istringstream words(line);
-    std::string key;
-    if (!(words >> key)) continue;
+  while (next_keyword(in, line_no, words, key)) {
     std::string a[4], extra;
     int n = 0;
     while (n < 4 && (words >> a[n])) ++n;
@@ -196,28 +295,8 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
       if (n != 1 || !parse_real(a[0], margin) || margin < 0) return fail("'set_margin_px M' with M >= 0");
     } else if (key == "param") {
       if (n != 2) return fail("'param NAME VALUE'");
-      bool known = false;
-      for (std::size_t fi = 0; fi < sizeof(kParamFields) / sizeof(kParamFields[0]); ++fi) {
-        const ParamField& f = kParamFields[fi];
-        if (a[0] != f.id.name) continue;
-        known = true;
-        if (param_seen[fi]) return fail("param " + a[0] + " given twice");
-        param_seen[fi] = true;
-        param_line[fi] = line_no;
-        bool ok = false;
-        switch (f.id.kind) {
-          case Kind::Real: ok = parse_real(a[1], p.*(f.real_field)); break;
-          case Kind::Count: ok = parse_count(a[1], kMaxParamCount, p.*(f.count_field)); break;
-          case Kind::Bool:
-            ok = a[1] == "0" || a[1] == "1";
-            if (ok) p.*(f.bool_field) = a[1] == "1";
-            break;
-          case Kind::Dof: ok = value_of(a[1], kDofNames, p.dof); break;
-          case Kind::FinalServo: ok = value_of(a[1], kFinalServoNames, p.final_servo); break;
-        }
-        if (!ok) return fail("bad value '" + a[1] + "' for param " + a[0]);
-      }
-      if (!known) return fail("unknown param '" + a[0] + "'");
+      std::string what;
+      if (!set_param(a[0], a[1], line_no, p, param_seen, param_line, what)) return fail(what);
     } else if (key == "images") {
       if (have_images || n != 1 || !parse_count(a[0], kMaxPathImages, declared_images) || declared_images < 2)
         return fail("'images N' once, 2 <= N <= " + std::to_string(kMaxPathImages));
@@ -263,15 +342,8 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   if (remaining > 0) return fail("image " + std::to_string(current) + " is missing points");
   if (!have_images || next_image != declared_images)
     return fail("expected " + std::to_string(declared_images) + " images, found " + std::to_string(next_image));
-  // The navigator's ranges (what Navigator::load refuses), named, at the line that gave it
-  // (line 0: a default, or a pair such as final_servo and dof).
-  const ParamsCheck check = check_params(p);
-  if (!check.ok()) {
-    line_no = 0;
-    for (std::size_t fi = 0; fi < sizeof(kParamFields) / sizeof(kParamFields[0]); ++fi)
-      if (std::strcmp(kParamFields[fi].id.name, check.field) == 0) line_no = param_line[fi];
-    return fail(std::string("param ") + check.field + " " + check.rule);
-  }
+  std::string what;
+  if (!check_param_ranges(p, param_line, line_no, what)) return fail(what);
   const Status st = build_point_sets(path, margin);
   if (st != Status::Ok) return fail(std::string("the sets M_i cannot be built: ") + to_string(st));
   params = p;

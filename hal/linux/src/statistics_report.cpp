@@ -45,9 +45,10 @@ void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState st
 void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c) {
   (void)std::fprintf(out, "features: %" PRIu64 " datagrams, %" PRIu64 " frames handed out, %" PRIu64
                      " superseded in a poll, %" PRIu64 " malformed, %" PRIu64 " missing by sequence, %" PRIu64
-                     " not ahead by sequence, %" PRIu64 " receive errors\n",
+                     " not ahead by sequence, %" PRIu64 " receive errors; %" PRIu64 " view datagrams planned from, %" PRIu64
+                     " frames before the view, %" PRIu64 " views while navigating (dropped)\n",
                      c.datagrams, c.frames, c.dropped_older, c.malformed, c.sequence_gaps, c.sequence_not_ahead,
-                     c.errors);
+                     c.errors, c.views, c.frames_before_view, c.views_unexpected);
 }
 
 void print_prediction_counters(std::FILE* out, const PredictionSinkCounters& c) {

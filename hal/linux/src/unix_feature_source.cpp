@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 
 namespace vmnav::hal::linux_impl {
 namespace {
@@ -201,6 +202,9 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
       ended_ = true;
       if (result == FeatureResult::NewFrame) break;  // hand out the last frame first
       return FeatureResult::EndOfStream;
+    } else if (n >= 4 && get_u32(buffer) == kViewMagic) {
+      ++counters_.views_unexpected;  // a tracker that restarted: planning again is not supported
+      if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
     } else {
       ++counters_.malformed;
       if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
@@ -208,6 +212,64 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
   }
   if (result == FeatureResult::NewFrame) ++counters_.frames;
   return result;
+}
+
+const char* to_string(ViewWaitResult r) {
+  switch (r) {
+    case ViewWaitResult::View: return "view";
+    case ViewWaitResult::Timeout: return "no view datagram in time";
+    case ViewWaitResult::EndOfStream: return "end of stream before a view datagram";
+    case ViewWaitResult::Error: return "receive error";
+  }
+  return "?";
+}
+
+ViewWaitResult UnixFeatureSource::wait_for_view(memory::KeypointList& view, Nanoseconds& capture_time,
+                                                int timeout_ms) {
+  if (fd_ < 0) return ViewWaitResult::Error;
+  if (ended_) return ViewWaitResult::EndOfStream;
+  static thread_local std::uint8_t buffer[(kViewMaxBytes > kFeatureMaxBytes ? kViewMaxBytes : kFeatureMaxBytes) + 1];
+  timespec start{};
+  clock_gettime(CLOCK_MONOTONIC, &start);
+  for (;;) {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    const long long elapsed_ms = (now.tv_sec - start.tv_sec) * 1000LL + (now.tv_nsec - start.tv_nsec) / 1000000LL;
+    const long long left = timeout_ms - elapsed_ms;
+    if (left <= 0) return ViewWaitResult::Timeout;
+    pollfd pfd{fd_, POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, static_cast<int>(left));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready < 0) {
+      ++counters_.errors;
+      return ViewWaitResult::Error;
+    }
+    if (ready == 0) return ViewWaitResult::Timeout;
+    const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) continue;
+      ++counters_.errors;
+      return ViewWaitResult::Error;
+    }
+    ++counters_.datagrams;
+    const auto size = static_cast<std::size_t>(n);
+    std::uint32_t seq = 0;
+    if (decode_view_datagram(buffer, size, view, seq, capture_time)) {
+      ++counters_.views;
+      return ViewWaitResult::View;
+    }
+    static thread_local TrackedFrame scratch;
+    Nanoseconds t = 0;
+    const FeatureResult r = decode_feature_datagram(buffer, size, scratch, seq, t);
+    if (r == FeatureResult::NewFrame) {
+      ++counters_.frames_before_view;
+    } else if (r == FeatureResult::EndOfStream) {
+      ended_ = true;
+      return ViewWaitResult::EndOfStream;
+    } else {
+      ++counters_.malformed;
+    }
+  }
 }
 
 UnixFeatureSender::~UnixFeatureSender() {
@@ -231,6 +293,12 @@ bool UnixFeatureSender::open(const std::string& path, std::string& message) {
 bool UnixFeatureSender::send(const TrackedFrame& frame, std::uint32_t sequence, Nanoseconds capture_time) {
   static thread_local std::uint8_t buffer[kFeatureMaxBytes];
   const std::size_t n = encode_feature_datagram(frame, sequence, capture_time, false, buffer, sizeof(buffer));
+  return n > 0 && fd_ >= 0 && ::send(fd_, buffer, n, MSG_DONTWAIT) == static_cast<ssize_t>(n);
+}
+
+bool UnixFeatureSender::send_view(const memory::KeypointList& view, std::uint32_t sequence, Nanoseconds capture_time) {
+  static thread_local std::uint8_t buffer[kViewMaxBytes];
+  const std::size_t n = encode_view_datagram(view, sequence, capture_time, buffer, sizeof(buffer));
   return n > 0 && fd_ >= 0 && ::send(fd_, buffer, n, MSG_DONTWAIT) == static_cast<ssize_t>(n);
 }
 
@@ -295,6 +363,54 @@ bool decode_prediction_datagram(const std::uint8_t* buffer, std::size_t size, Pr
     pp.v = bits_float(get_u32(p + 8));
     pp.set = static_cast<std::int16_t>(static_cast<std::uint16_t>(p[12] | (p[13] << 8)));
     pp.parallax = (p[14] & kPredictionFlagParallax) != 0;
+  }
+  return true;
+}
+
+std::size_t encode_view_datagram(const memory::KeypointList& view, std::uint32_t sequence,
+                                 Nanoseconds capture_time, std::uint8_t* buffer, std::size_t capacity) {
+  const Count count = view.count;
+  if (buffer == nullptr || count < 0 || count > memory::kMaxKeypointsPerImage) return 0;
+  const std::size_t size = kViewHeaderBytes + kViewKeypointBytes * static_cast<std::size_t>(count);
+  if (capacity < size) return 0;
+  put_u32(buffer, kViewMagic);
+  put_u32(buffer + 4, sequence);
+  put_u64(buffer + 8, static_cast<std::uint64_t>(capture_time));
+  buffer[16] = static_cast<std::uint8_t>(count & 0xFF);
+  buffer[17] = static_cast<std::uint8_t>(count >> 8);
+  buffer[18] = buffer[19] = 0;
+  for (Count k = 0; k < count; ++k) {
+    const memory::Keypoint& kp = view.points[k];
+    std::uint8_t* p = buffer + kViewHeaderBytes + kViewKeypointBytes * static_cast<std::size_t>(k);
+    put_u32(p, float_bits(kp.u));
+    put_u32(p + 4, float_bits(kp.v));
+    for (Count w = 0; w < memory::kDescriptorWords; ++w) put_u32(p + 8 + 4 * static_cast<std::size_t>(w), kp.descriptor.words[w]);
+  }
+  return size;
+}
+
+bool decode_view_datagram(const std::uint8_t* buffer, std::size_t size, memory::KeypointList& view,
+                          std::uint32_t& sequence, Nanoseconds& capture_time) {
+  if (buffer == nullptr || size < kViewHeaderBytes || get_u32(buffer) != kViewMagic) return false;
+  const std::size_t count = static_cast<std::size_t>(buffer[16] | (buffer[17] << 8));
+  if (count > static_cast<std::size_t>(memory::kMaxKeypointsPerImage) ||
+      size != kViewHeaderBytes + kViewKeypointBytes * count || buffer[18] != 0 || buffer[19] != 0)
+    return false;
+  // Everything checked before anything is written: a malformed datagram leaves `view` as it was.
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint8_t* p = buffer + kViewHeaderBytes + kViewKeypointBytes * k;
+    if (!std::isfinite(bits_float(get_u32(p))) || !std::isfinite(bits_float(get_u32(p + 4)))) return false;
+  }
+  sequence = get_u32(buffer + 4);
+  capture_time = static_cast<Nanoseconds>(get_u64(buffer + 8));
+  view.count = static_cast<Count>(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::uint8_t* p = buffer + kViewHeaderBytes + kViewKeypointBytes * k;
+    memory::Keypoint& kp = view.points[k];
+    kp.u = bits_float(get_u32(p));
+    kp.v = bits_float(get_u32(p + 4));
+    for (Count w = 0; w < memory::kDescriptorWords; ++w) kp.descriptor.words[w] = get_u32(p + 8 + 4 * static_cast<std::size_t>(w));
+    kp.debug_id = memory::kNoDebugId;
   }
   return true;
 }

@@ -10,11 +10,19 @@
 //   8  i64 capture time [ns] of the frame stepped   16 u16 point count (<= kMaxPredictedPoints)
 //   18 u16 predictions dropped that step (saturated at 0xFFFF)
 //   20 count x { i32 id, f32 u [px], f32 v [px], i16 set, u8 flags (bit 0: parallax), u8 0 }
+// and the view datagram, the tracker's first view with descriptors, from which vmnav-fw
+// --memory localizes the robot and plans (docs/wire-format.md, "View datagram"), little-endian:
+//   0  u32 magic 0x31564D56 ("VMV1")     4  u32 sequence number
+//   8  i64 capture time [ns]             16 u16 keypoint count (<= kMaxKeypointsPerImage)
+//   18 u16 reserved (0)                  20 count x { f32 u [px], f32 v [px], 8 x u32 descriptor }
+// The plan labels keypoint k of that view k (memory::PathLabeling::ChainFresh): a tracker
+// started on those keypoints reports keypoint k as id k in its feature datagrams.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "vmnav/core/memory/memory_types.hpp"
 #include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/hal/feature_source.hpp"
@@ -65,5 +73,23 @@ std::size_t encode_prediction_datagram(const Predictions& predictions, std::uint
 /// not matching the count, count > kMaxPredictedPoints, a negative id, a pixel that is not
 /// finite, or a flag / reserved bit set that version 1 does not define.
 bool decode_prediction_datagram(const std::uint8_t* buffer, std::size_t size, PredictionDatagram& out);
+
+constexpr std::uint32_t kViewMagic = 0x31564D56;
+constexpr std::size_t kViewHeaderBytes = 20;
+constexpr std::size_t kViewKeypointBytes = 8 + 4 * static_cast<std::size_t>(memory::kDescriptorWords);
+constexpr std::size_t kViewMaxBytes =
+    kViewHeaderBytes + kViewKeypointBytes * static_cast<std::size_t>(memory::kMaxKeypointsPerImage);
+static_assert(kViewKeypointBytes == 40, "wire layout");
+
+/// Writes a view datagram; returns its size, or 0 if `buffer` is null, `capacity` too small or
+/// view.count outside [0, kMaxKeypointsPerImage]. The debug ids are not sent.
+std::size_t encode_view_datagram(const memory::KeypointList& view, std::uint32_t sequence,
+                                 Nanoseconds capture_time, std::uint8_t* buffer, std::size_t capacity);
+
+/// Parses a view datagram into `view` (debug ids kNoDebugId); false (view, sequence and
+/// capture_time unchanged) when it is malformed: bad magic, size not matching the count,
+/// count > kMaxKeypointsPerImage, a pixel that is not finite, the reserved field not 0.
+bool decode_view_datagram(const std::uint8_t* buffer, std::size_t size, memory::KeypointList& view,
+                          std::uint32_t& sequence, Nanoseconds& capture_time);
 
 }  // namespace vmnav::hal::linux_impl

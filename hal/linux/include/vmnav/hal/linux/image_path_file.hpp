@@ -37,6 +37,12 @@ constexpr long kMaxParamCount = 1000000;
 bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorParams& params,
                           std::string& message);
 
+/// Parses a parameters file: a first line 'vmnav-params 1', then 'param NAME VALUE' lines as in
+/// an image-path file (# comments, blank lines). Overrides the `params` fields it names; false
+/// with `message` (file:line: what) on any error, `params` unchanged: another keyword, an
+/// unknown param, a bad value, a param given twice, or values Navigator::load would refuse.
+bool load_navigator_params_file(const std::string& file, NavigatorParams& params, std::string& message);
+
 /// Writes a file load_image_path_file reads back exactly (%.17g numbers), every parameter
 /// included. Returns false with `message`, writing nothing, when a parameter cannot be read
 /// back as it is (an enum outside its values, a real not finite, a count outside

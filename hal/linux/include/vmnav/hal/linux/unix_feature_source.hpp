@@ -28,7 +28,19 @@ struct FeatureSourceCounters {
   /// such a frame counts no gap). Counted only.
   std::uint64_t sequence_gaps{0};
   std::uint64_t sequence_not_ahead{0};
+  std::uint64_t views{0};               ///< view datagrams taken by wait_for_view()
+  std::uint64_t frames_before_view{0};  ///< feature datagrams wait_for_view() dropped (no plan yet)
+  std::uint64_t views_unexpected{0};    ///< view datagrams poll() dropped (re-planning unsupported)
 };
+
+/// What UnixFeatureSource::wait_for_view() found.
+enum class ViewWaitResult : std::uint8_t {
+  View,         ///< a view datagram, decoded
+  Timeout,      ///< none within the time
+  EndOfStream,  ///< the sender ended the stream first
+  Error,        ///< not open, or recv / poll failed
+};
+const char* to_string(ViewWaitResult r);
 
 class UnixFeatureSource final : public FeatureSource {
  public:
@@ -37,6 +49,10 @@ class UnixFeatureSource final : public FeatureSource {
   bool open(const std::string& path, std::string& message);
   void close();
   FeatureResult poll(TrackedFrame& frame, Nanoseconds& capture_time) override;
+  /// Blocks up to timeout_ms for a view datagram (vmnav-fw --memory, before its first tick).
+  /// Feature datagrams that come first are dropped and counted (frames_before_view: they
+  /// belong to no plan yet), malformed ones counted; end of stream is remembered, as poll()'s.
+  ViewWaitResult wait_for_view(memory::KeypointList& view, Nanoseconds& capture_time, int timeout_ms);
   const FeatureSourceCounters& counters() const { return counters_; }
   std::uint32_t last_sequence() const { return last_sequence_; }
 
@@ -58,6 +74,8 @@ class UnixFeatureSender {
   /// Returns false when the datagram could not be sent (peer gone, queue full).
   bool send(const TrackedFrame& frame, std::uint32_t sequence, Nanoseconds capture_time);
   bool send_end_of_stream(std::uint32_t sequence);
+  /// The tracker's first view with descriptors (a view datagram).
+  bool send_view(const memory::KeypointList& view, std::uint32_t sequence, Nanoseconds capture_time);
 
  private:
   int fd_{-1};

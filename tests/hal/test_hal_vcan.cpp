@@ -27,6 +27,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <unordered_map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -39,6 +40,8 @@
 #include "vmnav/hal/linux/monotonic_clock.hpp"
 #include "vmnav/hal/linux/socketcan_port.hpp"
 #include "vmnav/hal/linux/unix_feature_source.hpp"
+#include "vmnav/sim/memory_learning.hpp"
+#include "vmnav/sim/memory_run.hpp"
 #include "vmnav/sim/robot.hpp"
 #include "vmnav/sim/scene.hpp"
 #include "vmnav/sim/se3.hpp"
@@ -637,6 +640,7 @@ struct BusSimResult {
   std::uint64_t command_hash{1469598103934665603ull};  // FNV-1a of every applied command's bits
   int prediction_datagrams{0};   ///< handover: received, one per answered frame
   int tracks_started{0};         ///< handover: tracks the simulated tracker started from them
+  int labels_found{0};           ///< labelled tracker: later labels tied to a scene point
 };
 
 /// A tracker that knows no ids (sim::Tracker::set_handover): it follows psi_0's points and
@@ -645,6 +649,21 @@ struct BusHandover {
   linux_impl::UnixPredictionReceiver* predictions{nullptr};  ///< bound at vmnav-fw's --predictions
   double radius_px{3};
   double loss_rate{0};
+  /// vmnav-fw --memory: the tracker's first view, sent before anything else. The tracker then
+  /// names its points by the plan's labels, not by the scene's ids: keypoint k of the view is
+  /// k, and a later label is the scene point it finds nearest (within radius_px) where that
+  /// label is first predicted, as a real tracker searching at the prediction would.
+  const memory::KeypointList* view{nullptr};
+  const sim::Pose* goal_pose{nullptr};  ///< the final error is measured to it (else the last key pose)
+};
+
+/// The labelled tracker's names: plan label <-> scene point id.
+struct Labels {
+  std::unordered_map<PointId, PointId> label_of, point_of;
+  void tie(PointId label, PointId point) {
+    label_of[point] = label;
+    point_of[label] = point;
+  }
 };
 
 BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandover* handover = nullptr) {
@@ -674,7 +693,13 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
   // The robot starts once the controller's stream (zero, guard no-input) has unlatched the
   // receiver: every answered command is then applied from the first frame on, and the run
   // does not depend on scheduling (it did through the start-up latch: 1102-1106 ticks).
-  const Nanoseconds unlatch_by = clock.now() + 5000 * kMs;
+  Labels labels;
+  const bool labelled = handover != nullptr && handover->view != nullptr;
+  if (labelled) {
+    for (Count k = 0; k < handover->view->count; ++k) labels.tie(k, handover->view->points[k].debug_id);
+    if (!sender.send_view(*handover->view, 0, 0)) throw std::runtime_error("view datagram not sent");
+  }
+  const Nanoseconds unlatch_by = clock.now() + (labelled ? 30000 : 5000) * kMs;  // the plan comes first
   while (rx.state() != wire::ReceiverState::Active && clock.now() < unlatch_by) {
     CanFrame f;
     Nanoseconds t;
@@ -689,6 +714,16 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
   for (int k = 0; k < max_ticks && !res.timed_out; ++k) {
     const sim::Pose pose = robot->camera_pose();
     tracker.track(pose, *frame);
+    if (labelled) {  // by label; a point the tracker follows without one is not reported
+      Count n = 0;
+      for (Count q = 0; q < frame->count; ++q) {
+        const auto it = labels.label_of.find(frame->points[q].id);
+        if (it == labels.label_of.end()) continue;
+        frame->points[n] = frame->points[q];
+        frame->points[n++].id = it->second;
+      }
+      frame->count = n;
+    }
     const Nanoseconds capture_time = static_cast<Nanoseconds>(k) * dt_ns;
     if (!sender.send(*frame, static_cast<std::uint32_t>(k + 1), capture_time))
       throw std::runtime_error("feature datagram not sent");
@@ -721,6 +756,31 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
         break;
       }
       ++res.prediction_datagrams;
+      if (labelled) {  // each label to its scene point; a new one to the point found there
+        for (Count q = 0; q < predicted->count; ++q) {
+          PredictedPoint& pp = predicted->points[q];
+          auto it = labels.point_of.find(pp.id);
+          if (it == labels.point_of.end()) {
+            int best = -1;
+            double best_d = handover->radius_px;
+            for (std::size_t i = 0; i < sc.scene.points.size(); ++i) {
+              if (labels.label_of.count(sc.scene.points[i].id) != 0) continue;
+              const sim::Projection pr = sim::project_point(sc.scene, sc.camera, pose, static_cast<int>(i),
+                                                            sc.camera.max_incidence_deg);
+              const double d = (pr.xp - Vec2(pp.u, pp.v)).norm();
+              if (pr.visible && d <= best_d) best = static_cast<int>(i), best_d = d;
+            }
+            if (best < 0) {
+              pp.id = kInvalidPointId;  // nothing there: the tracker cannot start on it
+              continue;
+            }
+            labels.tie(pp.id, sc.scene.points[static_cast<std::size_t>(best)].id);
+            ++res.labels_found;
+            it = labels.point_of.find(pp.id);
+          }
+          pp.id = it->second;
+        }
+      }
       res.tracks_started +=
           tracker.acquire(pose, Predictions{predicted->points, predicted->count, predicted->dropped});
     }
@@ -735,7 +795,8 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
     robot->step(v, sc.sim.dt);
   }
   sender.send_end_of_stream(0);
-  const sim::Pose rel = sim::relative(sc.key_poses.back(), robot->camera_pose());
+  const sim::Pose& goal = handover != nullptr && handover->goal_pose != nullptr ? *handover->goal_pose : sc.key_poses.back();
+  const sim::Pose rel = sim::relative(goal, robot->camera_pose());
   res.err_m = rel.t.norm();
   res.err_deg = sim::log_so3(rel.R).norm() * 180 / M_PI;
   res.rx = rx.counters();
@@ -817,6 +878,68 @@ TEST(VmnavFw, ClosedLoopExp1WithATrackerThatKnowsNoIdsConverges) {
   EXPECT_NE(log.find("predictions: " + std::to_string(r.ticks) + " published, 0 without a listener, 0 queue full"),
             std::string::npos)
       << log;
+}
+
+// The paper's whole robot side over the bus: vmnav-fw boots from the visual memory (--memory),
+// localizing the tracker's first view and planning to the goal, then navigates with a tracker
+// that knows neither the scene's ids nor any but its first view's keypoints: it names points by
+// the plan's labels and starts new tracks where the prediction datagrams say.
+TEST(VmnavFw, ClosedLoopExp1FromTheMemoryWithALabelledTrackerConverges) {
+  REQUIRE_VCAN();
+  const auto& sc = test::exp1().scenario;
+  const sim::BuiltMemory bm = sim::build_memory(sc);
+  const std::string memory_file = temp_path("memory") + ".vmm";
+  const std::string params_file = temp_path("memory") + ".params";
+  sim::save_memory_file(*bm.memory, memory_file);
+  {  // exp1's navigator parameters: the 'param' lines of its image-path file
+    std::ifstream in(exp1_path_file());
+    std::ofstream out(params_file);
+    out << "vmnav-params 1\n";
+    for (std::string line; std::getline(in, line);)
+      if (line.rfind("param ", 0) == 0) out << line << "\n";
+  }
+  auto view = std::make_unique<memory::KeypointList>();
+  sim::render_keypoints(sc.scene, sc.camera, sc.initial_pose, sc.camera.max_incidence_deg, sc.memory.query,
+                        sc.memory.query.seed, *view);
+  const std::string sock = temp_path("boot") + ".sock";
+  const std::string tracker_sock = temp_path("boot-tracker") + ".sock";
+  unlink(sock.c_str());
+  linux_impl::UnixPredictionReceiver predictions;
+  std::string msg;
+  ASSERT_TRUE(predictions.open(tracker_sock, msg)) << msg;
+  FwProcess fw({"--can", kIface, "--memory", memory_file, "--goal", std::to_string(bm.goal_node), "--params",
+                params_file, "--features", "unix:" + sock, "--predictions", "unix:" + tracker_sock, "--rate", "200",
+                "--input-timeout-ticks", "1000", "--send-budget-us", "2000000", "--overrun-streak", "0",
+                "--view-timeout-ms", "30000", "--quiet"},
+               temp_path("boot") + ".log");
+  ASSERT_TRUE(wait_for_file(sock, 5000)) << fw.log();
+  BusHandover handover;
+  handover.predictions = &predictions;
+  handover.loss_rate = 0.01;
+  handover.view = view.get();
+  handover.goal_pose = &bm.poses[static_cast<std::size_t>(bm.goal_node)];
+  const BusSimResult r = run_bus_sim(sock, sc.sim.max_iterations, &handover);
+  for (int k = 0; k < 100 && fw.running(); ++k) usleep(20000);
+  const int status = fw.wait();
+  const std::string log = fw.log();
+  std::printf("%s", log.substr(0, log.find('\n') + 1).c_str());
+  std::printf("exp1 from the memory over vcan0, labelled tracker (1 %% lost a frame): %s after %d camera ticks, "
+              "%.3g m, %.3g deg to the goal image; %d prediction datagrams, %d tracks started, %d later labels "
+              "found\n",
+              to_string(r.state), r.ticks, r.err_m, r.err_deg, r.prediction_datagrams, r.tracks_started,
+              r.labels_found);
+  std::remove(memory_file.c_str());
+  std::remove(params_file.c_str());
+  EXPECT_NE(log.find("[vmnav-fw] planned: view of " + std::to_string(view->count) + " keypoints"), std::string::npos)
+      << log;
+  EXPECT_FALSE(r.timed_out) << log;
+  EXPECT_EQ(r.state, NavState::Converged) << log;
+  EXPECT_LT(r.err_m, 1e-3);
+  EXPECT_LT(r.err_deg, 0.1);
+  EXPECT_EQ(r.prediction_datagrams, r.ticks);
+  EXPECT_GT(r.tracks_started, 100);
+  EXPECT_GE(r.labels_found, 50);  // 79 measured: the later images' points, found from the predictions
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
 }
 
 namespace {

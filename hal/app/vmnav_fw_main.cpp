@@ -55,7 +55,12 @@ Input:
                             --features unix:SOCKET, docs/wire-format.md "View datagram"),
                             localizes it in the memory, plans the image path from it to
                             --goal and loads it. Keypoint k of that view is path point k: the
-                            tracker reports it as id k. Nothing is sent on CAN before the plan
+                            tracker reports it as id k. Nothing is sent on CAN before the plan.
+                            A later view datagram (the tracker restarted: its ids restart
+                            with it) stops the robot (a zero tick, guard stopped), plans again
+                            from that view between two runs of the fixed-rate loop, and goes
+                            on (its tick statistics are printed first); no plan: Unloaded,
+                            zero every tick until another view
   --goal NODE               the memory image to reach (required with --memory)
   --view-timeout-ms MS      how long --memory waits for the view datagram (default 10000)
   --params FILE             navigator parameters for --memory: a first line 'vmnav-params 1',
@@ -248,7 +253,9 @@ class FirmwareTask final : public PeriodicTask {
     if (watchdog_ != nullptr) watchdog_->kick();
     report_changes(t);
   }
-  bool keep_running() const override { return nav_.keep_running(); }
+  /// Ends the run for a new plan too: a view datagram the feature source kept (--memory).
+  bool keep_running() const override { return nav_.keep_running() && !(views_ != nullptr && views_->has_pending_view()); }
+  void watch_views(const UnixFeatureSource* views) { views_ = views; }
 
  private:
   void on_data_frame(const TickContext& t, const CanFrame& f, Nanoseconds rx_time) {
@@ -299,6 +306,7 @@ class FirmwareTask final : public PeriodicTask {
   SocketCanPort* socketcan_;
   Watchdog* watchdog_;
   const Options& opt_;
+  const UnixFeatureSource* views_{nullptr};
   bool first_{true};
   NavState state_{};
   FaultReason fault_{};
@@ -411,6 +419,42 @@ class NullCanPort final : public CanPort {
  private:
   CanPortCounters counters_{};
 };
+
+// --memory: g_view (the tracker's view) localized in g_memory, the image path from it to
+// --goal into g_path, loaded. 0, or the exit code with the reason printed: 7 (no plan, or the
+// navigator refused it; the navigator is then left without a path: zero velocity and status
+// Unloaded every tick). `what` names it in the progress line ("planned", "re-planned").
+int plan_and_load(const Options& o, const NavigatorParams& params, const char* what) {
+  memory::PlanParams plan_params;
+  plan_params.path.labeling = memory::PathLabeling::ChainFresh;  // keypoint k of the view = id k
+  plan_params.path.margin_px = params.alpha_px;
+  plan_params.include_current_view = true;
+  const memory::MemoryStatus ps = memory::plan_from_view(g_memory, g_view, static_cast<Count>(o.goal), plan_params,
+                                                        g_plan_workspace, g_path, g_plan);
+  const memory::LocalizationResult& loc = g_plan.localization;
+  if (ps != memory::MemoryStatus::Ok) {
+    (void)g_navigator.load(nullptr, params);  // refused, and no path left: Unloaded
+    (void)std::fprintf(stderr, "vmnav-fw: --memory: no plan from the view of %d keypoints to node %ld: %s "
+                       "(localized at node %d, best candidate %d with %d verified matches)\n",
+                       static_cast<int>(g_view.count), o.goal, memory::to_string(ps), static_cast<int>(loc.node),
+                       static_cast<int>(loc.best_candidate), static_cast<int>(loc.verified_matches));
+    return 7;
+  }
+  const Status st = g_navigator.load(&g_path, params);
+  if (st != Status::Ok) {
+    (void)std::fprintf(stderr, "vmnav-fw: --memory: the navigator refused the planned path: %s\n", to_string(st));
+    return 7;
+  }
+  std::string nodes;
+  for (Count k = 0; k < g_plan.nodes.count; ++k) nodes += (k ? " " : "") + std::to_string(g_plan.nodes.nodes[k]);
+  // Said even with --quiet: what the robot is about to do.
+  (void)std::fprintf(stderr, "[vmnav-fw] %s: view of %d keypoints localized at memory node %d (%d verified "
+                     "matches); path of %d images through nodes %s to %ld\n",
+                     what, static_cast<int>(g_view.count), static_cast<int>(loc.node),
+                     static_cast<int>(loc.verified_matches), static_cast<int>(g_path.image_count), nodes.c_str(),
+                     o.goal);
+  return 0;
+}
 
 }  // namespace
 
@@ -623,32 +667,8 @@ int main(int argc, char** argv) {
       (void)std::fprintf(stderr, "vmnav-fw: --memory: %s (%u ms)\n", to_string(w), static_cast<unsigned>(o.view_timeout_ms));
       return 4;
     }
-    memory::PlanParams plan_params;
-    plan_params.path.labeling = memory::PathLabeling::ChainFresh;  // keypoint k of the view = id k
-    plan_params.path.margin_px = params.alpha_px;
-    plan_params.include_current_view = true;
-    const memory::MemoryStatus ps = memory::plan_from_view(g_memory, g_view, static_cast<Count>(o.goal), plan_params,
-                                                          g_plan_workspace, g_path, g_plan);
-    const memory::LocalizationResult& loc = g_plan.localization;
-    if (ps != memory::MemoryStatus::Ok) {
-      (void)std::fprintf(stderr, "vmnav-fw: --memory: no plan from the view of %d keypoints to node %ld: %s "
-                         "(localized at node %d, best candidate %d with %d verified matches)\n",
-                         static_cast<int>(g_view.count), o.goal, memory::to_string(ps), static_cast<int>(loc.node),
-                         static_cast<int>(loc.best_candidate), static_cast<int>(loc.verified_matches));
-      return 7;
-    }
-    const Status st = g_navigator.load(&g_path, params);
-    if (st != Status::Ok) {
-      (void)std::fprintf(stderr, "vmnav-fw: --memory: the navigator refused the planned path: %s\n", to_string(st));
-      return 7;
-    }
-    std::string nodes;
-    for (Count k = 0; k < g_plan.nodes.count; ++k) nodes += (k ? " " : "") + std::to_string(g_plan.nodes.nodes[k]);
-    // Said even with --quiet: what the robot is about to do.
-    (void)std::fprintf(stderr, "[vmnav-fw] planned: view of %d keypoints localized at memory node %d (%d verified "
-                       "matches); path of %d images through nodes %s to %ld\n",
-                       static_cast<int>(g_view.count), static_cast<int>(loc.node), static_cast<int>(loc.verified_matches),
-                       static_cast<int>(g_path.image_count), nodes.c_str(), o.goal);
+    const int code = plan_and_load(o, params, "planned");
+    if (code != 0) return code;
   }
 
   UnixPredictionSink prediction_sink;
@@ -706,7 +726,33 @@ int main(int argc, char** argv) {
                        static_cast<unsigned long>(o.watchdog_ms));
   }
   StatsObserver observer(period);
-  const ExecutiveStatus es = executive.run(task, {period, o.ticks}, &observer);
+  if (!o.memory.empty()) {
+    unix_source.accept_views(true);
+    task.watch_views(&unix_source);
+  }
+  ExecutiveStatus es = ExecutiveStatus::TaskFinished;
+  std::uint64_t ticks_run = 0;
+  for (;;) {
+    es = executive.run(task, {period, o.ticks == 0 ? 0 : o.ticks - ticks_run}, &observer);
+    ticks_run += executive.statistics().ticks;
+    if (es != ExecutiveStatus::TaskFinished || !unix_source.has_pending_view()) break;
+    // The tracker sent a new first view (it restarted: its ids restart with it). Stop the
+    // robot, plan again from that view between two runs (planning takes far longer than a
+    // tick), and run on. The tick statistics of the run that ended are printed first (each
+    // run starts its own).
+    print_tick_statistics(stderr, executive.statistics(), period);
+    TickContext stop_tick;
+    stop_tick.tick = executive.statistics().ticks;
+    stop_tick.period = period;
+    (void)send_stop(nav_task, clock, stop_tick, 0, clock.now());
+    Nanoseconds view_time = 0;
+    (void)unix_source.take_view(g_view, view_time);
+    if (wd != nullptr) (void)wd->stop();  // no tick while planning: nothing to kick it
+    (void)plan_and_load(o, params, "re-planned");  // on failure: Unloaded, zero every tick
+    if (wd != nullptr) (void)wd->start(static_cast<Nanoseconds>(o.watchdog_ms) * 1000000);
+    nav_task.restart();
+    if (o.ticks > 0 && ticks_run >= o.ticks) break;
+  }
   if (wd != nullptr) wd->stop();
 
   // A last zero tick, so the receiver sees an explicit stop before the bus goes silent; a full

@@ -25,6 +25,18 @@ void NavigationTask::read(const TickContext&) {
   read_result_ = source_.poll(frame_, capture_time_);
 }
 
+void NavigationTask::restart() {
+  output_ = NavOutput{};
+  forced_ = wire::OutputGuard::None;
+  stepped_ = undelivered_ = false;
+  has_input_ = end_of_stream_ = stopping_ = rearm_pending_ = watchdog_reported_ = false;
+  running_ = true;
+  ticks_without_input_ = 0;
+  overrun_streak_ = 0;
+  read_result_ = FeatureResult::NoNewFrame;
+  step_time_ = 0;
+}
+
 void NavigationTask::update(const TickContext& tick) {
   stepped_ = false;
   if (rearm_pending_ && !stopping_) {

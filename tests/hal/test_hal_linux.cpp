@@ -397,8 +397,9 @@ TEST(UnixFeatureSource, NewestFrameWinsMalformedCountedEndOfStream) {
   EXPECT_EQ(source.poll(*frame, t), FeatureResult::EndOfStream);
 }
 
-// vmnav-fw --memory's first input: the feature datagrams before the view belong to no plan.
-TEST(UnixFeatureSource, WaitForViewTakesTheViewAndDropsTheFramesBeforeIt) {
+// vmnav-fw --memory's views: before the first, the feature datagrams belong to no plan; a later
+// one (a restarted tracker) is kept, and what follows it waits for the plan from it.
+TEST(UnixFeatureSource, TheFirstViewIsWaitedForAndALaterOneWaitsForItsPlan) {
   const std::string path = temp_socket_path("view");
   UnixFeatureSource src;
   std::string msg;
@@ -431,6 +432,25 @@ TEST(UnixFeatureSource, WaitForViewTakesTheViewAndDropsTheFramesBeforeIt) {
   EXPECT_EQ(src.poll(*frame, t), FeatureResult::Malformed);
   EXPECT_EQ(src.counters().views_unexpected, 1u);
   EXPECT_EQ(src.counters().malformed, 1u);
+  // With views accepted (a tracker restarts): the frame before the view is handed out, the
+  // view is kept, and what follows waits until the new plan took the view.
+  src.accept_views(true);
+  ASSERT_TRUE(tx.send(sample_frame(6, 3), 5, 50));
+  ASSERT_TRUE(tx.send_view(sample_view(9), 6, 60));
+  ASSERT_TRUE(tx.send(sample_frame(7, 4), 1, 70));  // the restarted tracker's first frame
+  ASSERT_EQ(src.poll(*frame, t), FeatureResult::NewFrame);
+  EXPECT_EQ(frame->count, 6);
+  EXPECT_TRUE(src.has_pending_view());
+  EXPECT_EQ(src.poll(*frame, t), FeatureResult::NoNewFrame);  // held back for the new plan
+  ASSERT_TRUE(src.take_view(*view, t));
+  EXPECT_EQ(view->count, 9);
+  EXPECT_EQ(t, 60);
+  EXPECT_FALSE(src.has_pending_view());
+  EXPECT_FALSE(src.take_view(*view, t));
+  EXPECT_EQ(src.counters().views, 2u);
+  ASSERT_EQ(src.poll(*frame, t), FeatureResult::NewFrame);
+  EXPECT_EQ(frame->count, 7);
+  EXPECT_EQ(t, 70);
   // End of stream before any view.
   UnixFeatureSource src2;
   ASSERT_TRUE(src2.open(path + "2", msg)) << msg;

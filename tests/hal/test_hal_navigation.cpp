@@ -813,6 +813,39 @@ TEST(NavigationTask, StoppingTicksSendZeroWithoutStepping) {
   for (int c = 0; c < 3; ++c) EXPECT_EQ(d.lin.raw[c], 0);
 }
 
+// vmnav-fw --memory's re-plan: a stop, the navigator loaded again, restart(). The command held
+// from before is never sent again; the task waits for a first frame (zero, guard NoInput), and
+// the step times count from it.
+TEST(NavigationTask, RestartAfterAReloadForgetsTheHeldCommandAndTheStop) {
+  Exp1TaskRig rig;
+  ASSERT_TRUE(rig.loaded);
+  rig.source.items.push_back({FeatureResult::NewFrame, rig.f0, 7 * kPeriod});
+  NavigationTask task(*rig.nav, rig.source, rig.sink, NavigationTaskConfig{});
+  run_tick(task, rig.clock, 0);
+  ASSERT_GT(task.last_output().v.norm(), 0);
+  task.begin_stop();
+  run_tick(task, rig.clock, 1);
+  EXPECT_EQ(decode_tick(rig.port.sent, 1).st.guard, static_cast<int>(wire::OutputGuard::Stopped));
+  ASSERT_EQ(rig.nav->load(exp1().path.path.get(), exp1().scenario.nav), Status::Ok);
+  task.restart();
+  EXPECT_TRUE(task.keep_running());
+  // No frame yet: zero with NoInput (before the restart this tick held the old command).
+  rig.source.items.push_back({FeatureResult::NoNewFrame, TrackedFrame{}, 0});
+  rig.source.items.push_back({FeatureResult::NewFrame, rig.f0, 2 * kPeriod});
+  run_tick(task, rig.clock, 2);
+  const Decoded waiting = decode_tick(rig.port.sent, 2);
+  EXPECT_EQ(waiting.st.guard, static_cast<int>(wire::OutputGuard::NoInput));
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(waiting.lin.raw[c], 0);
+  EXPECT_TRUE(task.last_output().v.isZero(0));
+  // The first frame after it steps at 0 (an earlier capture time than before the restart:
+  // the new first frame), and the navigator runs again from its resume rule.
+  run_tick(task, rig.clock, 3);
+  EXPECT_EQ(task.counters().frames, 2u);
+  EXPECT_EQ(task.last_step_time(), 0);
+  EXPECT_EQ(rig.nav->status().state, NavState::Navigating);
+  EXPECT_EQ(decode_tick(rig.port.sent, 3).st.guard, 0);
+}
+
 // The last tick of a run is retried while the transmit queue is full, and reported when it
 // never went out; a permanent refusal (Down) is not retried.
 TEST(NavigationTask, TheStopTickIsRetriedWhileTheQueueIsFullThenReported) {
@@ -1010,8 +1043,9 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
 
 // A robot's boot from the visual memory with the real program: the tracker's first view with
 // descriptors (a view datagram), the plan from it to the goal, then frames whose ids are that
-// view's keypoint indices, and each step's predictions back (--can null: no CAN needed).
-TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndNavigates) {
+// view's keypoint indices, and each step's predictions back (--can null: no CAN needed); then
+// the tracker restarts and sends its view again: the plan is made again from it.
+TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterARestart) {
   const auto& e = exp1();
   const sim::BuiltMemory bm = sim::build_memory(e.scenario);
   TempFile memory_file, params_file, path_file, log;
@@ -1081,6 +1115,16 @@ TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndNavigates) {
       }
     }
   }
+  // The tracker restarts: the same first view again, its ids restarting with it. vmnav-fw
+  // stops, plans again from it between two runs, and steps the frames that follow.
+  ASSERT_TRUE(camera.send_view(*view, 1, 9000000000LL));
+  for (std::uint32_t k = 0; k < 2; ++k) {
+    const Nanoseconds t = 1000000000LL + static_cast<Nanoseconds>(k) * kPeriod;  // its own clock
+    ASSERT_TRUE(camera.send(*f, k + 2, t));
+    ASSERT_TRUE(tracker.receive(*d, 20000)) << "no prediction datagram after the re-plan, frame " << k;
+    EXPECT_EQ(d->capture_time, t);
+    EXPECT_GT(d->count, 0);
+  }
   ASSERT_TRUE(camera.send_end_of_stream(7));
   const auto [code, out] = wait_fw(pid, log);
   std::printf("%s", out.substr(0, out.find('\n') + 1).c_str());
@@ -1090,10 +1134,13 @@ TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndNavigates) {
   EXPECT_NE(out.find("[vmnav-fw] planned: view of " + std::to_string(view->count) + " keypoints localized at memory node"),
             std::string::npos) << out;
   EXPECT_NE(out.find("to " + std::to_string(bm.goal_node) + "\n"), std::string::npos) << out;
-  EXPECT_NE(out.find("1 view datagrams planned from, 1 frames before the view, 0 views while navigating"),
+  EXPECT_NE(out.find("[vmnav-fw] re-planned: view of " + std::to_string(view->count) + " keypoints localized"),
             std::string::npos) << out;
-  EXPECT_NE(out.find("3 frames stepped"), std::string::npos) << out;
-  EXPECT_NE(out.find("predictions: 3 published"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 view datagrams planned from, 1 frames before the view, 0 views while navigating"),
+            std::string::npos) << out;
+  EXPECT_NE(out.find("5 frames stepped"), std::string::npos) << out;
+  EXPECT_NE(out.find("predictions: 5 published"), std::string::npos) << out;
+  EXPECT_NE(out.find("stop tick sent"), std::string::npos) << out;
   EXPECT_EQ(received, 3);
   EXPECT_GT(near, 0);
   EXPECT_EQ(far, 0);

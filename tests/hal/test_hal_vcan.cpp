@@ -181,6 +181,15 @@ const std::string& exp1_path_file() {
   return file;
 }
 
+// exp1's navigator parameters for vmnav-fw --params: the 'param' lines of its image-path file.
+void write_params_file(const std::string& file) {
+  std::ifstream in(exp1_path_file());
+  std::ofstream out(file);
+  out << "vmnav-params 1\n";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("param ", 0) == 0) out << line << "\n";
+}
+
 TrackedFrame exp1_frame_at(const sim::Pose& pose) {
   const auto& e = test::exp1();
   sim::Tracker tracker(e.scenario.scene, e.scenario.camera, 0, 0, 1);
@@ -641,6 +650,7 @@ struct BusSimResult {
   int prediction_datagrams{0};   ///< handover: received, one per answered frame
   int tracks_started{0};         ///< handover: tracks the simulated tracker started from them
   int labels_found{0};           ///< labelled tracker: later labels tied to a scene point
+  int restarts{0};               ///< labelled tracker: restarts done (BusHandover::restart_at_tick)
 };
 
 /// A tracker that knows no ids (sim::Tracker::set_handover): it follows psi_0's points and
@@ -655,6 +665,9 @@ struct BusHandover {
   /// label is first predicted, as a real tracker searching at the prediction would.
   const memory::KeypointList* view{nullptr};
   const sim::Pose* goal_pose{nullptr};  ///< the final error is measured to it (else the last key pose)
+  /// With a view: at this camera tick the tracker restarts (a crash, a reset): it forgets its
+  /// tracks and labels, sends the view it has then, and follows that view's points from there.
+  int restart_at_tick{-1};
 };
 
 /// The labelled tracker's names: plan label <-> scene point id.
@@ -684,9 +697,14 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
   rc.pair_window_ns = 500 * kMs;
   rx.configure(rc);
   auto robot = sim::make_robot(sc);
-  sim::Tracker tracker(sc.scene, sc.camera, sc.sim.noise_px, handover ? handover->loss_rate : sc.sim.loss_rate,
-                       sc.sim.seed);
-  if (handover != nullptr) tracker.set_handover(handover->radius_px);
+  const auto new_tracker = [&](std::uint64_t seed) {
+    auto t = std::make_unique<sim::Tracker>(sc.scene, sc.camera, sc.sim.noise_px,
+                                            handover ? handover->loss_rate : sc.sim.loss_rate, seed);
+    if (handover != nullptr) t->set_handover(handover->radius_px);
+    return t;
+  };
+  std::unique_ptr<sim::Tracker> tracker = new_tracker(sc.sim.seed);
+  auto restart_view = std::make_unique<memory::KeypointList>();
   auto frame = std::make_unique<TrackedFrame>();
   auto predicted = std::make_unique<linux_impl::PredictionDatagram>();
   const auto dt_ns = static_cast<Nanoseconds>(sc.sim.dt * 1e9 + 0.5);
@@ -713,7 +731,20 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
   int fault_run = 0;
   for (int k = 0; k < max_ticks && !res.timed_out; ++k) {
     const sim::Pose pose = robot->camera_pose();
-    tracker.track(pose, *frame);
+    Nanoseconds answer_within = 3000 * kMs;
+    if (labelled && k == handover->restart_at_tick) {
+      // The restart: a new tracker on the view it has now; vmnav-fw plans again from it.
+      sim::render_keypoints(sc.scene, sc.camera, pose, sc.camera.max_incidence_deg, sc.memory.query,
+                            sc.memory.query.seed + 1, *restart_view);
+      labels = Labels{};
+      for (Count q = 0; q < restart_view->count; ++q) labels.tie(q, restart_view->points[q].debug_id);
+      tracker = new_tracker(sc.sim.seed + 1);
+      if (!sender.send_view(*restart_view, static_cast<std::uint32_t>(k + 1), 0))
+        throw std::runtime_error("view datagram not sent");
+      ++res.restarts;
+      answer_within = 30000 * kMs;  // the plan comes before the answer
+    }
+    tracker->track(pose, *frame);
     if (labelled) {  // by label; a point the tracker follows without one is not reported
       Count n = 0;
       for (Count q = 0; q < frame->count; ++q) {
@@ -729,7 +760,7 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
       throw std::runtime_error("feature datagram not sent");
     // Wait for the tick that stepped this frame (status flag), its command accepted.
     bool answered = false;
-    const Nanoseconds give_up = clock.now() + 3000 * kMs;
+    const Nanoseconds give_up = clock.now() + answer_within;
     while (!answered && clock.now() < give_up) {
       CanFrame f;
       Nanoseconds t;
@@ -782,7 +813,7 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
         }
       }
       res.tracks_started +=
-          tracker.acquire(pose, Predictions{predicted->points, predicted->count, predicted->dropped});
+          tracker->acquire(pose, Predictions{predicted->points, predicted->count, predicted->dropped});
     }
     res.ticks = k + 1;
     res.state = static_cast<NavState>(rx.last_status().state);
@@ -880,66 +911,109 @@ TEST(VmnavFw, ClosedLoopExp1WithATrackerThatKnowsNoIdsConverges) {
       << log;
 }
 
+namespace {
+
+/// One run of exp1 from the visual memory over vcan0 (vmnav-fw --memory and the labelled,
+/// handover tracker losing 1 % of its points a frame), and what vmnav-fw printed.
+struct MemoryLoop {
+  BusSimResult r;
+  int status{-1};
+  std::string log;
+  Count view_count{0};
+};
+
+MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
+  MemoryLoop out;
+  const auto& sc = test::exp1().scenario;
+  const sim::BuiltMemory bm = sim::build_memory(sc);
+  const std::string memory_file = temp_path(tag) + ".vmm";
+  const std::string params_file = temp_path(tag) + ".params";
+  sim::save_memory_file(*bm.memory, memory_file);
+  write_params_file(params_file);
+  auto view = std::make_unique<memory::KeypointList>();
+  sim::render_keypoints(sc.scene, sc.camera, sc.initial_pose, sc.camera.max_incidence_deg, sc.memory.query,
+                        sc.memory.query.seed, *view);
+  out.view_count = view->count;
+  const std::string sock = temp_path(tag) + ".sock";
+  const std::string tracker_sock = temp_path(tag + "-tracker") + ".sock";
+  unlink(sock.c_str());
+  linux_impl::UnixPredictionReceiver predictions;
+  std::string msg;
+  if (!predictions.open(tracker_sock, msg)) throw std::runtime_error(msg);
+  FwProcess fw({"--can", kIface, "--memory", memory_file, "--goal", std::to_string(bm.goal_node), "--params",
+                params_file, "--features", "unix:" + sock, "--predictions", "unix:" + tracker_sock, "--rate", "200",
+                "--input-timeout-ticks", "1000", "--send-budget-us", "2000000", "--overrun-streak", "0",
+                "--view-timeout-ms", "30000", "--quiet"},
+               temp_path(tag) + ".log");
+  if (!wait_for_file(sock, 5000)) throw std::runtime_error("vmnav-fw did not bind " + sock + ": " + fw.log());
+  BusHandover handover;
+  handover.predictions = &predictions;
+  handover.loss_rate = 0.01;
+  handover.view = view.get();
+  handover.goal_pose = &bm.poses[static_cast<std::size_t>(bm.goal_node)];
+  handover.restart_at_tick = restart_at_tick;
+  out.r = run_bus_sim(sock, sc.sim.max_iterations, &handover);
+  for (int k = 0; k < 100 && fw.running(); ++k) usleep(20000);
+  out.status = fw.wait();
+  out.log = fw.log();
+  std::remove(memory_file.c_str());
+  std::remove(params_file.c_str());
+  return out;
+}
+
+// The line of `log` that starts with `prefix` (empty if none).
+std::string line_of(const std::string& log, const std::string& prefix) {
+  const auto at = log.find(prefix);
+  return at == std::string::npos ? std::string() : log.substr(at, log.find('\n', at) + 1 - at);
+}
+
+}  // namespace
+
 // The paper's whole robot side over the bus: vmnav-fw boots from the visual memory (--memory),
 // localizing the tracker's first view and planning to the goal, then navigates with a tracker
 // that knows neither the scene's ids nor any but its first view's keypoints: it names points by
 // the plan's labels and starts new tracks where the prediction datagrams say.
 TEST(VmnavFw, ClosedLoopExp1FromTheMemoryWithALabelledTrackerConverges) {
   REQUIRE_VCAN();
-  const auto& sc = test::exp1().scenario;
-  const sim::BuiltMemory bm = sim::build_memory(sc);
-  const std::string memory_file = temp_path("memory") + ".vmm";
-  const std::string params_file = temp_path("memory") + ".params";
-  sim::save_memory_file(*bm.memory, memory_file);
-  {  // exp1's navigator parameters: the 'param' lines of its image-path file
-    std::ifstream in(exp1_path_file());
-    std::ofstream out(params_file);
-    out << "vmnav-params 1\n";
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("param ", 0) == 0) out << line << "\n";
-  }
-  auto view = std::make_unique<memory::KeypointList>();
-  sim::render_keypoints(sc.scene, sc.camera, sc.initial_pose, sc.camera.max_incidence_deg, sc.memory.query,
-                        sc.memory.query.seed, *view);
-  const std::string sock = temp_path("boot") + ".sock";
-  const std::string tracker_sock = temp_path("boot-tracker") + ".sock";
-  unlink(sock.c_str());
-  linux_impl::UnixPredictionReceiver predictions;
-  std::string msg;
-  ASSERT_TRUE(predictions.open(tracker_sock, msg)) << msg;
-  FwProcess fw({"--can", kIface, "--memory", memory_file, "--goal", std::to_string(bm.goal_node), "--params",
-                params_file, "--features", "unix:" + sock, "--predictions", "unix:" + tracker_sock, "--rate", "200",
-                "--input-timeout-ticks", "1000", "--send-budget-us", "2000000", "--overrun-streak", "0",
-                "--view-timeout-ms", "30000", "--quiet"},
-               temp_path("boot") + ".log");
-  ASSERT_TRUE(wait_for_file(sock, 5000)) << fw.log();
-  BusHandover handover;
-  handover.predictions = &predictions;
-  handover.loss_rate = 0.01;
-  handover.view = view.get();
-  handover.goal_pose = &bm.poses[static_cast<std::size_t>(bm.goal_node)];
-  const BusSimResult r = run_bus_sim(sock, sc.sim.max_iterations, &handover);
-  for (int k = 0; k < 100 && fw.running(); ++k) usleep(20000);
-  const int status = fw.wait();
-  const std::string log = fw.log();
-  std::printf("%s", log.substr(0, log.find('\n') + 1).c_str());
+  const MemoryLoop m = run_memory_loop("memory", -1);
+  const BusSimResult& r = m.r;
+  std::printf("%s", line_of(m.log, "[vmnav-fw] planned").c_str());
   std::printf("exp1 from the memory over vcan0, labelled tracker (1 %% lost a frame): %s after %d camera ticks, "
               "%.3g m, %.3g deg to the goal image; %d prediction datagrams, %d tracks started, %d later labels "
               "found\n",
               to_string(r.state), r.ticks, r.err_m, r.err_deg, r.prediction_datagrams, r.tracks_started,
               r.labels_found);
-  std::remove(memory_file.c_str());
-  std::remove(params_file.c_str());
-  EXPECT_NE(log.find("[vmnav-fw] planned: view of " + std::to_string(view->count) + " keypoints"), std::string::npos)
-      << log;
-  EXPECT_FALSE(r.timed_out) << log;
-  EXPECT_EQ(r.state, NavState::Converged) << log;
+  EXPECT_NE(m.log.find("[vmnav-fw] planned: view of " + std::to_string(m.view_count) + " keypoints"),
+            std::string::npos) << m.log;
+  EXPECT_FALSE(r.timed_out) << m.log;
+  EXPECT_EQ(r.state, NavState::Converged) << m.log;
   EXPECT_LT(r.err_m, 1e-3);
   EXPECT_LT(r.err_deg, 0.1);
   EXPECT_EQ(r.prediction_datagrams, r.ticks);
   EXPECT_GT(r.tracks_started, 100);
   EXPECT_GE(r.labels_found, 50);  // 79 measured: the later images' points, found from the predictions
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << log;
+  EXPECT_TRUE(WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) << m.log;
+}
+
+// The same, and the tracker restarts at camera tick 400 (halfway): it sends the view it has
+// then, vmnav-fw stops, localizes that view and plans again from there, and the run goes on
+// with the restarted tracker's labels.
+TEST(VmnavFw, ClosedLoopExp1FromTheMemorySurvivesATrackerRestart) {
+  REQUIRE_VCAN();
+  const MemoryLoop m = run_memory_loop("restart", 400);
+  const BusSimResult& r = m.r;
+  const std::string replanned = line_of(m.log, "[vmnav-fw] re-planned");
+  std::printf("%s", replanned.c_str());
+  std::printf("exp1 from the memory over vcan0, tracker restarted at tick 400: %s after %d camera ticks, %.3g m, "
+              "%.3g deg to the goal image; %d tracks started, %d later labels found\n",
+              to_string(r.state), r.ticks, r.err_m, r.err_deg, r.tracks_started, r.labels_found);
+  EXPECT_EQ(r.restarts, 1);
+  EXPECT_FALSE(replanned.empty()) << m.log;
+  EXPECT_FALSE(r.timed_out) << m.log;
+  EXPECT_EQ(r.state, NavState::Converged) << m.log;
+  EXPECT_LT(r.err_m, 1e-3);
+  EXPECT_LT(r.err_deg, 0.1);
+  EXPECT_TRUE(WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) << m.log;
 }
 
 namespace {

@@ -167,7 +167,8 @@ bool UnixFeatureSource::open(const std::string& path, std::string& message) {
 FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_time) {
   if (fd_ < 0) return FeatureResult::Error;
   if (ended_) return FeatureResult::EndOfStream;
-  static thread_local std::uint8_t buffer[kFeatureMaxBytes + 1];
+  if (has_pending_view_) return FeatureResult::NoNewFrame;  // the rest waits for the new plan
+  static thread_local std::uint8_t buffer[(kViewMaxBytes > kFeatureMaxBytes ? kViewMaxBytes : kFeatureMaxBytes) + 1];
   FeatureResult result = FeatureResult::NoNewFrame;
   for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
     const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
@@ -203,8 +204,17 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
       if (result == FeatureResult::NewFrame) break;  // hand out the last frame first
       return FeatureResult::EndOfStream;
     } else if (n >= 4 && get_u32(buffer) == kViewMagic) {
-      ++counters_.views_unexpected;  // a tracker that restarted: planning again is not supported
-      if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
+      std::uint32_t vseq = 0;
+      if (!accept_views_) {
+        ++counters_.views_unexpected;
+        if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
+      } else if (decode_view_datagram(buffer, static_cast<std::size_t>(n), pending_view_, vseq, pending_view_time_)) {
+        has_pending_view_ = true;
+        break;  // the datagrams after it belong to the plan from it
+      } else {
+        ++counters_.malformed;
+        if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
+      }
     } else {
       ++counters_.malformed;
       if (result != FeatureResult::NewFrame) result = FeatureResult::Malformed;
@@ -212,6 +222,15 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
   }
   if (result == FeatureResult::NewFrame) ++counters_.frames;
   return result;
+}
+
+bool UnixFeatureSource::take_view(memory::KeypointList& view, Nanoseconds& capture_time) {
+  if (!has_pending_view_) return false;
+  view = pending_view_;
+  capture_time = pending_view_time_;
+  has_pending_view_ = false;
+  ++counters_.views;
+  return true;
 }
 
 const char* to_string(ViewWaitResult r) {

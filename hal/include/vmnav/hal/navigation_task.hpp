@@ -75,6 +75,12 @@ class NavigationTask final : public PeriodicTask {
 
   /// Makes every following tick send zero with guard Stopped (the last ticks of a run).
   void begin_stop() { stopping_ = true; }
+  /// Between two runs, after the caller loaded the navigator again (another path, e.g. a plan
+  /// from a restarted tracker's view): forgets the held output, the input history (the next
+  /// frame is a first frame: the step times count from it), a stop, a pending rearm and an end
+  /// of stream. Until the first frame every tick sends zero with guard NoInput, as after
+  /// construction. The counters go on.
+  void restart();
   /// The operator's re-arm (wire::OperatorCommand::Rearm): Navigator::rearm() at the start of
   /// the next update(), before its step; counted in rearms / rearms_refused. Requests before
   /// that update are one request. Not while stopping.

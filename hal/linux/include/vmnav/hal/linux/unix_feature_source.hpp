@@ -28,9 +28,9 @@ struct FeatureSourceCounters {
   /// such a frame counts no gap). Counted only.
   std::uint64_t sequence_gaps{0};
   std::uint64_t sequence_not_ahead{0};
-  std::uint64_t views{0};               ///< view datagrams taken by wait_for_view()
+  std::uint64_t views{0};               ///< view datagrams taken (wait_for_view(), take_view())
   std::uint64_t frames_before_view{0};  ///< feature datagrams wait_for_view() dropped (no plan yet)
-  std::uint64_t views_unexpected{0};    ///< view datagrams poll() dropped (re-planning unsupported)
+  std::uint64_t views_unexpected{0};    ///< view datagrams poll() dropped (accept_views off)
 };
 
 /// What UnixFeatureSource::wait_for_view() found.
@@ -53,6 +53,15 @@ class UnixFeatureSource final : public FeatureSource {
   /// Feature datagrams that come first are dropped and counted (frames_before_view: they
   /// belong to no plan yet), malformed ones counted; end of stream is remembered, as poll()'s.
   ViewWaitResult wait_for_view(memory::KeypointList& view, Nanoseconds& capture_time, int timeout_ms);
+  /// On (vmnav-fw --memory): a view datagram poll() meets is kept for a new plan (the tracker
+  /// restarted: its ids restart with that view). poll() hands out the frame received before
+  /// it, if any, and reads nothing more until take_view(): what follows belongs to the new
+  /// plan. Off (default): such a datagram is dropped and counted (views_unexpected).
+  void accept_views(bool on) { accept_views_ = on; }
+  /// A view kept by poll() waits for take_view().
+  bool has_pending_view() const { return has_pending_view_; }
+  /// Moves the kept view out (false, nothing written, when there is none).
+  bool take_view(memory::KeypointList& view, Nanoseconds& capture_time);
   const FeatureSourceCounters& counters() const { return counters_; }
   std::uint32_t last_sequence() const { return last_sequence_; }
 
@@ -64,6 +73,10 @@ class UnixFeatureSource final : public FeatureSource {
   bool has_sequence_{false};
   bool sequence_continuous_{false};  ///< the last frame was ahead of the one before
   bool ended_{false};
+  bool accept_views_{false};
+  bool has_pending_view_{false};
+  memory::KeypointList pending_view_{};
+  Nanoseconds pending_view_time_{0};
 };
 
 /// The other end: sends datagrams to a bound UnixFeatureSource.

@@ -583,13 +583,6 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
-    // The navigator may command up to v_max / w_max; the wire guard sends zero for any
-    // component beyond the bus limits: a robot that stops at speed, so say it before it runs.
-    if (params.v_max > o.wire.max_linear || params.w_max > o.wire.max_angular)
-      (void)std::fprintf(stderr, "[vmnav-fw] warning: the path's v_max %g m/s, w_max %g rad/s exceed --max-linear %g / "
-                         "--max-angular %g: a larger command is sent as zero (guard out-of-range)\n",
-                         static_cast<double>(params.v_max), static_cast<double>(params.w_max),
-                         static_cast<double>(o.wire.max_linear), static_cast<double>(o.wire.max_angular));
   }
 
   if (!o.memory.empty()) {
@@ -609,6 +602,14 @@ int main(int argc, char** argv) {
     }
     if (!o.quiet) (void)std::fprintf(stderr, "[vmnav-fw] %s\n", msg.c_str());
   }
+  // The navigator may command up to v_max / w_max; the wire guard sends zero for any
+  // component beyond the bus limits: a robot that stops at speed, so say it before it runs.
+  if ((!o.path.empty() || !o.memory.empty()) && (params.v_max > o.wire.max_linear || params.w_max > o.wire.max_angular))
+    (void)std::fprintf(stderr, "[vmnav-fw] warning: the %s v_max %g m/s, w_max %g rad/s exceed --max-linear %g / "
+                       "--max-angular %g: a larger command is sent as zero (guard out-of-range)\n",
+                       o.path.empty() ? "navigator's" : "path's", static_cast<double>(params.v_max),
+                       static_cast<double>(params.w_max), static_cast<double>(o.wire.max_linear),
+                       static_cast<double>(o.wire.max_angular));
 
   MonotonicClock clock;
   SocketCanPort socketcan(clock);

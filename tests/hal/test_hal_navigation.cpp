@@ -1147,8 +1147,9 @@ TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterAResta
   EXPECT_LT(rejected, near);  // the outlier rejection's exceptions, not the rule
 }
 
-// --memory's failures before any tick: no view in time (exit 4), a view the memory does not
-// know (exit 7); both say why.
+// --memory's failures before any tick, each saying why: no view in time (exit 4), a goal the
+// memory does not have (exit 2), a view it does not know (exit 7); and its warning of bus
+// limits below the navigator's v_max.
 TEST(VmnavFwCli, FromTheMemoryNoViewOrAnUnknownViewStopsBeforeTheFirstTick) {
   const auto& e = exp1();
   const sim::BuiltMemory bm = sim::build_memory(e.scenario);
@@ -1172,6 +1173,13 @@ TEST(VmnavFwCli, FromTheMemoryNoViewOrAnUnknownViewStopsBeforeTheFirstTick) {
   };
   const auto none = run(nullptr);
   EXPECT_EQ(none.first, 4) << none.second;
+  // A goal the memory does not have (in range of the option, beyond the file's images): exit 2.
+  const std::string beyond = std::to_string(bm.memory->image_count);
+  const auto no_goal = wait_fw(spawn_fw(log, {"--can", "null", "--memory", memory_file.path, "--goal", beyond,
+                                              "--features", "unix:" + features}), log);
+  EXPECT_EQ(no_goal.first, 2) << no_goal.second;
+  EXPECT_NE(no_goal.second.find("--goal " + beyond + ": " + memory_file.path + " has images 0.."), std::string::npos)
+      << no_goal.second;
   EXPECT_NE(none.second.find("--memory: no view datagram in time (300 ms)"), std::string::npos) << none.second;
   // Keypoints whose descriptors match nothing the memory has seen.
   auto stranger = std::make_unique<memory::KeypointList>();
@@ -1182,6 +1190,11 @@ TEST(VmnavFwCli, FromTheMemoryNoViewOrAnUnknownViewStopsBeforeTheFirstTick) {
     for (Count w = 0; w < memory::kDescriptorWords; ++w)
       stranger->points[k].descriptor.words[w] = 0x2545F491u * static_cast<std::uint32_t>(k * 8 + w + 7);
   }
+  // The bus limits below the navigator's v_max are said before the run, as with --path.
+  const auto slow_bus = wait_fw(spawn_fw(log, {"--can", "null", "--memory", memory_file.path, "--goal",
+                                               std::to_string(bm.goal_node), "--features", "unix:" + features,
+                                               "--view-timeout-ms", "50", "--max-linear", "0.01"}), log);
+  EXPECT_NE(slow_bus.second.find("warning: the navigator's v_max"), std::string::npos) << slow_bus.second;
   const auto unknown = run(stranger.get());
   EXPECT_EQ(unknown.first, 7) << unknown.second;
   EXPECT_NE(unknown.second.find("vmnav-fw: --memory: no plan from the view of 60 keypoints"), std::string::npos)

@@ -33,6 +33,7 @@ void NavigationTask::restart() {
   running_ = true;
   ticks_without_input_ = 0;
   overrun_streak_ = 0;
+  overruns_seen_ = 0;  // the next run's executive counts its overruns from 0
   read_result_ = FeatureResult::NoNewFrame;
   step_time_ = 0;
 }

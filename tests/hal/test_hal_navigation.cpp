@@ -14,6 +14,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <new>
 #include <sstream>
 #include <type_traits>
@@ -663,7 +664,7 @@ TEST(ImagePathFile, AParameterOutOfTheNavigatorsRangeIsNamedAtItsLine) {
   EXPECT_EQ(msg.find(":0:"), std::string::npos) << "the line of the param: " << msg;
 }
 
-// vmnav-fw --params: the image-path file's 'param' lines alone, with its checks.
+// vmnav-fw --params: the image-path file's 'param' lines alone, with its checks; and its writer.
 TEST(NavigatorParamsFile, ReadsEveryParamOfTheImagePathFileAndNamesErrorsAtTheirLine) {
   const auto& e = exp1();
   const TempFile path_file, tmp;
@@ -712,6 +713,19 @@ TEST(NavigatorParamsFile, ReadsEveryParamOfTheImagePathFileAndNamesErrorsAtTheir
   }
   EXPECT_FALSE(linux_impl::load_navigator_params_file("/nonexistent/params", p, msg));
   EXPECT_NE(msg.find("cannot open"), std::string::npos) << msg;
+  // The writer: what it writes reads back to the same parameters; what the reader could not
+  // read back is refused before the file is touched.
+  ASSERT_TRUE(linux_impl::save_navigator_params_file(tmp.path, written, msg)) << msg;
+  EXPECT_EQ(read_text(tmp.path).rfind("vmnav-params 1\n", 0), 0u);
+  NavigatorParams q;
+  ASSERT_TRUE(linux_impl::load_navigator_params_file(tmp.path, q, msg)) << msg;
+  EXPECT_EQ(as_text(q), as_text(written));
+  NavigatorParams nan_lambda = written;
+  nan_lambda.lambda = std::numeric_limits<Real>::quiet_NaN();
+  EXPECT_FALSE(linux_impl::save_navigator_params_file(tmp.path, nan_lambda, msg));
+  EXPECT_NE(msg.find("not written: param lambda"), std::string::npos) << msg;
+  EXPECT_FALSE(linux_impl::save_navigator_params_file("/nonexistent/dir/params", written, msg));
+  EXPECT_NE(msg.find("cannot write"), std::string::npos) << msg;
 }
 
 // Experiment 1 closed through the wire: navigator -> CanVelocitySink (quantized frames) ->
@@ -1048,18 +1062,12 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
 TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterARestart) {
   const auto& e = exp1();
   const sim::BuiltMemory bm = sim::build_memory(e.scenario);
-  TempFile memory_file, params_file, path_file, log;
-  ASSERT_TRUE(memory_file.ok() && params_file.ok() && path_file.ok() && log.ok());
+  TempFile memory_file, params_file, log;
+  ASSERT_TRUE(memory_file.ok() && params_file.ok() && log.ok());
   sim::save_memory_file(*bm.memory, memory_file.path);
-  {  // exp1's navigator parameters: the 'param' lines of its image-path file
+  {
     std::string msg;
-    ASSERT_TRUE(linux_impl::save_image_path_file(path_file.path, *e.path.path, e.scenario.nav.alpha_px,
-                                                 e.scenario.nav, msg)) << msg;
-    std::ifstream in(path_file.path);
-    std::ofstream out(params_file.path);
-    out << "vmnav-params 1\n";
-    for (std::string line; std::getline(in, line);)
-      if (line.rfind("param ", 0) == 0) out << line << "\n";
+    ASSERT_TRUE(linux_impl::save_navigator_params_file(params_file.path, e.scenario.nav, msg)) << msg;
   }
   auto view = std::make_unique<memory::KeypointList>();
   sim::render_keypoints(e.scenario.scene, e.scenario.camera, e.scenario.initial_pose,

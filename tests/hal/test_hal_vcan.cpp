@@ -181,15 +181,6 @@ const std::string& exp1_path_file() {
   return file;
 }
 
-// exp1's navigator parameters for vmnav-fw --params: the 'param' lines of its image-path file.
-void write_params_file(const std::string& file) {
-  std::ifstream in(exp1_path_file());
-  std::ofstream out(file);
-  out << "vmnav-params 1\n";
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("param ", 0) == 0) out << line << "\n";
-}
-
 TrackedFrame exp1_frame_at(const sim::Pose& pose) {
   const auto& e = test::exp1();
   sim::Tracker tracker(e.scenario.scene, e.scenario.camera, 0, 0, 1);
@@ -929,7 +920,8 @@ MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
   const std::string memory_file = temp_path(tag) + ".vmm";
   const std::string params_file = temp_path(tag) + ".params";
   sim::save_memory_file(*bm.memory, memory_file);
-  write_params_file(params_file);
+  std::string msg;
+  if (!save_navigator_params_file(params_file, sc.nav, msg)) throw std::runtime_error(msg);
   auto view = std::make_unique<memory::KeypointList>();
   sim::render_keypoints(sc.scene, sc.camera, sc.initial_pose, sc.camera.max_incidence_deg, sc.memory.query,
                         sc.memory.query.seed, *view);
@@ -938,7 +930,6 @@ MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
   const std::string tracker_sock = temp_path(tag + "-tracker") + ".sock";
   unlink(sock.c_str());
   linux_impl::UnixPredictionReceiver predictions;
-  std::string msg;
   if (!predictions.open(tracker_sock, msg)) throw std::runtime_error(msg);
   FwProcess fw({"--can", kIface, "--memory", memory_file, "--goal", std::to_string(bm.goal_node), "--params",
                 params_file, "--features", "unix:" + sock, "--predictions", "unix:" + tracker_sock, "--rate", "200",

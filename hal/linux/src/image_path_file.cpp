@@ -351,9 +351,10 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
   return true;
 }
 
-bool save_image_path_file(const std::string& file, const ImagePath& path, Real margin_px,
-                          const NavigatorParams& p, std::string& message) {
-  // Refused before the file is touched: what the reader would not read back as written.
+namespace {
+
+// What the reader would not read back as written: false with `message`, before any file is touched.
+bool params_writable(const std::string& file, const NavigatorParams& p, std::string& message) {
   if (dof_name(p.dof) == nullptr || final_servo_name(p.final_servo) == nullptr) {
     message = file + ": not written: dof or final_servo is not a value of its enum";
     return false;
@@ -367,17 +368,11 @@ bool save_image_path_file(const std::string& file, const ImagePath& path, Real m
       return false;
     }
   }
-  // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; f is closed below on every path
-  std::FILE* f = std::fopen(file.c_str(), "w");
-  if (f == nullptr) {
-    message = file + ": cannot write (" + std::strerror(errno) + ")";
-    return false;
-  }
-  (void)std::fprintf(f, "vmnav-image-path 1\n");
-  (void)std::fprintf(f, "intrinsics %.17g %.17g %.17g %.17g\n", double(path.K.fx), double(path.K.fy),
-                     double(path.K.cx), double(path.K.cy));
-  (void)std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
-  (void)std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
+  return true;
+}
+
+// Every parameter as a 'param NAME VALUE' line (%.17g reals).
+void write_param_lines(std::FILE* f, const NavigatorParams& p) {
   for (const ParamField& pf : kParamFields) {
     switch (pf.id.kind) {
       case Kind::Real: (void)std::fprintf(f, "param %s %.17g\n", pf.id.name, double(p.*(pf.real_field))); break;
@@ -387,6 +382,37 @@ bool save_image_path_file(const std::string& file, const ImagePath& path, Real m
       case Kind::FinalServo: (void)std::fprintf(f, "param %s %s\n", pf.id.name, final_servo_name(p.final_servo)); break;
     }
   }
+}
+
+// Opens `file` for writing, or false with `message`.
+std::FILE* open_for_writing(const std::string& file, std::string& message) {
+  // NOLINTNEXTLINE(cppcoreguidelines-owning-memory): no GSL owner<> here; closed by close_written
+  std::FILE* f = std::fopen(file.c_str(), "w");
+  if (f == nullptr) message = file + ": cannot write (" + std::strerror(errno) + ")";
+  return f;
+}
+
+// Closes a file written with unchecked (void) writes: stdio keeps a sticky error flag.
+bool close_written(std::FILE* f, const std::string& file, std::string& message) {
+  const bool write_error = std::ferror(f) != 0;
+  const bool ok = std::fclose(f) == 0 && !write_error;  // NOLINT(cppcoreguidelines-owning-memory): open_for_writing's
+  if (!ok) message = file + ": write failed";
+  return ok;
+}
+
+}  // namespace
+
+bool save_image_path_file(const std::string& file, const ImagePath& path, Real margin_px,
+                          const NavigatorParams& p, std::string& message) {
+  if (!params_writable(file, p, message)) return false;
+  std::FILE* f = open_for_writing(file, message);
+  if (f == nullptr) return false;
+  (void)std::fprintf(f, "vmnav-image-path 1\n");
+  (void)std::fprintf(f, "intrinsics %.17g %.17g %.17g %.17g\n", double(path.K.fx), double(path.K.fy),
+                     double(path.K.cx), double(path.K.cy));
+  (void)std::fprintf(f, "image_size %.17g %.17g\n", double(path.width), double(path.height));
+  (void)std::fprintf(f, "set_margin_px %.17g\n", double(margin_px));
+  write_param_lines(f, p);
   (void)std::fprintf(f, "images %d\n", int(path.image_count));
   for (Count i = 0; i < path.image_count && i < kMaxPathImages; ++i) {
     const PathImage& img = path.images[i];
@@ -395,11 +421,16 @@ bool save_image_path_file(const std::string& file, const ImagePath& path, Real m
       (void)std::fprintf(f, "point %d %.17g %.17g\n", int(img.points[k].id), double(img.points[k].u),
                          double(img.points[k].v));
   }
-  // The (void) writes above are checked here: stdio keeps a sticky error flag on the stream.
-  const bool write_error = std::ferror(f) != 0;
-  const bool ok = std::fclose(f) == 0 && !write_error;  // NOLINT(cppcoreguidelines-owning-memory): the fopen above
-  if (!ok) message = file + ": write failed";
-  return ok;
+  return close_written(f, file, message);
+}
+
+bool save_navigator_params_file(const std::string& file, const NavigatorParams& p, std::string& message) {
+  if (!params_writable(file, p, message)) return false;
+  std::FILE* f = open_for_writing(file, message);
+  if (f == nullptr) return false;
+  (void)std::fprintf(f, "vmnav-params 1\n");
+  write_param_lines(f, p);
+  return close_written(f, file, message);
 }
 
 }  // namespace vmnav::hal::linux_impl

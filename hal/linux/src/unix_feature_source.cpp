@@ -14,6 +14,9 @@ namespace vmnav::hal::linux_impl {
 namespace {
 
 constexpr int kMaxDatagramsPerPoll = 64;
+// Room for the largest datagram the feature socket takes (a frame or a view), and one byte
+// more: a longer datagram is truncated to a size no decoder accepts.
+constexpr std::size_t kReceiveBytes = (kViewMaxBytes > kFeatureMaxBytes ? kViewMaxBytes : kFeatureMaxBytes) + 1;
 
 void put_u32(std::uint8_t* p, std::uint32_t v) {
   for (int k = 0; k < 4; ++k) p[k] = static_cast<std::uint8_t>(v >> (8 * k));
@@ -168,7 +171,7 @@ FeatureResult UnixFeatureSource::poll(TrackedFrame& frame, Nanoseconds& capture_
   if (fd_ < 0) return FeatureResult::Error;
   if (ended_) return FeatureResult::EndOfStream;
   if (has_pending_view_) return FeatureResult::NoNewFrame;  // the rest waits for the new plan
-  static thread_local std::uint8_t buffer[(kViewMaxBytes > kFeatureMaxBytes ? kViewMaxBytes : kFeatureMaxBytes) + 1];
+  static thread_local std::uint8_t buffer[kReceiveBytes];
   FeatureResult result = FeatureResult::NoNewFrame;
   for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
     const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
@@ -247,7 +250,7 @@ ViewWaitResult UnixFeatureSource::wait_for_view(memory::KeypointList& view, Nano
                                                 int timeout_ms) {
   if (fd_ < 0) return ViewWaitResult::Error;
   if (ended_) return ViewWaitResult::EndOfStream;
-  static thread_local std::uint8_t buffer[(kViewMaxBytes > kFeatureMaxBytes ? kViewMaxBytes : kFeatureMaxBytes) + 1];
+  static thread_local std::uint8_t buffer[kReceiveBytes];
   timespec start{};
   clock_gettime(CLOCK_MONOTONIC, &start);
   for (;;) {

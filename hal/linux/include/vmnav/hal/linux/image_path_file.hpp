@@ -43,6 +43,10 @@ bool load_image_path_file(const std::string& file, ImagePath& path, NavigatorPar
 /// unknown param, a bad value, a param given twice, or values Navigator::load would refuse.
 bool load_navigator_params_file(const std::string& file, NavigatorParams& params, std::string& message);
 
+/// Writes a file load_navigator_params_file reads back exactly (every parameter, %.17g), with
+/// the refusals of save_image_path_file.
+bool save_navigator_params_file(const std::string& file, const NavigatorParams& params, std::string& message);
+
 /// Writes a file load_image_path_file reads back exactly (%.17g numbers), every parameter
 /// included. Returns false with `message`, writing nothing, when a parameter cannot be read
 /// back as it is (an enum outside its values, a real not finite, a count outside

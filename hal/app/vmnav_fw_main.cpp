@@ -63,6 +63,11 @@ Input:
                             zero every tick until another view
   --goal NODE               the memory image to reach (required with --memory)
   --view-timeout-ms MS      how long --memory waits for the view datagram (default 10000)
+  --view-request-every N    with --memory and --predictions: while the navigator cannot go on
+                            from tracking (interest set lost, or no path after a re-plan that
+                            failed), ask the tracker for a view to plan from: a view request
+                            datagram on the predictions socket (docs/wire-format.md), with the
+                            first such step and then every N steps (default 25; 0: never)
   --params FILE             navigator parameters for --memory: a first line 'vmnav-params 1',
                             then 'param NAME VALUE' lines as in an image-path file (default:
                             the NavigatorParams defaults)
@@ -197,6 +202,8 @@ struct Options {
   std::string can, path, features{"none"}, predictions{"none"}, memory, params;
   long goal{-1};
   std::uint32_t view_timeout_ms{10000};
+  std::uint32_t view_request_every{25};
+  bool view_request_given{false};
   double rate_hz{25};
   std::uint64_t ticks{0};
   std::uint32_t input_timeout_ticks{10};
@@ -291,6 +298,12 @@ class FirmwareTask final : public PeriodicTask {
                                                     static_cast<unsigned long long>(t.tick), to_string(sink));
     if (first_ || guard != guard_) (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: output guard %s\n",
                                                       static_cast<unsigned long long>(t.tick), wire::to_string(guard));
+    const NavigationTaskCounters& c = nav_.counters();
+    if (c.view_requests + c.view_request_failures != view_requests_)
+      (void)std::fprintf(stderr, "[vmnav-fw] tick %llu: view requested from the tracker (navigator %s, fault: %s): %s\n",
+                         static_cast<unsigned long long>(t.tick), to_string(s.state), to_string(s.fault),
+                         to_string(nav_.last_view_request_result()));
+    view_requests_ = c.view_requests + c.view_request_failures;
     first_ = false;
     state_ = s.state;
     fault_ = s.fault;
@@ -314,6 +327,7 @@ class FirmwareTask final : public PeriodicTask {
   CanBusState bus_{};
   SinkResult sink_{};
   wire::OutputGuard guard_{};
+  std::uint64_t view_requests_{0};
 };
 
 class StatsObserver final : public TickObserver {
@@ -494,6 +508,9 @@ int main(int argc, char** argv) {
     } else if (a == "--view-timeout-ms") {
       if (!parse_u32(v, o.view_timeout_ms) || o.view_timeout_ms == 0 || o.view_timeout_ms > 2147483647u)
         return bad_value(a, v, "decimal milliseconds 1..2147483647");
+    } else if (a == "--view-request-every") {
+      if (!parse_u32(v, o.view_request_every)) return bad_value(a, v, "a decimal count of steps 0..4294967295");
+      o.view_request_given = true;
     } else if (a == "--features") {
       o.features = v;
     } else if (a == "--predictions") {
@@ -559,6 +576,8 @@ int main(int argc, char** argv) {
   if (!o.memory.empty() && o.goal < 0) return usage_error("--memory needs --goal NODE");
   if (o.memory.empty() && (o.goal >= 0 || !o.params.empty()))
     return usage_error(o.goal >= 0 ? "--goal without --memory" : "--params without --memory (an image-path file has its own)");
+  if (o.memory.empty() && o.view_request_given)
+    return usage_error("--view-request-every without --memory (a requested view is planned from the memory)");
   // A watchdog at or under one period fires on every healthy tick: the process would die on
   // the first one.
   if (o.watchdog_ms > 0 && static_cast<double>(o.watchdog_ms) * 1e-3 <= 1.0 / o.rate_hz)
@@ -696,6 +715,8 @@ int main(int argc, char** argv) {
   nav_cfg.send_budget = static_cast<Nanoseconds>(std::llround(o.send_budget_us * 1e3));
   nav_cfg.command_input = o.command_input;
   nav_cfg.commands.id = o.command_id;
+  // A view is planned from only with --memory; it reaches the tracker only with --predictions.
+  nav_cfg.view_request_every_steps = o.memory.empty() ? 0 : o.view_request_every;
   NavigationTask nav_task(g_navigator, *source, sink, nav_cfg, predictions);
 
   SignalWatchdog watchdog;

@@ -36,6 +36,7 @@ void NavigationTask::restart() {
   overruns_seen_ = 0;  // the next run's executive counts its overruns from 0
   read_result_ = FeatureResult::NoNewFrame;
   step_time_ = 0;
+  steps_since_view_request_ = 0;
 }
 
 void NavigationTask::update(const TickContext& tick) {
@@ -135,6 +136,28 @@ void NavigationTask::write(const TickContext& tick) {
     ++counters_.sink_failures;
   } else {
     undelivered_ = false;
+  }
+  // A view request first (the tracker reading this step's predictions has it then): the
+  // navigator cannot go on from tracking alone. One with the episode's first step, then one
+  // every view_request_every_steps steps.
+  if (stepped_ && predictions_ != nullptr && config_.view_request_every_steps > 0) {
+    if (!needs_view(s)) {
+      steps_since_view_request_ = 0;
+    } else if (steps_since_view_request_ == 0 || steps_since_view_request_ >= config_.view_request_every_steps) {
+      steps_since_view_request_ = 1;
+      ViewRequest request;
+      request.state = s.state;
+      request.fault = s.fault;
+      request.capture_time = capture_time_;
+      last_view_request_ = predictions_->request_view(request);
+      if (last_view_request_ == PredictionResult::Ok) {
+        ++counters_.view_requests;
+      } else {
+        ++counters_.view_request_failures;
+      }
+    } else {
+      ++steps_since_view_request_;
+    }
   }
   // The tracker's next points, after the command went out (a step this tick only: between
   // frames there is nothing new to say).

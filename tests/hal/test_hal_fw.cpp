@@ -81,8 +81,8 @@ TEST(VmnavFwCli, UsageAndInputErrorsHaveTheirExitCodes) {
       << bad_predictions.output;
   const FwRun no_can = run_fw({"--can", "nosuchcan0", "--ticks", "1"});
   EXPECT_EQ(exit_code(no_can), 3) << no_can.output;
-  // --memory: with --goal, from a tracker's socket, not with --path; --goal and --params only
-  // with it. A file that is not a memory is exit 2, with the loader's reason.
+  // --memory: with --goal, from a tracker's socket, not with --path; --goal, --params and
+  // --view-request-every only with it. A file that is not a memory is exit 2, with the loader's reason.
   const std::string sock = "unix:/tmp/vmnav-usage-" + std::to_string(getpid()) + ".sock";
   for (const std::vector<std::string>& args :
        {std::vector<std::string>{"--can", "null", "--memory", "/x.vmm", "--features", sock},
@@ -91,10 +91,14 @@ TEST(VmnavFwCli, UsageAndInputErrorsHaveTheirExitCodes) {
         {"--can", "null", "--goal", "1"},
         {"--can", "null", "--params", "/x.params"},
         {"--can", "null", "--memory", "/x.vmm", "--goal", "99999", "--features", sock},
-        {"--can", "null", "--memory", "/x.vmm", "--goal", "1", "--features", sock, "--view-timeout-ms", "0"}}) {
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "1", "--features", sock, "--view-timeout-ms", "0"},
+        {"--can", "null", "--memory", "/x.vmm", "--goal", "1", "--features", sock, "--view-request-every", "-1"},
+        {"--can", "null", "--view-request-every", "5"}}) {
     const FwRun r = run_fw(args);
     EXPECT_EQ(exit_code(r), 1) << r.output;
   }
+  EXPECT_NE(run_fw({"--can", "null", "--view-request-every", "0"}).output.find("--view-request-every without --memory"),
+            std::string::npos);
   const FwRun no_memory = run_fw({"--can", "null", "--memory", "/nonexistent.vmm", "--goal", "1", "--features", sock});
   EXPECT_EQ(exit_code(no_memory), 2);
   EXPECT_NE(no_memory.output.find("/nonexistent.vmm: cannot open"), std::string::npos) << no_memory.output;

@@ -120,8 +120,8 @@ std::string printed(void (*print)(std::FILE*)) {
 TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   static_assert(sizeof(FeatureSourceCounters) == 10 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(CanSinkCounters) == 7 * sizeof(std::uint64_t), "a counter added: print it, test it here");
-  static_assert(sizeof(NavigationTaskCounters) == 12 * sizeof(std::uint64_t), "a counter added: print it, test it here");
-  static_assert(sizeof(PredictionSinkCounters) == 4 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(NavigationTaskCounters) == 14 * sizeof(std::uint64_t), "a counter added: print it, test it here");
+  static_assert(sizeof(PredictionSinkCounters) == 5 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   static_assert(sizeof(wire::CommandGateCounters) == 3 * sizeof(std::uint64_t), "a counter added: print it, test it here");
   const std::string features = printed([](std::FILE* f) {
     FeatureSourceCounters c;
@@ -149,6 +149,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
     c.frames = 401, c.no_frame_ticks = 402, c.malformed_frames = 403, c.source_errors = 404;
     c.input_timeouts = 405, c.sink_failures = 406, c.overrun_faults = 407, c.watchdog_faults = 408;
     c.rearms = 409, c.rearms_refused = 410, c.predictions_published = 411, c.prediction_failures = 412;
+    c.view_requests = 413, c.view_request_failures = 414;
     NavStatus st;
     st.state = NavState::Fault;
     st.fault = FaultReason::TrackJump;
@@ -157,7 +158,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
   for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
                             "404 source errors", "405 input-timeout", "406 sink failures", "407 overrun-streak",
                             "408 watchdog", "409 re-arms", "410 with nothing to lift", "411 predictions published",
-                            "412 refused",
+                            "412 refused", "413 view requests", "414 refused",
                             "final state fault (fault: tracked points jumped)"})
     EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
   const std::string commands = printed([](std::FILE* f) {
@@ -190,10 +191,11 @@ TEST(SocketCanPort, OpenOnAKernelWithoutCanSaysSo) {
 TEST(StatisticsReport, EveryPredictionSinkCounterIsPrinted) {
   const std::string text = printed([](std::FILE* f) {
     PredictionSinkCounters c;
-    c.published = 601, c.no_listener = 602, c.would_block = 603, c.errors = 604;
+    c.published = 601, c.no_listener = 602, c.would_block = 603, c.errors = 604, c.view_requests = 605;
     print_prediction_counters(f, c);
   });
-  for (const char* field : {"601 published", "602 without a listener", "603 queue full", "604 errors"})
+  for (const char* field : {"601 published", "602 without a listener", "603 queue full", "604 errors",
+                            "605 view requests sent"})
     EXPECT_NE(text.find(field), std::string::npos) << field << " missing from: " << text;
 }
 
@@ -327,6 +329,59 @@ TEST(ViewDatagram, RoundTripIsExactAndMalformedOnesLeaveTheOutputAlone) {
   // A feature datagram is not a view datagram (nor the other way round).
   const std::size_t f = encode_feature_datagram(sample_frame(3, 10), 1, 0, false, buf.data(), buf.size());
   EXPECT_FALSE(decode_view_datagram(buf.data(), f, *d, seq, t));
+}
+
+TEST(ViewRequestDatagram, RoundTripIsExactAndMalformedOnesLeaveTheOutputAlone) {
+  ViewRequest r;
+  r.state = NavState::Fault;
+  r.fault = FaultReason::SetLost;
+  r.capture_time = -123456789012LL;  // any i64: the tracker's clock
+  std::uint8_t buf[kViewRequestBytes + 4] = {};
+  ASSERT_EQ(encode_view_request_datagram(r, 0xFFFFFFF0u, buf, sizeof buf), kViewRequestBytes);
+  ViewRequestDatagram d;
+  ASSERT_TRUE(decode_view_request_datagram(buf, kViewRequestBytes, d));
+  EXPECT_EQ(d.sequence, 0xFFFFFFF0u);
+  EXPECT_EQ(d.request.state, NavState::Fault);
+  EXPECT_EQ(d.request.fault, FaultReason::SetLost);
+  EXPECT_EQ(d.request.capture_time, -123456789012LL);
+  // Every state and fault code goes through.
+  for (int st = 0; st <= static_cast<int>(NavState::Fault); ++st)
+    for (int fr = 0; fr <= static_cast<int>(kLastFaultReason); ++fr) {
+      ViewRequest q;
+      q.state = static_cast<NavState>(st);
+      q.fault = static_cast<FaultReason>(fr);
+      ViewRequestDatagram e;
+      ASSERT_EQ(encode_view_request_datagram(q, 1, buf, sizeof buf), kViewRequestBytes);
+      ASSERT_TRUE(decode_view_request_datagram(buf, kViewRequestBytes, e));
+      EXPECT_EQ(e.request.state, q.state);
+      EXPECT_EQ(e.request.fault, q.fault);
+    }
+  EXPECT_EQ(encode_view_request_datagram(r, 1, buf, kViewRequestBytes - 1), 0u);
+  EXPECT_EQ(encode_view_request_datagram(r, 1, nullptr, sizeof buf), 0u);
+  // Refused on decode, each alone: the output keeps the last good datagram.
+  ASSERT_EQ(encode_view_request_datagram(r, 10, buf, sizeof buf), kViewRequestBytes);
+  ASSERT_TRUE(decode_view_request_datagram(buf, kViewRequestBytes, d));
+  const auto refused = [&](std::size_t offset, std::uint8_t value, std::size_t size) {
+    std::uint8_t b[kViewRequestBytes + 4] = {};
+    std::memcpy(b, buf, sizeof b);
+    if (offset < sizeof b) b[offset] = value;
+    const bool ok = decode_view_request_datagram(b, size, d);
+    return !ok && d.sequence == 10u && d.request.fault == FaultReason::SetLost;
+  };
+  EXPECT_TRUE(refused(0, 0x00, kViewRequestBytes));   // magic
+  EXPECT_TRUE(refused(99, 0, kViewRequestBytes - 1));  // short
+  EXPECT_TRUE(refused(99, 0, kViewRequestBytes + 1));  // long
+  EXPECT_TRUE(refused(16, static_cast<std::uint8_t>(NavState::Fault) + 1, kViewRequestBytes));  // no such state
+  EXPECT_TRUE(refused(17, static_cast<std::uint8_t>(kLastFaultReason) + 1, kViewRequestBytes));  // no such fault
+  EXPECT_TRUE(refused(18, 0x01, kViewRequestBytes));  // reserved
+  EXPECT_TRUE(refused(19, 0x80, kViewRequestBytes));
+  EXPECT_FALSE(decode_view_request_datagram(nullptr, kViewRequestBytes, d));
+  // An empty prediction datagram has the same size: the magic tells them apart.
+  std::uint8_t p[kPredictionHeaderBytes];
+  ASSERT_EQ(encode_prediction_datagram(Predictions{}, 10, 0, p, sizeof p), kViewRequestBytes);
+  EXPECT_FALSE(decode_view_request_datagram(p, sizeof p, d));
+  auto pd = std::make_unique<PredictionDatagram>();
+  EXPECT_FALSE(decode_prediction_datagram(buf, kViewRequestBytes, *pd));
 }
 
 TEST(FeatureDatagram, RoundTripIsExact) {
@@ -597,9 +652,62 @@ TEST(UnixPredictionSink, ReachesTheTrackersSocketAndCountsWhenNobodyListens) {
   }
   // The tracker went away (its socket file removed): no listener again.
   EXPECT_EQ(sink.publish(Predictions{}, 50), PredictionResult::NoListener);
+  EXPECT_EQ(sink.request_view(ViewRequest{}), PredictionResult::NoListener);
   const PredictionSinkCounters& c = sink.counters();
-  EXPECT_EQ(c.no_listener, 2u);
+  EXPECT_EQ(c.no_listener, 3u);
+  EXPECT_EQ(c.view_requests, 0u);
   EXPECT_EQ(c.would_block, 1u);
   EXPECT_EQ(c.errors, 1u);
   EXPECT_GE(c.published, 3u);
+}
+
+// The view requests share the predictions' socket: receive() keeps the newest one it meets on
+// its way to a prediction datagram, receive_any() hands out either kind in the order sent.
+TEST(UnixPredictionReceiver, ViewRequestsComeInOrderWithThePredictions) {
+  const std::string path = "/tmp/vmnav-vreq-" + std::to_string(getpid()) + ".sock";
+  unlink(path.c_str());
+  UnixPredictionSink sink;
+  std::string msg;
+  ViewRequest r;
+  EXPECT_EQ(sink.request_view(r), PredictionResult::Error);  // not open
+  ASSERT_TRUE(sink.open(path, msg)) << msg;
+  UnixPredictionReceiver tracker;
+  ASSERT_TRUE(tracker.open(path, msg)) << msg;
+  auto d = std::make_unique<PredictionDatagram>();
+  ViewRequestDatagram q;
+  EXPECT_FALSE(tracker.take_view_request(q));
+  r.state = NavState::Fault;
+  r.fault = FaultReason::SetLost;
+  r.capture_time = 70;
+  std::vector<PredictedPoint> pts;
+  ASSERT_EQ(sink.request_view(r), PredictionResult::Ok);
+  r.capture_time = 80;
+  ASSERT_EQ(sink.request_view(r), PredictionResult::Ok);
+  ASSERT_EQ(sink.publish(sample_predictions(pts, 2), 80), PredictionResult::Ok);
+  ASSERT_TRUE(tracker.receive(*d, 1000));
+  EXPECT_EQ(d->capture_time, 80);
+  ASSERT_TRUE(tracker.take_view_request(q));  // the newest of the two
+  EXPECT_EQ(q.sequence, 3u);                 // its own numbers: 2 (the refusal used 1), then 3
+  EXPECT_EQ(q.request.capture_time, 80);
+  EXPECT_EQ(q.request.fault, FaultReason::SetLost);
+  EXPECT_FALSE(tracker.take_view_request(q));  // taken
+  EXPECT_EQ(tracker.view_requests(), 2u);
+  // receive_any: each kind as it comes; the other output untouched.
+  r.state = NavState::Unloaded;
+  r.fault = FaultReason::PathNotLoaded;
+  r.capture_time = 90;
+  ASSERT_EQ(sink.publish(sample_predictions(pts, 3), 90), PredictionResult::Ok);
+  ASSERT_EQ(sink.request_view(r), PredictionResult::Ok);
+  ViewRequestDatagram any;
+  ASSERT_EQ(tracker.receive_any(*d, any, 1000), TrackerMessage::Predictions);
+  EXPECT_EQ(d->count, 3);
+  EXPECT_EQ(any.sequence, 0u);
+  ASSERT_EQ(tracker.receive_any(*d, any, 1000), TrackerMessage::ViewRequest);
+  EXPECT_EQ(any.request.state, NavState::Unloaded);
+  EXPECT_EQ(any.request.capture_time, 90);
+  EXPECT_EQ(d->capture_time, 90);
+  EXPECT_EQ(tracker.receive_any(*d, any, 0), TrackerMessage::None);
+  EXPECT_EQ(sink.counters().view_requests, 3u);
+  EXPECT_EQ(sink.counters().published, 2u);
+  EXPECT_EQ(tracker.malformed(), 0u);
 }

@@ -289,6 +289,16 @@ class RecordingPredictionSink final : public PredictionSink {
     calls.push_back({capture_time, port_.sent.size(), std::vector<PredictedPoint>(p.points, p.points + p.count)});
     return result;
   }
+  struct Request {
+    ViewRequest request;
+    std::size_t publishes_before;  ///< calls.size() when it came
+  };
+  std::vector<Request> requests;
+  PredictionResult request_result{PredictionResult::Ok};
+  PredictionResult request_view(const ViewRequest& r) override {
+    requests.push_back({r, calls.size()});
+    return request_result;
+  }
 
  private:
   const RecordingCanPort& port_;
@@ -343,6 +353,94 @@ TEST(NavigationTask, EachStepPublishesItsPredictionsAfterTheCommand) {
   EXPECT_EQ(task.last_prediction_result(), PredictionResult::NoListener);
   EXPECT_EQ(task.counters().predictions_published, 1u);
   EXPECT_EQ(task.counters().prediction_failures, 1u);
+}
+
+// While the navigator cannot go on from tracking (the interest set lost: SetLost, latched; no
+// path: Unloaded), the task asks the tracker for a view to plan from: with the first such step,
+// before that step's predictions, then every view_request_every_steps steps; ticks without a
+// frame do not count. Never while navigating, never with the option off.
+TEST(NavigationTask, AsksForAViewWhileTheSetIsLostOrThereIsNoPath) {
+  Exp1TaskRig rig;
+  ASSERT_TRUE(rig.loaded);
+  RecordingPredictionSink predictions(rig.port);
+  NavigationTaskConfig cfg;
+  cfg.view_request_every_steps = 3;
+  cfg.input_timeout_ticks = 1000;
+  NavigationTask task(*rig.nav, rig.source, rig.sink, cfg, &predictions);
+  std::uint64_t k = 0;
+  Nanoseconds t = kPeriod;
+  const auto step = [&](const TrackedFrame& f) {
+    rig.source.items.push_back({FeatureResult::NewFrame, f, t});
+    t += kPeriod;
+    run_tick(task, rig.clock, k++);
+  };
+  step(rig.f0);
+  ASSERT_EQ(task.last_output().status.state, NavState::Navigating);
+  TrackedFrame empty = rig.f0;
+  empty.count = 0;
+  // Lost ticks: TooFewPoints, no request, until the latch.
+  int lost_steps = 0;
+  while (task.last_output().status.fault != FaultReason::SetLost && lost_steps < 1000) {
+    step(empty);
+    ++lost_steps;
+    if (task.last_output().status.fault != FaultReason::SetLost) {
+      EXPECT_EQ(task.last_output().status.fault, FaultReason::TooFewPoints);
+      EXPECT_TRUE(predictions.requests.empty()) << "at lost step " << lost_steps;
+    }
+  }
+  ASSERT_EQ(lost_steps, exp1().scenario.nav.lost_ticks_to_fault);
+  ASSERT_EQ(predictions.requests.size(), 1u);
+  const auto& r0 = predictions.requests[0];
+  EXPECT_EQ(r0.request.state, NavState::Fault);
+  EXPECT_EQ(r0.request.fault, FaultReason::SetLost);
+  EXPECT_EQ(r0.request.capture_time, t - kPeriod);  // the step that asked
+  EXPECT_EQ(r0.publishes_before, predictions.calls.size() - 1);  // before that step's predictions
+  EXPECT_TRUE(task.needs_view());
+  // Ticks without a frame neither ask nor count; the latch holds with the points back: every
+  // third step asks.
+  for (int q = 0; q < 5; ++q) run_tick(task, rig.clock, k++);
+  EXPECT_EQ(predictions.requests.size(), 1u);
+  for (int q = 0; q < 6; ++q) step(rig.f0);
+  ASSERT_EQ(task.last_output().status.fault, FaultReason::SetLost);
+  EXPECT_EQ(predictions.requests.size(), 3u);  // steps 1, 4, 7 of the episode
+  EXPECT_EQ(task.counters().view_requests, 3u);
+  // Re-armed: the latch is lifted, the episode ends (resuming is not a lost set).
+  task.request_rearm();
+  step(rig.f0);
+  EXPECT_NE(task.last_output().status.fault, FaultReason::SetLost);
+  EXPECT_FALSE(task.needs_view());
+  for (int q = 0; q < 5; ++q) step(rig.f0);
+  EXPECT_EQ(predictions.requests.size(), 3u);
+  // No path (a re-plan that failed): Unloaded asks at once, and a refusal is counted.
+  ASSERT_EQ(rig.nav->load(nullptr, exp1().scenario.nav), Status::InvalidArgument);
+  predictions.request_result = PredictionResult::NoListener;
+  step(rig.f0);
+  EXPECT_EQ(task.last_output().status.state, NavState::Unloaded);
+  ASSERT_EQ(predictions.requests.size(), 4u);
+  EXPECT_EQ(predictions.requests[3].request.state, NavState::Unloaded);
+  EXPECT_EQ(predictions.requests[3].request.fault, FaultReason::PathNotLoaded);
+  EXPECT_EQ(task.last_view_request_result(), PredictionResult::NoListener);
+  EXPECT_EQ(task.counters().view_request_failures, 1u);
+  step(rig.f0);
+  EXPECT_EQ(predictions.requests.size(), 4u);
+  // restart() (a new plan was loaded) ends the episode: the next step that needs a view asks.
+  task.restart();
+  step(rig.f0);
+  EXPECT_EQ(predictions.requests.size(), 5u);
+  EXPECT_EQ(task.counters().view_requests, 3u);
+  EXPECT_EQ(task.counters().view_request_failures, 2u);
+
+  // Off (the default): never.
+  Exp1TaskRig rig_off;
+  ASSERT_TRUE(rig_off.loaded);
+  RecordingPredictionSink none(rig_off.port);
+  NavigationTask off(*rig_off.nav, rig_off.source, rig_off.sink, NavigationTaskConfig{}, &none);
+  ASSERT_EQ(rig_off.nav->load(nullptr, exp1().scenario.nav), Status::InvalidArgument);
+  rig_off.source.items.push_back({FeatureResult::NewFrame, rig_off.f0, kPeriod});
+  run_tick(off, rig_off.clock, 0);
+  EXPECT_TRUE(off.needs_view());
+  EXPECT_TRUE(none.requests.empty());
+  EXPECT_EQ(none.calls.size(), 1u);
 }
 
 TEST(NavigationTask, NoInputBeforeTheFirstFrameAndStopAtEndOfStream) {
@@ -1058,8 +1156,10 @@ TEST(VmnavFwCli, EachStepsPredictionsReachTheTrackersSocket) {
 // A robot's boot from the visual memory with the real program: the tracker's first view with
 // descriptors (a view datagram), the plan from it to the goal, then frames whose ids are that
 // view's keypoint indices, and each step's predictions back (--can null: no CAN needed); then
-// the tracker restarts and sends its view again: the plan is made again from it.
-TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterARestart) {
+// the tracker restarts and sends its view again: the plan is made again from it; then the
+// tracker loses every point, and once the interest set is lost vmnav-fw asks it for a view
+// (a view request datagram) and plans again from the one it sends.
+TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAgainAfterARestartAndWhenLost) {
   const auto& e = exp1();
   const sim::BuiltMemory bm = sim::build_memory(e.scenario);
   TempFile memory_file, params_file, log;
@@ -1133,6 +1233,37 @@ TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterAResta
     EXPECT_EQ(d->capture_time, t);
     EXPECT_GT(d->count, 0);
   }
+  // The tracker loses every point: after lost_ticks_to_fault steps the interest set is lost
+  // (latched), and vmnav-fw asks for a view, before that step's predictions.
+  linux_impl::ViewRequestDatagram request;
+  EXPECT_FALSE(tracker.take_view_request(request));
+  auto empty = std::make_unique<TrackedFrame>();
+  const int lost = e.scenario.nav.lost_ticks_to_fault;
+  int asked_at = -1;
+  for (int k = 0; k < lost + 3 && asked_at < 0; ++k) {
+    const Nanoseconds t = 1000000000LL + static_cast<Nanoseconds>(k + 2) * kPeriod;  // no frame gap
+    ASSERT_TRUE(camera.send(*empty, static_cast<std::uint32_t>(k + 4), t));
+    ASSERT_TRUE(tracker.receive(*d, 20000)) << "no prediction datagram for empty frame " << k;
+    EXPECT_EQ(d->capture_time, t);
+    EXPECT_EQ(d->count, 0);
+    if (!tracker.take_view_request(request)) continue;
+    asked_at = k + 1;
+    EXPECT_EQ(request.request.state, NavState::Fault);
+    EXPECT_EQ(request.request.fault, FaultReason::SetLost);
+    EXPECT_EQ(request.request.capture_time, t);
+    EXPECT_EQ(request.sequence, 1u);
+  }
+  EXPECT_EQ(asked_at, lost);
+  // The tracker answers with a view: vmnav-fw plans again from it and goes on.
+  ASSERT_TRUE(camera.send_view(*view, 1, 3000000000LL));
+  for (std::uint32_t k = 0; k < 2; ++k) {
+    const Nanoseconds t = 3000000000LL + static_cast<Nanoseconds>(k + 1) * kPeriod;
+    ASSERT_TRUE(camera.send(*f, k + 2, t));
+    ASSERT_TRUE(tracker.receive(*d, 20000)) << "no prediction datagram after the requested view, frame " << k;
+    EXPECT_EQ(d->capture_time, t);
+    EXPECT_GT(d->count, 0);
+  }
+  EXPECT_FALSE(tracker.take_view_request(request));
   ASSERT_TRUE(camera.send_end_of_stream(7));
   const auto [code, out] = wait_fw(pid, log);
   std::printf("%s", out.substr(0, out.find('\n') + 1).c_str());
@@ -1144,10 +1275,13 @@ TEST(VmnavFwCli, FromTheMemoryItPlansFromTheTrackersFirstViewAndAgainAfterAResta
   EXPECT_NE(out.find("to " + std::to_string(bm.goal_node) + "\n"), std::string::npos) << out;
   EXPECT_NE(out.find("[vmnav-fw] re-planned: view of " + std::to_string(view->count) + " keypoints localized"),
             std::string::npos) << out;
-  EXPECT_NE(out.find("2 view datagrams planned from, 1 frames before the view, 0 views while navigating"),
+  EXPECT_NE(out.find("3 view datagrams planned from, 1 frames before the view, 0 views while navigating"),
             std::string::npos) << out;
-  EXPECT_NE(out.find("5 frames stepped"), std::string::npos) << out;
-  EXPECT_NE(out.find("predictions: 5 published"), std::string::npos) << out;
+  const std::string steps = std::to_string(7 + lost);
+  EXPECT_NE(out.find(steps + " frames stepped"), std::string::npos) << out;
+  EXPECT_NE(out.find("predictions: " + steps + " published, 0 without a listener, 0 queue full, 0 errors; 1 view "
+                     "requests sent"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 view requests (0 refused)"), std::string::npos) << out;
   EXPECT_NE(out.find("stop tick sent"), std::string::npos) << out;
   EXPECT_EQ(received, 3);
   EXPECT_GT(near, 0);

@@ -56,6 +56,11 @@ class CountingPredictionSink final : public PredictionSink {
     ++calls;
     return PredictionResult::Ok;
   }
+  PredictionResult request_view(const ViewRequest&) override {
+    ++requests;
+    return PredictionResult::Ok;
+  }
+  int requests{0};
 };
 
 class SteppingClock final : public Clock {
@@ -117,7 +122,9 @@ TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   CanVelocitySink sink(port, wire::WireConfig{});
   FixedSource source;
   CountingPredictionSink predictions;
-  NavigationTask task(nav, source, sink, NavigationTaskConfig{}, &predictions);
+  NavigationTaskConfig cfg;
+  cfg.view_request_every_steps = 10;  // the view-request path too (unloaded: it needs a view)
+  NavigationTask task(nav, source, sink, cfg, &predictions);
   SteppingClock clock;
   PeriodicExecutive exec(clock);
   test::AllocScope scope;
@@ -127,4 +134,5 @@ TEST(HalNoHeap, ExecutiveSinkAndNavigationTask) {
   EXPECT_EQ(port.n, 600);
   EXPECT_EQ(task.counters().rearms_refused, 1u);
   EXPECT_EQ(predictions.calls, 100);  // one a step: every second tick has a frame
+  EXPECT_EQ(predictions.requests, 10);  // one every 10 steps
 }

@@ -641,7 +641,9 @@ struct BusSimResult {
   int prediction_datagrams{0};   ///< handover: received, one per answered frame
   int tracks_started{0};         ///< handover: tracks the simulated tracker started from them
   int labels_found{0};           ///< labelled tracker: later labels tied to a scene point
-  int restarts{0};               ///< labelled tracker: restarts done (BusHandover::restart_at_tick)
+  int restarts{0};               ///< labelled tracker: restarts done (restart_at_tick, or asked)
+  int view_requests{0};          ///< view request datagrams received (vmnav-fw --memory)
+  int view_requested_at{-1};     ///< the camera tick of the first one
 };
 
 /// A tracker that knows no ids (sim::Tracker::set_handover): it follows psi_0's points and
@@ -659,6 +661,9 @@ struct BusHandover {
   /// With a view: at this camera tick the tracker restarts (a crash, a reset): it forgets its
   /// tracks and labels, sends the view it has then, and follows that view's points from there.
   int restart_at_tick{-1};
+  /// With a view: at this camera tick the tracker loses every track (its labels gone: it
+  /// reports no point), and restarts as above only when vmnav-fw asks for a view.
+  int lose_tracks_at_tick{-1};
 };
 
 /// The labelled tracker's names: plan label <-> scene point id.
@@ -720,10 +725,13 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
   }
   res.timed_out = rx.state() != wire::ReceiverState::Active;
   int fault_run = 0;
+  bool view_requested = false;
   for (int k = 0; k < max_ticks && !res.timed_out; ++k) {
     const sim::Pose pose = robot->camera_pose();
     Nanoseconds answer_within = 3000 * kMs;
-    if (labelled && k == handover->restart_at_tick) {
+    if (labelled && k == handover->lose_tracks_at_tick) labels = Labels{};  // it reports nothing from here
+    if (labelled && (k == handover->restart_at_tick || view_requested)) {
+      view_requested = false;
       // The restart: a new tracker on the view it has now; vmnav-fw plans again from it.
       sim::render_keypoints(sc.scene, sc.camera, pose, sc.camera.max_incidence_deg, sc.memory.query,
                             sc.memory.query.seed + 1, *restart_view);
@@ -778,6 +786,11 @@ BusSimResult run_bus_sim(const std::string& sock, int max_ticks, const BusHandov
         break;
       }
       ++res.prediction_datagrams;
+      linux_impl::ViewRequestDatagram request;
+      if (handover->predictions->take_view_request(request)) {  // sent before these predictions
+        if (res.view_requests++ == 0) res.view_requested_at = k;
+        view_requested = labelled;  // the tracker restarts on the view it has next tick
+      }
       if (labelled) {  // each label to its scene point; a new one to the point found there
         for (Count q = 0; q < predicted->count; ++q) {
           PredictedPoint& pp = predicted->points[q];
@@ -913,7 +926,7 @@ struct MemoryLoop {
   Count view_count{0};
 };
 
-MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
+MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick, int lose_tracks_at_tick = -1) {
   MemoryLoop out;
   const auto& sc = test::exp1().scenario;
   const sim::BuiltMemory bm = sim::build_memory(sc);
@@ -943,6 +956,7 @@ MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
   handover.view = view.get();
   handover.goal_pose = &bm.poses[static_cast<std::size_t>(bm.goal_node)];
   handover.restart_at_tick = restart_at_tick;
+  handover.lose_tracks_at_tick = lose_tracks_at_tick;
   out.r = run_bus_sim(sock, sc.sim.max_iterations, &handover);
   for (int k = 0; k < 100 && fw.running(); ++k) usleep(20000);
   out.status = fw.wait();
@@ -956,6 +970,17 @@ MemoryLoop run_memory_loop(const std::string& tag, int restart_at_tick) {
 std::string line_of(const std::string& log, const std::string& prefix) {
   const auto at = log.find(prefix);
   return at == std::string::npos ? std::string() : log.substr(at, log.find('\n', at) + 1 - at);
+}
+
+// One restart of the tracker, one re-plan, then the goal reached < 1 mm and a clean exit.
+void expect_one_replan_then_converged(const MemoryLoop& m, const std::string& replanned) {
+  EXPECT_EQ(m.r.restarts, 1);
+  EXPECT_FALSE(replanned.empty()) << m.log;
+  EXPECT_FALSE(m.r.timed_out) << m.log;
+  EXPECT_EQ(m.r.state, NavState::Converged) << m.log;
+  EXPECT_LT(m.r.err_m, 1e-3);
+  EXPECT_LT(m.r.err_deg, 0.1);
+  EXPECT_TRUE(WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) << m.log;
 }
 
 }  // namespace
@@ -998,13 +1023,28 @@ TEST(VmnavFw, ClosedLoopExp1FromTheMemorySurvivesATrackerRestart) {
   std::printf("exp1 from the memory over vcan0, tracker restarted at tick 400: %s after %d camera ticks, %.3g m, "
               "%.3g deg to the goal image; %d tracks started, %d later labels found\n",
               to_string(r.state), r.ticks, r.err_m, r.err_deg, r.tracks_started, r.labels_found);
-  EXPECT_EQ(r.restarts, 1);
-  EXPECT_FALSE(replanned.empty()) << m.log;
-  EXPECT_FALSE(r.timed_out) << m.log;
-  EXPECT_EQ(r.state, NavState::Converged) << m.log;
-  EXPECT_LT(r.err_m, 1e-3);
-  EXPECT_LT(r.err_deg, 0.1);
-  EXPECT_TRUE(WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) << m.log;
+  expect_one_replan_then_converged(m, replanned);
+}
+
+// The same, and at camera tick 400 the tracker loses every track and reports nothing: the
+// interest set is lost (latched after lost_ticks_to_fault steps), the robot stops, and vmnav-fw
+// asks the tracker for a view (a view request datagram). The tracker restarts on the view it has
+// then; vmnav-fw localizes it, plans again, and the run goes on to the goal.
+TEST(VmnavFw, ClosedLoopExp1FromTheMemoryAsksForAViewWhenTheSetIsLost) {
+  REQUIRE_VCAN();
+  const MemoryLoop m = run_memory_loop("asked", -1, 400);
+  const BusSimResult& r = m.r;
+  const std::string replanned = line_of(m.log, "[vmnav-fw] re-planned");
+  std::printf("%s", replanned.c_str());
+  std::printf("exp1 from the memory over vcan0, every track lost at tick 400: view requested at tick %d (%d "
+              "requests), %s after %d camera ticks, %.3g m, %.3g deg to the goal image; %d tracks started\n",
+              r.view_requested_at, r.view_requests, to_string(r.state), r.ticks, r.err_m, r.err_deg,
+              r.tracks_started);
+  const int lost = test::exp1().scenario.nav.lost_ticks_to_fault;
+  EXPECT_EQ(r.view_requested_at, 400 + lost - 1);  // the step that latched SetLost
+  EXPECT_EQ(r.view_requests, 1);
+  expect_one_replan_then_converged(m, replanned);
+  EXPECT_NE(m.log.find("; 1 view requests sent"), std::string::npos) << m.log;
 }
 
 namespace {

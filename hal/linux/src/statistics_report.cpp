@@ -53,8 +53,8 @@ void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c) {
 
 void print_prediction_counters(std::FILE* out, const PredictionSinkCounters& c) {
   (void)std::fprintf(out, "predictions: %" PRIu64 " published, %" PRIu64 " without a listener, %" PRIu64
-                     " queue full, %" PRIu64 " errors\n",
-                     c.published, c.no_listener, c.would_block, c.errors);
+                     " queue full, %" PRIu64 " errors; %" PRIu64 " view requests sent\n",
+                     c.published, c.no_listener, c.would_block, c.errors, c.view_requests);
 }
 
 void print_sink_counters(std::FILE* out, const CanSinkCounters& c) {
@@ -70,10 +70,10 @@ void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, 
                      " malformed frames, %" PRIu64 " source errors, %" PRIu64 " input-timeout ticks, %" PRIu64
                      " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64 " watchdog faults, %" PRIu64
                      " re-arms (%" PRIu64 " with nothing to lift), %" PRIu64 " predictions published (%" PRIu64
-                     " refused); final state %s (fault: %s)\n",
+                     " refused), %" PRIu64 " view requests (%" PRIu64 " refused); final state %s (fault: %s)\n",
                      c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
                      c.sink_failures, c.overrun_faults, c.watchdog_faults, c.rearms, c.rearms_refused,
-                     c.predictions_published, c.prediction_failures, to_string(final_status.state),
+                     c.predictions_published, c.prediction_failures, c.view_requests, c.view_request_failures, to_string(final_status.state),
                      to_string(final_status.fault));
   (void)std::fflush(out);
 }

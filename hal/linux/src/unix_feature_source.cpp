@@ -437,6 +437,30 @@ bool decode_view_datagram(const std::uint8_t* buffer, std::size_t size, memory::
   return true;
 }
 
+std::size_t encode_view_request_datagram(const ViewRequest& request, std::uint32_t sequence,
+                                         std::uint8_t* buffer, std::size_t capacity) {
+  if (buffer == nullptr || capacity < kViewRequestBytes) return 0;
+  put_u32(buffer, kViewRequestMagic);
+  put_u32(buffer + 4, sequence);
+  put_u64(buffer + 8, static_cast<std::uint64_t>(request.capture_time));
+  buffer[16] = static_cast<std::uint8_t>(request.state);
+  buffer[17] = static_cast<std::uint8_t>(request.fault);
+  buffer[18] = buffer[19] = 0;
+  return kViewRequestBytes;
+}
+
+bool decode_view_request_datagram(const std::uint8_t* buffer, std::size_t size, ViewRequestDatagram& out) {
+  if (buffer == nullptr || size != kViewRequestBytes || get_u32(buffer) != kViewRequestMagic) return false;
+  if (buffer[16] > static_cast<std::uint8_t>(NavState::Fault) ||
+      buffer[17] > static_cast<std::uint8_t>(kLastFaultReason) || buffer[18] != 0 || buffer[19] != 0)
+    return false;
+  out.sequence = get_u32(buffer + 4);
+  out.request.capture_time = static_cast<Nanoseconds>(get_u64(buffer + 8));
+  out.request.state = static_cast<NavState>(buffer[16]);
+  out.request.fault = static_cast<FaultReason>(buffer[17]);
+  return true;
+}
+
 UnixPredictionSink::~UnixPredictionSink() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -454,6 +478,21 @@ PredictionResult UnixPredictionSink::publish(const Predictions& predictions, Nan
   ++sequence_;  // every step's number is used, sent or not: the tracker sees the gaps
   static thread_local std::uint8_t buffer[kPredictionMaxBytes];
   const std::size_t n = encode_prediction_datagram(predictions, sequence_, capture_time, buffer, sizeof(buffer));
+  const PredictionResult r = send_datagram(buffer, n);
+  if (r == PredictionResult::Ok) ++counters_.published;
+  return r;
+}
+
+PredictionResult UnixPredictionSink::request_view(const ViewRequest& request) {
+  ++view_request_sequence_;  // as the predictions': every request's number is used
+  std::uint8_t buffer[kViewRequestBytes];
+  const std::size_t n = encode_view_request_datagram(request, view_request_sequence_, buffer, sizeof(buffer));
+  const PredictionResult r = send_datagram(buffer, n);
+  if (r == PredictionResult::Ok) ++counters_.view_requests;
+  return r;
+}
+
+PredictionResult UnixPredictionSink::send_datagram(const std::uint8_t* buffer, std::size_t n) {
   if (fd_ < 0 || n == 0) {
     ++counters_.errors;
     return PredictionResult::Error;
@@ -462,10 +501,7 @@ PredictionResult UnixPredictionSink::publish(const Predictions& predictions, Nan
   // again after going away.
   const ssize_t sent = ::sendto(fd_, buffer, n, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(&addr_),
                                 sizeof(addr_));
-  if (sent == static_cast<ssize_t>(n)) {
-    ++counters_.published;
-    return PredictionResult::Ok;
-  }
+  if (sent == static_cast<ssize_t>(n)) return PredictionResult::Ok;
   if (sent < 0 && (errno == ENOENT || errno == ECONNREFUSED)) {
     ++counters_.no_listener;
     return PredictionResult::NoListener;
@@ -497,18 +533,43 @@ bool UnixPredictionReceiver::open(const std::string& path, std::string& message)
   return true;
 }
 
-bool UnixPredictionReceiver::receive(PredictionDatagram& out, int timeout_ms) {
-  if (fd_ < 0) return false;
+TrackerMessage UnixPredictionReceiver::receive_any(PredictionDatagram& predictions, ViewRequestDatagram& request,
+                                                   int timeout_ms) {
+  if (fd_ < 0) return TrackerMessage::None;
   static thread_local std::uint8_t buffer[kPredictionMaxBytes + 1];
   for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
     pollfd pfd{fd_, POLLIN, 0};
-    if (::poll(&pfd, 1, timeout_ms) <= 0) return false;
+    if (::poll(&pfd, 1, timeout_ms) <= 0) return TrackerMessage::None;
     const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), MSG_DONTWAIT);
-    if (n < 0) return false;
-    if (decode_prediction_datagram(buffer, static_cast<std::size_t>(n), out)) return true;
+    if (n < 0) return TrackerMessage::None;
+    const auto size = static_cast<std::size_t>(n);
+    if (decode_prediction_datagram(buffer, size, predictions)) return TrackerMessage::Predictions;
+    if (decode_view_request_datagram(buffer, size, request)) {
+      ++view_requests_;
+      return TrackerMessage::ViewRequest;
+    }
     ++malformed_;
   }
+  return TrackerMessage::None;
+}
+
+bool UnixPredictionReceiver::receive(PredictionDatagram& out, int timeout_ms) {
+  for (int k = 0; k < kMaxDatagramsPerPoll; ++k) {
+    ViewRequestDatagram request;
+    const TrackerMessage m = receive_any(out, request, timeout_ms);
+    if (m == TrackerMessage::Predictions) return true;
+    if (m == TrackerMessage::None) return false;
+    pending_request_ = request;  // kept for take_view_request()
+    has_pending_request_ = true;
+  }
   return false;
+}
+
+bool UnixPredictionReceiver::take_view_request(ViewRequestDatagram& out) {
+  if (!has_pending_request_) return false;
+  out = pending_request_;
+  has_pending_request_ = false;
+  return true;
 }
 
 }  // namespace vmnav::hal::linux_impl

@@ -13,7 +13,9 @@
 //           release + send_budget; the status flag "stepped" marks the first tick that
 //           delivers a new navigator output (the step's own tick, or the next complete one
 //           if that tick's frames were dropped); then, after a step, the step's predictions
-//           to the PredictionSink if there is one (the tracker's next points)
+//           to the PredictionSink if there is one (the tracker's next points), preceded,
+//           while the navigator cannot go on without a new view, by a view request
+//           (view_request_every_steps)
 // Portable, no heap (the frame buffer is a member).
 #pragma once
 
@@ -39,6 +41,14 @@ struct NavigationTaskConfig {
   /// <= 0) leaves the input off (commands_on() false).
   bool command_input{false};
   wire::CommandGateConfig commands{};
+  /// Steps between two view requests to the PredictionSink (ViewRequest) while the navigator
+  /// needs a view it cannot get from tracking: the interest set lost (state Fault, fault
+  /// SetLost: latched until re-arm or re-load) or no path (state Unloaded, e.g. a re-plan that
+  /// failed). The first request goes with the first such step, then one every N steps while
+  /// it lasts; a step that no longer needs one ends the episode. 0 (default): never. Set it
+  /// where a view can be planned from (vmnav-fw --memory); without a PredictionSink nothing
+  /// is sent.
+  std::uint32_t view_request_every_steps{0};
 };
 
 struct NavigationTaskCounters {
@@ -55,6 +65,8 @@ struct NavigationTaskCounters {
                                        ///< returned InvalidArgument: no fault held, converged, unloaded)
   std::uint64_t predictions_published{0};  ///< steps whose predictions the PredictionSink took
   std::uint64_t prediction_failures{0};    ///< ... refused (PredictionResult other than Ok)
+  std::uint64_t view_requests{0};          ///< view requests the PredictionSink took
+  std::uint64_t view_request_failures{0};  ///< ... refused (PredictionResult other than Ok)
 };
 
 class NavigationTask final : public PeriodicTask {
@@ -77,8 +89,8 @@ class NavigationTask final : public PeriodicTask {
   void begin_stop() { stopping_ = true; }
   /// Between two runs, after the caller loaded the navigator again (another path, e.g. a plan
   /// from a restarted tracker's view): forgets the held output, the input history (the next
-  /// frame is a first frame: the step times count from it), a stop, a pending rearm and an end
-  /// of stream. Until the first frame every tick sends zero with guard NoInput, as after
+  /// frame is a first frame: the step times count from it), a stop, a pending rearm, an end
+  /// of stream and a view-request episode (the next step that needs a view asks at once). Until the first frame every tick sends zero with guard NoInput, as after
   /// construction. The counters go on.
   void restart();
   /// The operator's re-arm (wire::OperatorCommand::Rearm): Navigator::rearm() at the start of
@@ -96,6 +108,14 @@ class NavigationTask final : public PeriodicTask {
   SinkResult last_sink_result() const { return last_sink_; }
   /// The PredictionSink's answer for the last step (Ok when there is no sink or no step yet).
   PredictionResult last_prediction_result() const { return last_prediction_; }
+  /// The PredictionSink's answer for the last view request (Ok before any).
+  PredictionResult last_view_request_result() const { return last_view_request_; }
+  /// True when the last step's output needs a view (see view_request_every_steps), whether a
+  /// request went out that step or not.
+  bool needs_view() const { return needs_view(output_.status); }
+  static bool needs_view(const NavStatus& s) {
+    return s.state == NavState::Unloaded || (s.state == NavState::Fault && s.fault == FaultReason::SetLost);
+  }
   wire::OutputGuard last_forced_guard() const { return forced_; }
   const NavigationTaskCounters& counters() const { return counters_; }
   /// The time [s] of the last step: the frame's capture time minus the first frame's (so
@@ -138,6 +158,9 @@ class NavigationTask final : public PeriodicTask {
   wire::CommandGate gate_{};  ///< unconfigured (every frame Ignored) unless config.command_input
   SinkResult last_sink_{SinkResult::Ok};
   PredictionResult last_prediction_{PredictionResult::Ok};
+  PredictionResult last_view_request_{PredictionResult::Ok};
+  /// Steps of the current view-request episode since its last request (0: no episode).
+  std::uint32_t steps_since_view_request_{0};
   NavigationTaskCounters counters_{};
 };
 

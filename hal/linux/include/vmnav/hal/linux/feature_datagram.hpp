@@ -17,6 +17,11 @@
 //   18 u16 reserved (0)                  20 count x { f32 u [px], f32 v [px], 8 x u32 descriptor }
 // The plan labels keypoint k of that view k (memory::PathLabeling::ChainFresh): a tracker
 // started on those keypoints reports keypoint k as id k in its feature datagrams.
+// And the view request, vmnav-fw's ask for such a view when the navigator cannot go on from
+// tracking (docs/wire-format.md, "View request datagram"), on the predictions' socket:
+//   0  u32 magic 0x31524D56 ("VMR1")     4  u32 sequence number (+1 per request)
+//   8  i64 capture time [ns] of the frame stepped   16 u8 state, 17 u8 fault (status codes)
+//   18 u16 reserved (0)
 #pragma once
 
 #include <cstddef>
@@ -26,6 +31,7 @@
 #include "vmnav/core/nav/navigator.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
 #include "vmnav/hal/feature_source.hpp"
+#include "vmnav/hal/prediction_sink.hpp"
 
 namespace vmnav::hal::linux_impl {
 
@@ -91,5 +97,24 @@ std::size_t encode_view_datagram(const memory::KeypointList& view, std::uint32_t
 /// count > kMaxKeypointsPerImage, a pixel that is not finite, the reserved field not 0.
 bool decode_view_datagram(const std::uint8_t* buffer, std::size_t size, memory::KeypointList& view,
                           std::uint32_t& sequence, Nanoseconds& capture_time);
+
+constexpr std::uint32_t kViewRequestMagic = 0x31524D56;
+constexpr std::size_t kViewRequestBytes = 20;
+
+/// A decoded view request datagram.
+struct ViewRequestDatagram {
+  std::uint32_t sequence{0};
+  ViewRequest request{};
+};
+
+/// Writes a view request datagram; returns its size (kViewRequestBytes), or 0 if `buffer` is
+/// null or `capacity` too small.
+std::size_t encode_view_request_datagram(const ViewRequest& request, std::uint32_t sequence,
+                                         std::uint8_t* buffer, std::size_t capacity);
+
+/// Parses a view request datagram into `out`; false (out unchanged) when it is malformed: bad
+/// magic, a size other than kViewRequestBytes, a state or fault code that the status frame
+/// does not define, the reserved field not 0.
+bool decode_view_request_datagram(const std::uint8_t* buffer, std::size_t size, ViewRequestDatagram& out);
 
 }  // namespace vmnav::hal::linux_impl

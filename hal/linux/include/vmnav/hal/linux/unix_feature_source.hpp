@@ -99,6 +99,8 @@ struct PredictionSinkCounters {
   std::uint64_t no_listener{0};  ///< no socket bound at the path (ENOENT, ECONNREFUSED)
   std::uint64_t would_block{0};  ///< the tracker's queue full (EAGAIN, ENOBUFS)
   std::uint64_t errors{0};       ///< any other failure, or publish() before open()
+  std::uint64_t view_requests{0};  ///< view request datagrams the kernel took (the three
+                                   ///< counters above count these too)
 };
 
 /// PredictionSink sending each step's predictions as one datagram (feature_datagram.hpp) to
@@ -111,13 +113,24 @@ class UnixPredictionSink final : public PredictionSink {
   /// An unbound SOCK_DGRAM socket that sends to `path` (false: path too long, no socket).
   bool open(const std::string& path, std::string& message);
   PredictionResult publish(const Predictions& predictions, Nanoseconds capture_time) override;
+  /// A view request datagram to the same socket (its own sequence numbers, +1 per request).
+  PredictionResult request_view(const ViewRequest& request) override;
   const PredictionSinkCounters& counters() const { return counters_; }
 
  private:
+  PredictionResult send_datagram(const std::uint8_t* buffer, std::size_t n);
   int fd_{-1};
   sockaddr_un addr_{};  ///< the tracker's path, built once by open()
   std::uint32_t sequence_{0};
+  std::uint32_t view_request_sequence_{0};
   PredictionSinkCounters counters_{};
+};
+
+/// What UnixPredictionReceiver::receive_any() received.
+enum class TrackerMessage : std::uint8_t {
+  None,         ///< nothing valid within the time (or not open, or recv / poll failed)
+  Predictions,  ///< a prediction datagram
+  ViewRequest,  ///< a view request datagram: vmnav-fw asks for a view to plan from
 };
 
 /// The tracker's end: binds the path and receives prediction datagrams.
@@ -126,15 +139,26 @@ class UnixPredictionReceiver {
   ~UnixPredictionReceiver();
   /// Binds a SOCK_DGRAM socket at `path` (a stale socket file there is removed first).
   bool open(const std::string& path, std::string& message);
-  /// Waits up to timeout_ms (0: not at all) for one datagram; true when a valid one was
-  /// decoded into `out`. Malformed datagrams are counted and skipped.
+  /// Waits up to timeout_ms (0: not at all) for one valid datagram of either kind, decoded
+  /// into `predictions` or `request` (the other left as it was). Malformed datagrams are
+  /// counted and skipped (at most 64 read a call).
+  TrackerMessage receive_any(PredictionDatagram& predictions, ViewRequestDatagram& request, int timeout_ms);
+  /// Waits up to timeout_ms (0: not at all) for a prediction datagram; true when a valid one
+  /// was decoded into `out`. A view request met on the way is kept for take_view_request()
+  /// (the newest), malformed datagrams are counted and skipped; each wait is timeout_ms.
   bool receive(PredictionDatagram& out, int timeout_ms);
+  /// The newest view request receive() met (false, nothing written, when none is kept).
+  bool take_view_request(ViewRequestDatagram& out);
   std::uint64_t malformed() const { return malformed_; }
+  std::uint64_t view_requests() const { return view_requests_; }  ///< valid ones received
 
  private:
   int fd_{-1};
   std::string path_;
   std::uint64_t malformed_{0};
+  std::uint64_t view_requests_{0};
+  bool has_pending_request_{false};
+  ViewRequestDatagram pending_request_{};
 };
 
 }  // namespace vmnav::hal::linux_impl

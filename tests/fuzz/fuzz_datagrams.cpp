@@ -1,10 +1,10 @@
-// libFuzzer target: the three datagrams of the tracker's sockets (hal/linux/feature_datagram.hpp):
+// libFuzzer target: the four datagrams of the tracker's sockets (hal/linux/feature_datagram.hpp):
 // the feature and view datagrams vmnav-fw reads (untrusted inputs of the firmware) and the
-// prediction datagram it answers with (untrusted input of the tracker).
+// prediction and view request datagrams it answers with (untrusted inputs of the tracker).
 //
 // Input: one mode byte, then the datagram's bytes.
 //   bit 0     0: decode_feature_datagram, 1: decode_prediction_datagram (bit 3 clear)
-//   bit 3     1: decode_view_datagram
+//   bit 3     1: decode_view_datagram (bit 0 clear), decode_view_request_datagram (bit 0 set)
 //   bit 1     the right magic is written over bytes 0-3, so that mutations reach the fields
 //   bit 2     the count field is set from the size (feature: (size - 20) / 20, prediction:
 //             (size - 20) / 16, view: (size - 20) / 40), so that the size check passes more often
@@ -17,7 +17,9 @@
 //   - prediction: true means count <= kMaxPredictedPoints, ids >= 0, finite pixels, and a
 //     bit-exact round trip; false leaves the output untouched;
 //   - view: true means count <= kMaxKeypointsPerImage, finite pixels, no debug ids, and a
-//     bit-exact round trip; false leaves the output untouched.
+//     bit-exact round trip; false leaves the output untouched;
+//   - view request: true means the size 20, a defined state and fault, and a bit-exact round
+//     trip; false leaves the output untouched.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -110,17 +112,40 @@ void check_view(const std::vector<std::uint8_t>& b) {
   VMNAV_FUZZ_CHECK(std::memcmp(again.get(), b.data(), n) == 0);
 }
 
+void check_view_request(const std::vector<std::uint8_t>& b) {
+  ViewRequestDatagram d;
+  d.sequence = 0xDEADBEEF;
+  d.request.capture_time = -3;
+  if (!decode_view_request_datagram(b.data(), b.size(), d)) {
+    VMNAV_FUZZ_CHECK(d.sequence == 0xDEADBEEF && d.request.capture_time == -3);
+    return;
+  }
+  VMNAV_FUZZ_CHECK(b.size() == kViewRequestBytes);
+  VMNAV_FUZZ_CHECK(static_cast<int>(d.request.state) <= static_cast<int>(NavState::Fault));
+  VMNAV_FUZZ_CHECK(static_cast<int>(d.request.fault) <= static_cast<int>(kLastFaultReason));
+  std::uint8_t again[kViewRequestBytes];
+  const std::size_t n = encode_view_request_datagram(d.request, d.sequence, again, sizeof again);
+  VMNAV_FUZZ_CHECK(n == b.size());
+  VMNAV_FUZZ_CHECK(std::memcmp(again, b.data(), n) == 0);
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::uint8_t mode = data[0];
   std::vector<std::uint8_t> b(data + 1, data + size);
-  const bool view = (mode & 8) != 0;
-  const bool prediction = !view && (mode & 1) != 0;
-  if (mode & 2) put_magic(b, view ? kViewMagic : prediction ? kPredictionMagic : kFeatureMagic);
-  if (mode & 4) put_count(b, view ? kViewKeypointBytes : prediction ? kPredictionPointBytes : kFeaturePointBytes);
-  if (view)
+  const bool view = (mode & 9) == 8;
+  const bool view_request = (mode & 9) == 9;
+  const bool prediction = (mode & 9) == 1;
+  if (mode & 2)
+    put_magic(b, view_request ? kViewRequestMagic : view ? kViewMagic : prediction ? kPredictionMagic : kFeatureMagic);
+  // (a view request has no count: bit 2 leaves it as it is)
+  if ((mode & 4) && !view_request)
+    put_count(b, view ? kViewKeypointBytes : prediction ? kPredictionPointBytes : kFeaturePointBytes);
+  if (view_request)
+    check_view_request(b);
+  else if (view)
     check_view(b);
   else if (prediction)
     check_prediction(b);

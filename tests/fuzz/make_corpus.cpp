@@ -196,7 +196,13 @@ bool datagram_seeds(const std::string& dir) {
   }
   std::vector<std::uint8_t> v(kViewMaxBytes);
   n = encode_view_datagram(view, 1, 400000000, v.data(), v.size());
-  return ok && n > 0 && datagram_seed(dir + "/view_3", 8, v.data(), n);
+  ok = ok && n > 0 && datagram_seed(dir + "/view_3", 8, v.data(), n);
+  vmnav::hal::ViewRequest request;
+  request.state = NavState::Fault;
+  request.fault = FaultReason::SetLost;
+  request.capture_time = 560000000;
+  n = encode_view_request_datagram(request, 1, v.data(), v.size());
+  return ok && n > 0 && datagram_seed(dir + "/view_request", 9, v.data(), n);
 }
 
 }  // namespace

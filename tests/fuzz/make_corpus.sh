@@ -5,7 +5,8 @@
 #                 the core's writer (vmnav-fuzz-corpus, make_corpus.cpp)
 #   scenario/     the scenario files of scenarios/
 #   wire/         frame streams produced by the wire encoder (vmnav-fuzz-corpus)
-#   datagrams/    feature, prediction and view datagrams as their encoders write them (vmnav-fuzz-corpus)
+#   datagrams/    feature, prediction, view and view request datagrams as their encoders write them
+#                 (vmnav-fuzz-corpus)
 # Usage: bash tests/fuzz/make_corpus.sh [BUILD_DIR (default build/fuzz)]
 set -euo pipefail
 cd "$(dirname "$0")/../.."

@@ -50,10 +50,11 @@ Status planar_pose_from_camera(const Mat3& gRc, const Vec3& gtc, Real offset_m, 
 }
 
 bool valid(const GroundRegulationParams& p) {
-  const Real reals[] = {p.gamma, p.k, p.h, p.v_max, p.w_max, p.e_min};
+  const Real reals[] = {p.gamma, p.k, p.h, p.v_max, p.w_max, p.e_min, p.heading_max};
   for (Real r : reals)
     if (!is_finite(r)) return false;
-  return p.gamma > 0 && p.k > 0 && p.h > 0 && p.v_max > 0 && p.w_max > 0 && p.e_min >= 0;
+  return p.gamma > 0 && p.k > 0 && p.h > 0 && p.v_max > 0 && p.w_max > 0 && p.e_min >= 0 &&
+         p.heading_max >= 0;
 }
 
 Status compute_ground_regulation(const PlanarPose& pose, bool backward,
@@ -91,6 +92,12 @@ Status compute_ground_regulation(const PlanarPose& pose, bool backward,
     out.theta = p.theta;
   }
   if (backward) v = -v;
+  // The visibility bound: no turn further out than heading_max (dphi/dt = omega), any turn back.
+  const Real hm = params.heading_max;
+  if (hm > 0 && ((pose.heading >= hm && omega > 0) || (pose.heading <= -hm && omega < 0))) {
+    omega = 0;
+    out.heading_bound = true;
+  }
 
   // One scale for both: the commanded path keeps its curvature under saturation.
   Real scale = 1;

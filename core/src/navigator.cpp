@@ -35,6 +35,7 @@ ParamsCheck check_params(const NavigatorParams& p) {
       {"final_pose_gate_rad", p.final_pose_gate_rad},
       {"final_position_tolerance_m", p.final_position_tolerance_m},
       {"final_heading_tolerance_rad", p.final_heading_tolerance_rad},
+      {"final_heading_max_rad", p.final_heading_max_rad},
       {"outlier_threshold_px", p.outlier_threshold_px}, {"transition_time_s", p.transition_time_s},
       {"max_frame_gap_s", p.max_frame_gap_s}, {"max_track_jump_px", p.max_track_jump_px},
       {"max_image_speed_px_s", p.max_image_speed_px_s}, {"track_jump_fraction", p.track_jump_fraction},
@@ -78,6 +79,7 @@ ParamsCheck check_params(const NavigatorParams& p) {
       {p.final_pose_gate_rad > 0, "final_pose_gate_rad", "must be > 0"},
       {p.final_position_tolerance_m >= 0, "final_position_tolerance_m", "must be >= 0 (0: off)"},
       {p.final_heading_tolerance_rad > 0, "final_heading_tolerance_rad", "must be > 0"},
+      {p.final_heading_max_rad >= 0, "final_heading_max_rad", "must be >= 0 (0: off)"},
       {p.outlier_threshold_px > 0, "outlier_threshold_px", "must be > 0"},
       {p.robust_iterations >= 1 && p.robust_iterations <= 1000, "robust_iterations", "must be in [1, 1000]"},
       {p.transition_time_s >= 0, "transition_time_s", "must be >= 0"},
@@ -135,6 +137,7 @@ control::GroundRegulationParams ground_params(const NavigatorParams& p) {
   q.w_max = p.w_max;
   // Within the position tolerance the law only turns in place (ground_regulation.hpp e_min).
   q.e_min = p.final_position_tolerance_m > q.e_min ? p.final_position_tolerance_m : q.e_min;
+  q.heading_max = p.final_heading_max_rad;
   return q;
 }
 

@@ -238,6 +238,7 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.max_track_jump_px = r.real();
   q.max_image_speed_px_s = r.real();
   q.track_jump_fraction = r.real();
+  q.final_heading_max_rad = r.real();
   if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
       final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
     r.mark_bad();

@@ -34,48 +34,82 @@ int runs_per_scenario() {
   return n > 0 ? n : 200;
 }
 
+// VMNAV_MC_SEED=S: only the run of seed S (one the test printed as failed), with its progress
+// lines; the verdict is then the run's summary alone (diagnostics: no rate is asserted).
+bool single_seed(std::uint64_t& seed) {
+  const char* e = std::getenv("VMNAV_MC_SEED");
+  if (e == nullptr || *e == '\0') return false;
+  seed = std::strtoull(e, nullptr, 10);
+  return true;
+}
+
+// One Monte Carlo run: seed's start pose, noise and outliers; `rejected` counts the ticks with
+// rejected outliers; verbose: every tick's status (VMNAV_MC_SEED).
+RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected) {
+  const bool ground = nominal.robot.kind != RobotKind::FreeFlying;
+  Scenario sc = nominal;
+  sc.sim.seed = seed;
+  test::use_noisy_camera(sc);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  Vec3 dt(0.05 * u(rng), ground ? 0.0 : 0.05 * u(rng), 0.05 * u(rng));
+  Vec3 axis = ground ? Vec3(0, 1, 0) : Vec3(u(rng), u(rng), u(rng));
+  if (axis.norm() < 1e-6) axis = Vec3(0, 1, 0);
+  const Real angle = 2.0 * M_PI / 180.0 * u(rng);
+  sc.initial_pose.t += sc.initial_pose.R * dt;  // in the camera frame: level for the ground robots
+  sc.initial_pose.R = sc.initial_pose.R * exp_so3(axis.normalized() * angle);
+  RunOptions o;
+  o.quiet = !verbose;
+  rejected = 0;
+  o.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) {
+    rejected += out.status.rejected_count > 0;
+    if (!verbose) return;
+    const NavStatus& st = out.status;
+    std::printf("  t=%.2f %s (%s, %s) set %d visible %d tracked %d/%d rejected %d final d %.4f e %.2e "
+                "margin %.0f px v %.4f %.4f %.4f w %.4f %.4f %.4f\n",
+                static_cast<double>(t), to_string(st.state), to_string(st.fault), to_string(st.detail),
+                static_cast<int>(st.interest_set), static_cast<int>(st.visible_count),
+                static_cast<int>(st.tracked_count), static_cast<int>(f.count), static_cast<int>(st.rejected_count),
+                static_cast<double>(st.final_distance), static_cast<double>(st.final_error),
+                static_cast<double>(st.min_border_margin_px), out.v[0], out.v[1], out.v[2], out.v[3], out.v[4],
+                out.v[5]);
+  };
+  return run_scenario(sc, rp, o).summary;
+}
+
+bool success(const RunSummary& S) {
+  return S.converged && S.final_translation_error_m < 0.02 && S.final_rotation_error_deg < 1.0;
+}
+
 class MonteCarlo : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + GetParam());
   const RenderedPath rp = render_path(nominal);
-  const bool ground = nominal.robot.kind != RobotKind::FreeFlying;
-  const int n = runs_per_scenario();
+  std::uint64_t only_seed = 0;
+  const bool single = single_seed(only_seed);
+  const int n = single ? 1 : runs_per_scenario();
   std::vector<Real> err_m, err_deg;
-  int success = 0, rejected_ticks = 0;
+  int successes = 0, rejected_ticks = 0;
   std::vector<int> failed_seeds;
   for (int k = 0; k < n; ++k) {
-    Scenario sc = nominal;
-    const std::uint64_t seed = 7000 + static_cast<std::uint64_t>(k);
-    sc.sim.seed = seed;
-    test::use_noisy_camera(sc);
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<Real> u(-1, 1);
-    Vec3 dt(0.05 * u(rng), ground ? 0.0 : 0.05 * u(rng), 0.05 * u(rng));
-    Vec3 axis = ground ? Vec3(0, 1, 0) : Vec3(u(rng), u(rng), u(rng));
-    if (axis.norm() < 1e-6) axis = Vec3(0, 1, 0);
-    const Real angle = 2.0 * M_PI / 180.0 * u(rng);
-    sc.initial_pose.t += sc.initial_pose.R * dt;  // in the camera frame: level for the ground robots
-    sc.initial_pose.R = sc.initial_pose.R * exp_so3(axis.normalized() * angle);
-    RunOptions o;
-    o.quiet = true;
+    const std::uint64_t seed = single ? only_seed : 7000 + static_cast<std::uint64_t>(k);
     int rejected = 0;
-    o.on_tick = [&](const TrackedFrame&, Real, const NavOutput& out) { rejected += out.status.rejected_count > 0; };
-    const RunSummary S = run_scenario(sc, rp, o).summary;
+    const RunSummary S = run_seed(nominal, rp, seed, single, rejected);
     rejected_ticks += rejected;
     err_m.push_back(S.converged ? S.final_translation_error_m : 1e9);
     err_deg.push_back(S.converged ? S.final_rotation_error_deg : 1e9);
-    const bool ok = S.converged && S.final_translation_error_m < 0.02 && S.final_rotation_error_deg < 1.0;
-    if (ok) ++success; else failed_seeds.push_back(static_cast<int>(seed));
+    if (success(S)) ++successes; else failed_seeds.push_back(static_cast<int>(seed));
   }
   std::vector<Real> m = err_m, d = err_deg;
   std::sort(m.begin(), m.end());
   std::sort(d.begin(), d.end());
-  const Real rate = static_cast<Real>(success) / n;
+  const Real rate = static_cast<Real>(successes) / n;
   std::printf("%s: %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
               "(1e9: not converged), %d ticks with rejected outliers\n",
               GetParam(), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks);
   for (int s : failed_seeds) std::printf("  failed: seed %d\n", s);
+  if (single) GTEST_SKIP() << "VMNAV_MC_SEED=" << only_seed << ": one run, diagnostics only (no rate asserted)";
   EXPECT_GE(rate, 0.95);
   EXPECT_GT(rejected_ticks, 0);  // the outliers were there and were rejected
 }
@@ -86,5 +120,22 @@ INSTANTIATE_TEST_SUITE_P(Paper, MonteCarlo,
 // The corridor (ground robots): the final servo ends on the filtered metric pose (above).
 INSTANTIATE_TEST_SUITE_P(Corridor, MonteCarlo,
                          ::testing::Values("exp3_corridor_2dof.json", "exp4_corridor_unicycle.json"));
+
+// exp3's Monte Carlo seeds 7067 and 7084 reached the goal position (6-10 mm) with the polar
+// law's bearing swinging under noise, and turned 35 deg until psi_N's points left the view (the
+// set lost, not converged). The heading bound (final_heading_max_rad) keeps them in view: both
+// converge. (With final_heading_max_rad = 0 both fail again: checked by hand.)
+TEST(MonteCarloSeeds, TheGroundServoKeepsTheGoalsPointsInViewNearTheGoal) {
+  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp3_corridor_2dof.json");
+  ASSERT_GT(nominal.nav.final_heading_max_rad, 0);
+  const RenderedPath rp = render_path(nominal);
+  for (const std::uint64_t seed : {7067u, 7084u}) {
+    int rejected = 0;
+    const RunSummary S = run_seed(nominal, rp, seed, false, rejected);
+    EXPECT_TRUE(success(S)) << "seed " << seed << ": " << to_string(S.final_state) << " ("
+                            << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m, "
+                            << S.final_rotation_error_deg << " deg";
+  }
+}
 
 }  // namespace

@@ -249,7 +249,7 @@ TEST(Replay, CorruptionsGiveAStatusNeverACrash) {
   }
   // An image count beyond capacity.
   b = r.bytes;
-  const std::size_t params_bytes = 7 * 8 + 3 + 2 * 8 + 4 * 4 + 1 + 8 + 2 * 8 + 4 + 1 + 4 * 8 + 5 * 8 + 1 + 8 + 4 + 8 + 4 + 1 + 5 * 8 + 3 * 8;
+  const std::size_t params_bytes = 7 * 8 + 3 + 2 * 8 + 4 * 4 + 1 + 8 + 2 * 8 + 4 + 1 + 4 * 8 + 5 * 8 + 1 + 8 + 4 + 8 + 4 + 1 + 5 * 8 + 3 * 8 + 8;
   const std::size_t count_at = replay::kHeaderBytes + params_bytes + 6 * 8;
   b[count_at] = 0xFF;
   b[count_at + 1] = 0x7F;

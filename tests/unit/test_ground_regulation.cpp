@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <algorithm>
 
 #include "synthetic.hpp"
 #include "vmnav/core/control/ground_regulation.hpp"
@@ -184,6 +186,55 @@ TEST(GroundRegulation, AtTheGoalPositionOnlyTurns) {
   ASSERT_EQ(compute_ground_regulation(PlanarPose{0, 0, 0.2}, false, params, out), Status::Ok);
   EXPECT_EQ(out.v, 0);
   EXPECT_LT(out.omega, 0);
+}
+
+// heading_max: no turn further out than the bound, any turn back; 0 turns it off. Close to the
+// goal a lateral offset of 2 cm puts the goal abeam (alpha = pi / 2): the law alone turns the
+// robot by more than a radian on its way (psi_N's points long out of view), the bounded law
+// stays within the bound and gets no further from the goal.
+TEST(GroundRegulation, TheHeadingBoundBlocksOnlyTurnsFurtherOut) {
+  GroundRegulationParams params;
+  params.heading_max = 0.2;
+  GroundRegulationOutput out;
+  const PlanarPose right_of_goal{0, -0.02, 0.25};  // goal to the left, heading beyond the bound
+  ASSERT_EQ(compute_ground_regulation(right_of_goal, false, params, out), Status::Ok);
+  EXPECT_EQ(out.omega, 0);
+  EXPECT_TRUE(out.heading_bound);
+  ASSERT_EQ(compute_ground_regulation(PlanarPose{0, -0.02, 0.1}, false, params, out), Status::Ok);
+  EXPECT_GT(out.omega, 0);  // inside the bound: the law as is
+  EXPECT_FALSE(out.heading_bound);
+  ASSERT_EQ(compute_ground_regulation(PlanarPose{0, -0.02, -0.25}, false, params, out), Status::Ok);
+  EXPECT_GT(out.omega, 0);  // beyond on the other side: turning back is allowed
+  EXPECT_FALSE(out.heading_bound);
+  GroundRegulationParams off = params;
+  off.heading_max = 0;
+  ASSERT_EQ(compute_ground_regulation(right_of_goal, false, off, out), Status::Ok);
+  EXPECT_GT(out.omega, 0);
+  for (const Real bad : {static_cast<Real>(-0.1), std::numeric_limits<Real>::quiet_NaN()}) {
+    GroundRegulationParams b = params;
+    b.heading_max = bad;
+    EXPECT_EQ(compute_ground_regulation(right_of_goal, false, b, out), Status::InvalidArgument);
+    EXPECT_EQ(out.omega, 0);
+  }
+  // Closed loop on the exact unicycle, 2 cm to either side of the goal.
+  for (const Real side : {static_cast<Real>(-0.02), static_cast<Real>(0.02)}) {
+    Real max_heading[2] = {0, 0};
+    Real final_e[2] = {0, 0};
+    for (int bounded = 0; bounded < 2; ++bounded) {
+      PlanarPose p{0, side, 0};
+      bool backward = false;
+      for (int k = 0; k < 3000; ++k) {  // 30 s at 100 Hz
+        ASSERT_EQ(compute_ground_regulation(p, backward, bounded ? params : off, out), Status::Ok);
+        backward = out.backward;
+        integrate(p, out.v, out.omega, 0.01);
+        max_heading[bounded] = std::max(max_heading[bounded], std::fabs(p.heading));
+      }
+      final_e[bounded] = std::hypot(p.x, p.y);
+    }
+    EXPECT_GT(max_heading[0], 1.0) << side;
+    EXPECT_LE(max_heading[1], params.heading_max + params.w_max * 0.01 + 1e-12) << side;
+    EXPECT_LE(final_e[1], 0.02 + 1e-12) << side;
+  }
 }
 
 // camera_twist_from_base against finite differences of the camera's motion.

@@ -66,6 +66,7 @@ const ParamField kParamFields[] = {
     {{"final_pose_gate_rad", Kind::Real}, &NavigatorParams::final_pose_gate_rad, nullptr, nullptr},
     {{"final_position_tolerance_m", Kind::Real}, &NavigatorParams::final_position_tolerance_m, nullptr, nullptr},
     {{"final_heading_tolerance_rad", Kind::Real}, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
+    {{"final_heading_max_rad", Kind::Real}, &NavigatorParams::final_heading_max_rad, nullptr, nullptr},
 };
 
 // The enums' names in the file, one table each: the writer and the parser read the same one.

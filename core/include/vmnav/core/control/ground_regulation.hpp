@@ -22,6 +22,13 @@
 // and so phi = theta - alpha all converge to 0. Backward mode (the goal behind the robot):
 // the same law on the robot turned by pi (pose (-x, -y, phi), v negated), so the robot
 // backs up instead of turning round.
+//
+// Visibility bound (heading_max): the camera sees psi_N's points only while the heading stays
+// near the goal heading. Close to the goal the bearing alpha of a small offset is ill-defined
+// (a 1-3 cm lateral offset under pixel noise swings it by up to +-pi/2), and omega = k alpha
+// turns the robot until the points leave the image. So omega is set to 0 where it would take
+// |phi| beyond heading_max; it may always turn back (the paper's qualitative idea: keep the
+// points in good observation conditions, rather than follow the law at any cost).
 #pragma once
 
 #include "vmnav/core/status.hpp"
@@ -49,6 +56,7 @@ struct GroundRegulationParams {
   Real v_max{0.5};      ///< |v| saturation [m/s], > 0 (v and omega scaled together)
   Real w_max{0.5};      ///< |omega| saturation [rad/s], > 0
   Real e_min{1e-12};    ///< below this distance only the heading is regulated [m], >= 0
+  Real heading_max{0};  ///< no turn that takes |phi| beyond this [rad], >= 0; 0: no bound
 };
 
 bool valid(const GroundRegulationParams& params);
@@ -60,6 +68,7 @@ struct GroundRegulationOutput {
   Real alpha{0};           ///< bearing of the goal in the chosen mode [rad]
   Real theta{0};           ///< approach direction in the chosen mode [rad]
   bool backward{false};    ///< the mode used (after the hysteresis below)
+  bool heading_bound{false};  ///< omega set to 0 by heading_max this tick
   Status status{Status::InvalidArgument};
 };
 

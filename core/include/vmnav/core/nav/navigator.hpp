@@ -90,6 +90,13 @@ struct NavigatorParams {
   // final_converged_ticks ticks); the image criterion (final_threshold) still applies.
   Real final_position_tolerance_m{0};     ///< [m, d_plane units], >= 0; 0: off
   Real final_heading_tolerance_rad{0.005};///< [rad], > 0
+  /// The ground servo's visibility bound (ground_regulation.hpp heading_max): no turn that
+  /// takes the heading further than this from psi_N's, so that psi_N's points stay in view
+  /// (0.2 rad: about half the half field of view of a 640 px image at f = 800 px). Near the
+  /// goal, under pixel noise, the polar law's bearing of a 1-3 cm offset swings by up to
+  /// +-pi/2: without it 11 of exp3's 600 Monte Carlo runs turned until the set was lost.
+  /// [rad], >= 0; 0: no bound.
+  Real final_heading_max_rad{static_cast<Real>(0.2)};
 
   // Outlier rejection (issue 7): each tick the interest set's correspondences psi_{j+1} <->
   // current view go through RANSAC (homography, then fundamental matrix when the homography

@@ -61,6 +61,23 @@ hal::CanReceiveResult SimCanBus::receive(hal::CanFrame& frame, hal::Nanoseconds&
   return hal::CanReceiveResult::Ok;
 }
 
+hal::PredictionResult SimPredictionSink::publish(const Predictions& predictions, hal::Nanoseconds capture_time) {
+  const Count n = predictions.points == nullptr || predictions.count < 0 ? 0 : predictions.count;
+  if (n > kMaxPredictedPoints) return hal::PredictionResult::Error;  // the navigator's own bound
+  for (Count q = 0; q < n; ++q) points_[q] = predictions.points[q];
+  count_ = n;
+  dropped_ = predictions.dropped;
+  capture_time_ = capture_time;
+  ++published_;
+  return hal::PredictionResult::Ok;
+}
+
+hal::PredictionResult SimPredictionSink::request_view(const hal::ViewRequest& request) {
+  last_request_ = request;
+  ++view_requests_;
+  return hal::PredictionResult::Ok;
+}
+
 hal::CanBusState SimCanBus::bus_state() const {
   if (down) return hal::CanBusState::Down;
   return bus_off ? hal::CanBusState::BusOff : hal::CanBusState::ErrorActive;
@@ -78,7 +95,7 @@ HalController::HalController(const ImagePath& path, const NavigatorParams& param
   sink_ = std::make_unique<hal::CanVelocitySink>(*port_, wc);
   hal::NavigationTaskConfig tc;
   tc.command_input = true;  // the operator's command frame, as vmnav-fw's default
-  task_ = std::make_unique<hal::NavigationTask>(*nav_, *source_, *sink_, tc);
+  task_ = std::make_unique<hal::NavigationTask>(*nav_, *source_, *sink_, tc, &predictions_);
   wire::ReceiverConfig rc;
   rc.wire = wc;
   // The deadman: a few ticks of the simulation's rate (a real motor controller: 100 ms).

@@ -2,7 +2,7 @@
 // (hal::NavigationTask -> CAN wire format -> simulated bus -> reference receiver -> robot)
 // reaches the same goal with the same bounds as when called directly; the lockstep clock,
 // the camera and the bus behave as their interfaces say; a bus failure stops the robot
-// through the receiver's deadman.
+// through the receiver's deadman; the predictions go to the tracker through the sink.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -123,6 +123,44 @@ TEST(SimHal, BusDownStopsTheRobotThroughTheDeadman) {
   EXPECT_LE(zero_after, 4);
   EXPECT_EQ(ctrl.receiver().state(), wire::ReceiverState::Latched);
   EXPECT_GE(ctrl.receiver().counters().deadman_trips, 1u);
+}
+
+// The HAL path hands the tracker the predictions through the task's PredictionSink, as
+// vmnav-fw does (after the command, once a step): the untracked path points in view.
+TEST(SimHal, ThePredictionsReachTheTrackerThroughTheSink) {
+  const Scenario sc = load("exp1_object_5dof.json");
+  const RenderedPath rp = render_path(sc);
+  HalController ctrl(*rp.path, sc.nav, sc.sim.dt);
+  Tracker tracker(sc.scene, sc.camera, 0, 0, 1);
+  auto robot = make_robot(sc);
+  TrackedFrame frame;
+  tracker.track(robot->camera_pose(), frame);
+  // Every fourth point not tracked: they are among the predictions.
+  TrackedFrame partial = frame;
+  Count n = 0;
+  for (Count i = 0; i < frame.count; ++i)
+    if (i % 4 != 0) partial.points[n++] = frame.points[i];
+  partial.count = n;
+  EXPECT_EQ(ctrl.predictions().count, 0);  // nothing before the first step
+  ASSERT_EQ(ctrl.step(partial, 0).status.state, NavState::Navigating);
+  const Predictions p = ctrl.predictions();
+  EXPECT_EQ(ctrl.prediction_sink().published(), 1u);
+  EXPECT_EQ(ctrl.task().counters().predictions_published, 1u);
+  ASSERT_GT(p.count, 0);
+  int untracked = 0;
+  for (Count q = 0; q < p.count; ++q) {
+    for (Count i = 0; i < partial.count; ++i) EXPECT_NE(p.points[q].id, partial.points[i].id);
+    for (Count i = 0; i < frame.count; i += 4) untracked += p.points[q].id == frame.points[i].id;
+  }
+  EXPECT_GT(untracked, 0);
+  // A fault (no point tracked): an empty list goes out, and no view is asked for (the
+  // simulation re-plans by itself).
+  TrackedFrame empty = frame;
+  empty.count = 0;
+  EXPECT_EQ(ctrl.step(empty, sc.sim.dt).status.state, NavState::Fault);
+  EXPECT_EQ(ctrl.predictions().count, 0);
+  EXPECT_EQ(ctrl.prediction_sink().published(), 2u);
+  EXPECT_EQ(ctrl.prediction_sink().view_requests(), 0u);
 }
 
 }  // namespace

@@ -50,6 +50,30 @@ class SimCamera final : public hal::FeatureSource {
   bool pending_{false};
 };
 
+/// The way back to the simulated tracker: keeps the predictions of the last step the task
+/// published (a copy: fixed-size, no heap) and counts the view requests. The simulation's
+/// tracker takes its new tracks from these, as a real tracker from vmnav-fw's datagrams.
+class SimPredictionSink final : public hal::PredictionSink {
+ public:
+  hal::PredictionResult publish(const Predictions& predictions, hal::Nanoseconds capture_time) override;
+  hal::PredictionResult request_view(const hal::ViewRequest& request) override;
+  /// The last step's predictions (empty before the first); valid until the next publish().
+  Predictions last() const { return Predictions{points_, count_, dropped_}; }
+  hal::Nanoseconds last_capture_time() const { return capture_time_; }
+  std::uint64_t published() const { return published_; }
+  std::uint64_t view_requests() const { return view_requests_; }
+  const hal::ViewRequest& last_view_request() const { return last_request_; }
+
+ private:
+  PredictedPoint points_[kMaxPredictedPoints]{};
+  Count count_{0};
+  Count dropped_{0};
+  hal::Nanoseconds capture_time_{0};
+  std::uint64_t published_{0};
+  std::uint64_t view_requests_{0};
+  hal::ViewRequest last_request_{};
+};
+
 /// A CAN bus in memory between the controller and the robot: frames are delivered in order
 /// with the sender's clock as receive time. Fault knobs: `down` (every call reports Down),
 /// `bus_off`, a bounded queue (WouldBlock when full).
@@ -83,7 +107,9 @@ class HalController final : public Controller {
                 const FaultPlan& faults = FaultPlan{});
   const char* name() const override { return "qualitative"; }
   NavOutput step(const TrackedFrame& frame, Real t) override;
-  Predictions predictions() const override { return nav_->predictions(); }
+  /// What the task published to the tracker's side for the last step (SimPredictionSink).
+  Predictions predictions() const override { return predictions_.last(); }
+  const SimPredictionSink& prediction_sink() const { return predictions_; }
 
   const hal::NavigationTask& task() const { return *task_; }
   const wire::CommandReceiver& receiver() const { return receiver_; }
@@ -105,6 +131,7 @@ class HalController final : public Controller {
   std::size_t next_rearm_{0};
   std::uint64_t overruns_{0};
   std::unique_ptr<hal::CanVelocitySink> sink_;
+  SimPredictionSink predictions_;
   std::unique_ptr<hal::NavigationTask> task_;
   wire::CommandReceiver receiver_;
   hal::Nanoseconds period_{0};

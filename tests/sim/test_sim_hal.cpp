@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "vmnav/sim/runner.hpp"
@@ -95,14 +96,23 @@ TEST(SimHal, BusReportsItsFaultsAndKeepsOrder) {
   EXPECT_EQ(bus.counters().deadline_missed, 1u);
 }
 
+// exp1 behind the HAL with a noise-free tracker and the robot at its start.
+struct Exp1HalRig {
+  const Scenario sc = load("exp1_object_5dof.json");
+  const RenderedPath rp = render_path(sc);
+  std::unique_ptr<HalController> ctrl = std::make_unique<HalController>(*rp.path, sc.nav, sc.sim.dt);
+  Tracker tracker{sc.scene, sc.camera, 0, 0, 1};
+  std::unique_ptr<RobotModel> robot = make_robot(sc);
+};
+
 // The bus goes down mid-run: the robot's receiver gets nothing and its deadman zeroes the
 // twist within deadman + one tick; the navigator itself keeps running.
 TEST(SimHal, BusDownStopsTheRobotThroughTheDeadman) {
-  const Scenario sc = load("exp1_object_5dof.json");
-  const RenderedPath rp = render_path(sc);
-  HalController ctrl(*rp.path, sc.nav, sc.sim.dt);
-  Tracker tracker(sc.scene, sc.camera, 0, 0, 1);
-  auto robot = make_robot(sc);
+  Exp1HalRig rig;
+  const Scenario& sc = rig.sc;
+  HalController& ctrl = *rig.ctrl;
+  Tracker& tracker = rig.tracker;
+  auto& robot = rig.robot;
   TrackedFrame frame;
   int zero_after = -1;
   const int down_at = 100;
@@ -128,11 +138,11 @@ TEST(SimHal, BusDownStopsTheRobotThroughTheDeadman) {
 // The HAL path hands the tracker the predictions through the task's PredictionSink, as
 // vmnav-fw does (after the command, once a step): the untracked path points in view.
 TEST(SimHal, ThePredictionsReachTheTrackerThroughTheSink) {
-  const Scenario sc = load("exp1_object_5dof.json");
-  const RenderedPath rp = render_path(sc);
-  HalController ctrl(*rp.path, sc.nav, sc.sim.dt);
-  Tracker tracker(sc.scene, sc.camera, 0, 0, 1);
-  auto robot = make_robot(sc);
+  Exp1HalRig rig;
+  const Scenario& sc = rig.sc;
+  HalController& ctrl = *rig.ctrl;
+  Tracker& tracker = rig.tracker;
+  auto& robot = rig.robot;
   TrackedFrame frame;
   tracker.track(robot->camera_pose(), frame);
   // Every fourth point not tracked: they are among the predictions.

@@ -61,19 +61,17 @@ hal::CanReceiveResult SimCanBus::receive(hal::CanFrame& frame, hal::Nanoseconds&
   return hal::CanReceiveResult::Ok;
 }
 
-hal::PredictionResult SimPredictionSink::publish(const Predictions& predictions, hal::Nanoseconds capture_time) {
+hal::PredictionResult SimPredictionSink::publish(const Predictions& predictions, hal::Nanoseconds) {
   const Count n = predictions.points == nullptr || predictions.count < 0 ? 0 : predictions.count;
   if (n > kMaxPredictedPoints) return hal::PredictionResult::Error;  // the navigator's own bound
   for (Count q = 0; q < n; ++q) points_[q] = predictions.points[q];
   count_ = n;
   dropped_ = predictions.dropped;
-  capture_time_ = capture_time;
   ++published_;
   return hal::PredictionResult::Ok;
 }
 
-hal::PredictionResult SimPredictionSink::request_view(const hal::ViewRequest& request) {
-  last_request_ = request;
+hal::PredictionResult SimPredictionSink::request_view(const hal::ViewRequest&) {
   ++view_requests_;
   return hal::PredictionResult::Ok;
 }

@@ -139,12 +139,9 @@ TEST(SimHal, BusDownStopsTheRobotThroughTheDeadman) {
 // vmnav-fw does (after the command, once a step): the untracked path points in view.
 TEST(SimHal, ThePredictionsReachTheTrackerThroughTheSink) {
   Exp1HalRig rig;
-  const Scenario& sc = rig.sc;
   HalController& ctrl = *rig.ctrl;
-  Tracker& tracker = rig.tracker;
-  auto& robot = rig.robot;
   TrackedFrame frame;
-  tracker.track(robot->camera_pose(), frame);
+  rig.tracker.track(rig.robot->camera_pose(), frame);
   // Every fourth point not tracked: they are among the predictions.
   TrackedFrame partial = frame;
   Count n = 0;
@@ -167,7 +164,7 @@ TEST(SimHal, ThePredictionsReachTheTrackerThroughTheSink) {
   // simulation re-plans by itself).
   TrackedFrame empty = frame;
   empty.count = 0;
-  EXPECT_EQ(ctrl.step(empty, sc.sim.dt).status.state, NavState::Fault);
+  EXPECT_EQ(ctrl.step(empty, rig.sc.sim.dt).status.state, NavState::Fault);
   EXPECT_EQ(ctrl.predictions().count, 0);
   EXPECT_EQ(ctrl.prediction_sink().published(), 2u);
   EXPECT_EQ(ctrl.prediction_sink().view_requests(), 0u);

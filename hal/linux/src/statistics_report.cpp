@@ -73,8 +73,8 @@ void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, 
                      " refused), %" PRIu64 " view requests (%" PRIu64 " refused); final state %s (fault: %s)\n",
                      c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
                      c.sink_failures, c.overrun_faults, c.watchdog_faults, c.rearms, c.rearms_refused,
-                     c.predictions_published, c.prediction_failures, c.view_requests, c.view_request_failures, to_string(final_status.state),
-                     to_string(final_status.fault));
+                     c.predictions_published, c.prediction_failures, c.view_requests, c.view_request_failures,
+                     to_string(final_status.state), to_string(final_status.fault));
   (void)std::fflush(out);
 }
 

@@ -59,19 +59,15 @@ class SimPredictionSink final : public hal::PredictionSink {
   hal::PredictionResult request_view(const hal::ViewRequest& request) override;
   /// The last step's predictions (empty before the first); valid until the next publish().
   Predictions last() const { return Predictions{points_, count_, dropped_}; }
-  hal::Nanoseconds last_capture_time() const { return capture_time_; }
   std::uint64_t published() const { return published_; }
   std::uint64_t view_requests() const { return view_requests_; }
-  const hal::ViewRequest& last_view_request() const { return last_request_; }
 
  private:
   PredictedPoint points_[kMaxPredictedPoints]{};
   Count count_{0};
   Count dropped_{0};
-  hal::Nanoseconds capture_time_{0};
   std::uint64_t published_{0};
   std::uint64_t view_requests_{0};
-  hal::ViewRequest last_request_{};
 };
 
 /// A CAN bus in memory between the controller and the robot: frames are delivered in order

@@ -54,7 +54,7 @@ bool valid(const GroundRegulationParams& p) {
   for (Real r : reals)
     if (!is_finite(r)) return false;
   return p.gamma > 0 && p.k > 0 && p.h > 0 && p.v_max > 0 && p.w_max > 0 && p.e_min >= 0 &&
-         p.heading_max >= 0;
+         p.heading_max >= 0 && p.heading_max < math::kHalfPi;
 }
 
 Status compute_ground_regulation(const PlanarPose& pose, bool backward,
@@ -97,6 +97,14 @@ Status compute_ground_regulation(const PlanarPose& pose, bool backward,
   if (hm > 0 && ((pose.heading >= hm && omega > 0) || (pose.heading <= -hm && omega < 0))) {
     omega = 0;
     out.heading_bound = true;
+    // With the heading held, v = gamma cos(alpha) e would stop the robot where its line passes
+    // closest to the goal (alpha = +-pi/2): a stall off the goal, for good (the law keeps asking
+    // for the blocked turn). Instead the robot closes the lateral offset along the line it is
+    // held on, dy/dt = v sin(phi) = -gamma y, at most at the law's own speed gamma e; once y is
+    // small the law turns back by itself. |sin(phi)| >= sin(heading_max) > 0 here.
+    const Real lateral_speed = -params.gamma * pose.y / math::sin(pose.heading);
+    const Real cap = params.gamma * p.e;
+    v = lateral_speed > cap ? cap : (lateral_speed < -cap ? -cap : lateral_speed);
   }
 
   // One scale for both: the commanded path keeps its curvature under saturation.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 #include <algorithm>
 
 #include "synthetic.hpp"
@@ -235,6 +236,55 @@ TEST(GroundRegulation, TheHeadingBoundBlocksOnlyTurnsFurtherOut) {
     EXPECT_LE(max_heading[1], params.heading_max + params.w_max * 0.01 + 1e-12) << side;
     EXPECT_LE(final_e[1], 0.02 + 1e-12) << side;
   }
+}
+
+// At the bound the heading is held, and the law's v = gamma cos(alpha) e alone stops the base
+// where its line passes closest to the goal (alpha = pi/2, the turn still blocked): for good.
+// The bounded law closes the lateral offset along the held heading instead. Closed loop on the
+// exact unicycle from starts 0.5-2 m behind and 0.1-0.3 m beside the goal, every one inside
+// the bound: each gets within 2 cm (where the navigator hands over to eq. 7) with the heading
+// never beyond the bound, going past the goal along x by no more than |y0| / tan(bound).
+TEST(GroundRegulation, AtTheHeadingBoundTheBaseClosesItsLateralOffsetInsteadOfStopping) {
+  GroundRegulationParams params;
+  params.heading_max = 0.2;
+  GroundRegulationOutput out;
+  // The stall pose of the law without the lateral term: heading at the bound, goal abeam.
+  const PlanarPose abeam{0.02, -0.1, 0.2};
+  ASSERT_EQ(compute_ground_regulation(abeam, false, params, out), Status::Ok);
+  EXPECT_TRUE(out.heading_bound);
+  EXPECT_EQ(out.omega, 0);
+  EXPECT_NEAR(std::cos(std::atan2(-abeam.y, -abeam.x) - abeam.heading), 0, 0.25);  // ~abeam
+  EXPECT_GT(out.v, 0.05);  // forward: sin(heading) > 0 brings y = -0.1 towards 0
+  EXPECT_LE(std::fabs(out.v), params.gamma * std::hypot(abeam.x, abeam.y) + 1e-12);
+  ASSERT_EQ(compute_ground_regulation(PlanarPose{0.02, 0.1, -0.2}, false, params, out), Status::Ok);
+  EXPECT_TRUE(out.heading_bound);
+  EXPECT_GT(out.v, 0.05);  // the mirror image
+  int runs = 0;
+  for (const Real x0 : {static_cast<Real>(-2), static_cast<Real>(-1), static_cast<Real>(-0.5)})
+    for (const Real y0 : {static_cast<Real>(-0.3), static_cast<Real>(-0.1), static_cast<Real>(0.1),
+                          static_cast<Real>(0.3)})
+      for (const Real h0 : {static_cast<Real>(-0.1), static_cast<Real>(0), static_cast<Real>(0.1)}) {
+        PlanarPose p{x0, y0, h0};
+        bool backward = false;
+        Real max_heading = 0;
+        Real max_x = x0;
+        int bounded_ticks = 0;
+        int k = 0;
+        for (; k < 6000 && std::hypot(p.x, p.y) >= 0.02; ++k) {  // 60 s at 100 Hz
+          ASSERT_EQ(compute_ground_regulation(p, backward, params, out), Status::Ok);
+          backward = out.backward;
+          bounded_ticks += out.heading_bound ? 1 : 0;
+          integrate(p, out.v, out.omega, 0.01);
+          max_heading = std::max(max_heading, std::fabs(p.heading));
+          max_x = std::max(max_x, p.x);
+        }
+        const std::string where = std::to_string(x0) + ", " + std::to_string(y0) + ", " + std::to_string(h0);
+        EXPECT_LT(std::hypot(p.x, p.y), 0.02) << where;
+        EXPECT_LE(max_heading, params.heading_max + params.w_max * 0.01 + 1e-12) << where;
+        EXPECT_LE(max_x, std::fabs(y0) / std::tan(params.heading_max)) << where;
+        runs += bounded_ticks > 0 ? 1 : 0;
+      }
+  EXPECT_GE(runs, 18);  // the bound acted in most of the 36 runs: they test the bounded law
 }
 
 // camera_twist_from_base against finite differences of the camera's motion.

@@ -28,7 +28,11 @@
 // (a 1-3 cm lateral offset under pixel noise swings it by up to +-pi/2), and omega = k alpha
 // turns the robot until the points leave the image. So omega is set to 0 where it would take
 // |phi| beyond heading_max; it may always turn back (the paper's qualitative idea: keep the
-// points in good observation conditions, rather than follow the law at any cost).
+// points in good observation conditions, rather than follow the law at any cost). While the
+// bound holds the heading, v = -gamma y / sin(phi) (|v| <= gamma e) closes the lateral offset
+// y along the held heading: with the law's v the robot would stop for good where its line
+// passes closest to the goal (alpha = +-pi/2). The cost: a start far off to the side may go
+// past the goal along x (up to |y| / tan(heading_max) - |x|) before the law backs it up.
 #pragma once
 
 #include "vmnav/core/status.hpp"
@@ -56,7 +60,7 @@ struct GroundRegulationParams {
   Real v_max{0.5};      ///< |v| saturation [m/s], > 0 (v and omega scaled together)
   Real w_max{0.5};      ///< |omega| saturation [rad/s], > 0
   Real e_min{1e-12};    ///< below this distance only the heading is regulated [m], >= 0
-  Real heading_max{0};  ///< no turn that takes |phi| beyond this [rad], >= 0; 0: no bound
+  Real heading_max{0};  ///< no turn that takes |phi| beyond this [rad], in [0, pi/2); 0: no bound
 };
 
 bool valid(const GroundRegulationParams& params);
@@ -68,7 +72,7 @@ struct GroundRegulationOutput {
   Real alpha{0};           ///< bearing of the goal in the chosen mode [rad]
   Real theta{0};           ///< approach direction in the chosen mode [rad]
   bool backward{false};    ///< the mode used (after the hysteresis below)
-  bool heading_bound{false};  ///< omega set to 0 by heading_max this tick
+  bool heading_bound{false};  ///< omega set to 0 by heading_max this tick (and v to close y)
   Status status{Status::InvalidArgument};
 };
 

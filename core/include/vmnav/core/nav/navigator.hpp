@@ -95,7 +95,8 @@ struct NavigatorParams {
   /// (0.2 rad: about half the half field of view of a 640 px image at f = 800 px). Near the
   /// goal, under pixel noise, the polar law's bearing of a 1-3 cm offset swings by up to
   /// +-pi/2: without it 11 of exp3's 600 Monte Carlo runs turned until the set was lost.
-  /// [rad], >= 0; 0: no bound.
+  /// While it holds the heading the base closes its lateral offset along that heading.
+  /// [rad], in [0, pi/2); 0: no bound.
   Real final_heading_max_rad{static_cast<Real>(0.2)};
 
   // Outlier rejection (issue 7): each tick the interest set's correspondences psi_{j+1} <->

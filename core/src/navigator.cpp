@@ -77,6 +77,7 @@ ParamsCheck check_params(const NavigatorParams& p) {
       {p.final_pose_gain > 0 && p.final_pose_gain <= 1, "final_pose_gain", "must be in (0, 1]"},
       {p.final_pose_gate_m > 0, "final_pose_gate_m", "must be > 0"},
       {p.final_pose_gate_rad > 0, "final_pose_gate_rad", "must be > 0"},
+      {p.final_pose_reset_ticks >= 0, "final_pose_reset_ticks", "must be >= 0 (0: never)"},
       {p.final_position_tolerance_m >= 0, "final_position_tolerance_m", "must be >= 0 (0: off)"},
       {p.final_heading_tolerance_rad > 0, "final_heading_tolerance_rad", "must be > 0"},
       {p.final_heading_max_rad >= 0 && p.final_heading_max_rad < math::kHalfPi, "final_heading_max_rad",
@@ -287,6 +288,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   ground_ibvs_ = false;
   ground_filter_valid_ = false;
   ground_pose_hat_[0] = ground_pose_hat_[1] = ground_pose_hat_[2] = 0;
+  ground_outside_ticks_ = 0;
   ground_t_prev_ = 0;
   resuming_ = false;
   transition_ = false;
@@ -1154,9 +1156,26 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
         const Real g = params_.final_pose_gain;
         const Real e_hat = std::sqrt(h[0] * h[0] + h[1] * h[1]);
         const Real gate = e_hat > params_.final_pose_gate_m ? e_hat : params_.final_pose_gate_m;
-        h[0] += g * clamp_abs(meas.x - h[0], gate);
-        h[1] += g * clamp_abs(meas.y - h[1], gate);
-        h[2] = wrap_pi(h[2] + g * clamp_abs(wrap_pi(meas.heading - h[2]), params_.final_pose_gate_rad));
+        const Real dx = meas.x - h[0];
+        const Real dy = meas.y - h[1];
+        const Real dh = wrap_pi(meas.heading - h[2]);
+        // The gate follows the estimate: an estimate that is itself wrong (started from a
+        // wild first measurement, on the other side of the goal) only shrinks towards the
+        // goal, never across it, and the law then turns in place far from the goal. So a
+        // measurement outside the gate for final_pose_reset_ticks ticks in a row restarts it.
+        const bool outside = std::fabs(dx) > gate || std::fabs(dy) > gate ||
+                             std::fabs(dh) > params_.final_pose_gate_rad;
+        ground_outside_ticks_ = outside ? ground_outside_ticks_ + 1 : 0;
+        if (params_.final_pose_reset_ticks > 0 && ground_outside_ticks_ >= params_.final_pose_reset_ticks) {
+          h[0] = meas.x;
+          h[1] = meas.y;
+          h[2] = meas.heading;
+          ground_outside_ticks_ = 0;
+        } else {
+          h[0] += g * clamp_abs(dx, gate);
+          h[1] += g * clamp_abs(dy, gate);
+          h[2] = wrap_pi(h[2] + g * clamp_abs(dh, params_.final_pose_gate_rad));
+        }
       }
       pose.x = h[0];
       pose.y = h[1];

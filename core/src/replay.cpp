@@ -239,6 +239,7 @@ ReplayStatus read_setup(ByteSource& src, std::uint32_t setup_bytes, NavigatorPar
   q.max_image_speed_px_s = r.real();
   q.track_jump_fraction = r.real();
   q.final_heading_max_rad = r.real();
+  q.final_pose_reset_ticks = r.i32();
   if (dof > static_cast<std::uint8_t>(DofSelection::ZAndYaw) ||
       final_servo > static_cast<std::uint8_t>(FinalServoKind::GroundRobot))
     r.mark_bad();

@@ -72,6 +72,7 @@ ReplayWriter::ReplayWriter(const NavigatorParams& q, const ImagePath& path) {
   put_f64(b, q.max_image_speed_px_s);
   put_f64(b, q.track_jump_fraction);
   put_f64(b, q.final_heading_max_rad);
+  put_i32(b, q.final_pose_reset_ticks);
   put_f64(b, path.K.fx);
   put_f64(b, path.K.fy);
   put_f64(b, path.K.cx);

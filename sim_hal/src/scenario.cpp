@@ -257,6 +257,7 @@ void parse_controller(const json& j, const std::string& path, NavigatorParams& n
   n.final_position_tolerance_m = o.num("final_position_tolerance_m", n.final_position_tolerance_m);
   n.final_heading_tolerance_rad = o.num("final_heading_tolerance_rad", n.final_heading_tolerance_rad);
   n.final_heading_max_rad = o.num("final_heading_max_rad", n.final_heading_max_rad);
+  n.final_pose_reset_ticks = o.int32("final_pose_reset_ticks", n.final_pose_reset_ticks);
   n.v_max = o.num("v_max", n.v_max);
   n.w_max = o.num("w_max", n.w_max);
   n.dv_max = o.num("dv_max", n.dv_max);

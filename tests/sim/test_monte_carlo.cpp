@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "noisy_camera.hpp"
@@ -133,6 +134,28 @@ TEST(MonteCarloSeeds, TheGroundServoKeepsTheGoalsPointsInViewNearTheGoal) {
     int rejected = 0;
     const RunSummary S = run_seed(nominal, rp, seed, false, rejected);
     EXPECT_TRUE(success(S)) << "seed " << seed << ": " << to_string(S.final_state) << " ("
+                            << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m, "
+                            << S.final_rotation_error_deg << " deg";
+  }
+}
+
+// exp3's seed 7204 and exp4's seed 7186 took the final set ~9 m from the goal, and the first
+// pose measurement of the ground servo (the planar fallback's, at the set change) put the
+// robot 33 m off on the wrong side. The filter's gate follows its estimate, so the estimate
+// shrank to the goal and never crossed it: "at the goal", the law turned in place until the
+// set was lost. The measurements outside the gate restart the estimate after
+// final_pose_reset_ticks ticks: both converge. (With final_pose_reset_ticks = 0 both fail
+// again, SetLost: checked by hand.)
+TEST(MonteCarloSeeds, TheGroundPoseFilterRecoversFromAWildFirstMeasurement) {
+  const std::pair<const char*, std::uint64_t> runs[] = {{"exp3_corridor_2dof.json", 7204u},
+                                                        {"exp4_corridor_unicycle.json", 7186u}};
+  for (const auto& [file, seed] : runs) {
+    const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
+    ASSERT_GT(nominal.nav.final_pose_reset_ticks, 0);
+    const RenderedPath rp = render_path(nominal);
+    int rejected = 0;
+    const RunSummary S = run_seed(nominal, rp, seed, false, rejected);
+    EXPECT_TRUE(success(S)) << file << " seed " << seed << ": " << to_string(S.final_state) << " ("
                             << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m, "
                             << S.final_rotation_error_deg << " deg";
   }

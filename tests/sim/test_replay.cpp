@@ -231,7 +231,7 @@ TEST(Replay, CorruptionsGiveAStatusNeverACrash) {
   replay_buffer(b, st);
   EXPECT_EQ(st, replay::ReplayStatus::BadMagic);
   b = r.bytes;
-  b[4] = 7;
+  b[4] = static_cast<std::uint8_t>(replay::kVersion + 1);  // not the version this build reads
   replay_buffer(b, st);
   EXPECT_EQ(st, replay::ReplayStatus::BadVersion);
   // Truncations: every byte of the header, every 7th of the setup, 25 cuts among the ticks
@@ -249,7 +249,7 @@ TEST(Replay, CorruptionsGiveAStatusNeverACrash) {
   }
   // An image count beyond capacity.
   b = r.bytes;
-  const std::size_t params_bytes = 7 * 8 + 3 + 2 * 8 + 4 * 4 + 1 + 8 + 2 * 8 + 4 + 1 + 4 * 8 + 5 * 8 + 1 + 8 + 4 + 8 + 4 + 1 + 5 * 8 + 3 * 8 + 8;
+  const std::size_t params_bytes = 7 * 8 + 3 + 2 * 8 + 4 * 4 + 1 + 8 + 2 * 8 + 4 + 1 + 4 * 8 + 5 * 8 + 1 + 8 + 4 + 8 + 4 + 1 + 5 * 8 + 3 * 8 + 8 + 4;
   const std::size_t count_at = replay::kHeaderBytes + params_bytes + 6 * 8;
   b[count_at] = 0xFF;
   b[count_at + 1] = 0x7F;

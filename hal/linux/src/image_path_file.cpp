@@ -64,6 +64,7 @@ const ParamField kParamFields[] = {
     {{"final_pose_gain", Kind::Real}, &NavigatorParams::final_pose_gain, nullptr, nullptr},
     {{"final_pose_gate_m", Kind::Real}, &NavigatorParams::final_pose_gate_m, nullptr, nullptr},
     {{"final_pose_gate_rad", Kind::Real}, &NavigatorParams::final_pose_gate_rad, nullptr, nullptr},
+    {{"final_pose_reset_ticks", Kind::Count}, nullptr, &NavigatorParams::final_pose_reset_ticks, nullptr},
     {{"final_position_tolerance_m", Kind::Real}, &NavigatorParams::final_position_tolerance_m, nullptr, nullptr},
     {{"final_heading_tolerance_rad", Kind::Real}, &NavigatorParams::final_heading_tolerance_rad, nullptr, nullptr},
     {{"final_heading_max_rad", Kind::Real}, &NavigatorParams::final_heading_max_rad, nullptr, nullptr},

@@ -84,6 +84,11 @@ struct NavigatorParams {
   Real final_pose_gate_m{0.02};      ///< position innovation clamp: max(this, estimated
                                      ///< distance) [m, d_plane units], > 0
   Real final_pose_gate_rad{0.05};    ///< heading innovation clamp [rad], > 0
+  /// This many measurements in a row outside either gate restart the estimate from the
+  /// measurement: the gate follows the estimate, so a wrong estimate (a wild first
+  /// measurement on the other side of the goal) would otherwise only shrink to the goal,
+  /// never cross it. [ticks], >= 0; 0: never.
+  Count final_pose_reset_ticks{5};
   // Pose-based end of the ground servo: within final_position_tolerance_m of the goal the
   // robot only turns in place to the goal heading (the polar law's e_min), and it has
   // converged once the heading is within final_heading_tolerance_rad too (for
@@ -421,6 +426,7 @@ class Navigator {
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
   bool ground_filter_valid_{false};  ///< GroundRobot: ground_pose_hat_ initialised
   Real ground_pose_hat_[3]{0, 0, 0};  ///< GroundRobot: filtered base pose in G (x, y, heading)
+  Count ground_outside_ticks_{0};    ///< GroundRobot: measurements outside the gate in a row
   Real ground_t_prev_{0};             ///< time of the last filter update [s]
   std::uint64_t frame_hash_{0};    ///< hash of the last frame's ids and coordinate bits
   bool has_frame_hash_{false};

@@ -26,7 +26,7 @@
 
 namespace vmnav::replay {
 
-constexpr std::uint32_t kVersion = 6;  ///< 2: resume rule, transition, outlier rejection; 3: input supervision; 4: ground pose filter; 5: track continuity; 6: the ground servo's heading bound
+constexpr std::uint32_t kVersion = 7;  ///< 2: resume rule, transition, outlier rejection; 3: input supervision; 4: ground pose filter; 5: track continuity; 6: the ground servo's heading bound; 7: its pose filter's reset
 constexpr std::size_t kHeaderBytes = 16;
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 

@@ -644,12 +644,17 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // themselves fit it: they are coplanar), else it has no current position. Its error in the
   // current view is then about that residual times the baseline ratio |current - psi_{j+1}| /
   // |psi_j - psi_{j+1}|. Without it, points 10-140 px off were counted in view and selected.
-  // Not checked: cHn's own fit (tracked points of psi_{j+1} outside M_j on another plane).
+  // cHn itself must fit every correspondence it was fitted on (within outlier_threshold_px
+  // in the current view): correspondences off one plane (RANSAC kept them for F, or there was
+  // no RANSAC) give a homography that transfers nothing right, and a pose far off (exp3's
+  // Monte Carlo seed 7204: 33 m on the wrong side of the goal). Then there is no geometry.
   AffineStructure key_plane;  // psi_{j+1} -> psi_j, planar
   bool key_plane_ok = false;
   if (need_geometry && !view.has_geometry && m >= 4) {
     AffineStructure cSn;
-    if (estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok) {
+    bool fits = estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok;
+    for (Count q = 0; q < m && fits; ++q) fits = on_plane(cSn, corr_a_[q], corr_c_[q]);
+    if (fits) {
       view.cHn = cSn.bHa;
       view.c_c = Vec3::Zero();
       view.has_geometry = true;
@@ -677,7 +682,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
       // beta_k of eq. (3) from the key images' cache (valid for these references when
       // general), 0 in the planar case.
       const Real beta = view.general ? key.beta[k] : static_cast<Real>(0);
-      if (!view.general && !(key_plane_ok && on_key_plane(key_plane, view.x_next[k], set_prev_[k])))
+      if (!view.general && !(key_plane_ok && on_plane(key_plane, view.x_next[k], set_prev_[k])))
         continue;
       if (transfer_point(cSn, view.x_next[k], beta, xc) != Status::Ok) continue;
       ++view.n_transferred;
@@ -714,12 +719,12 @@ bool Navigator::fit_key_plane(const PointSet& set, Count ns, AffineStructure& pS
     if (find_tracked(set.ids[k]) >= 0) sub_c_[q++] = set_prev_[k];
   if (q != ns || estimate_planar_structure(sub_a_, sub_c_, ns, pSn) != Status::Ok) return false;
   for (Count r = 0; r < ns; ++r)
-    if (!on_key_plane(pSn, sub_a_[r], sub_c_[r])) return false;
+    if (!on_plane(pSn, sub_a_[r], sub_c_[r])) return false;
   return true;
 }
 
 // x_prev (psi_j) within outlier_threshold_px of the plane's transfer of x_next (psi_{j+1}).
-bool Navigator::on_key_plane(const AffineStructure& pSn, const Vec2& x_next, const Vec2& x_prev) const {
+bool Navigator::on_plane(const AffineStructure& pSn, const Vec2& x_next, const Vec2& x_prev) const {
   Vec2 xp;
   if (transfer_point(pSn, x_next, 0, xp) != Status::Ok) return false;
   const Real tol = params_.outlier_threshold_px / path_->K.fx;  // normalized, as RANSAC's

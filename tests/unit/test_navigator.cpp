@@ -833,6 +833,37 @@ TEST_F(NavigatorTest, ThePlanarFallbackTransfersOnlyThePointsOnItsPlane) {
   }
 }
 
+// The planar fallback's own homography must fit the correspondences it was fitted on. Seven
+// points tracked (fewer than 8: no parallax), five on the floor and two on the left wall,
+// seen after a translation, and kept (RANSAC off here; with it on, a set of F's inliers too
+// small for the parallax is the same case): no homography fits them, and the motion
+// estimated from one (the rotation the law servoes) would be wrong. No geometry, a
+// GeometryFailure at zero velocity; the floor points alone (coplanar) are fine.
+TEST_F(NavigatorTest, ThePlanarFallbackNeedsAHomographyThatFitsItsCorrespondences) {
+  params.reject_outliers = false;
+  const Pose pose = camera_at(Vec3(-0.1, 0.05, -0.2), -0.03);  // behind psi_0: 0.8 m from psi_1
+  for (const bool with_wall : {false, true}) {
+    std::vector<bool> hidden(world.points.size(), true);
+    const int floor_points = with_wall ? 5 : 6;
+    for (int q = 0; q < floor_points; ++q) hidden[static_cast<size_t>(2 + 6 * q)] = false;  // floor
+    if (with_wall) hidden[13] = hidden[19] = false;  // left wall (corner_scene's order)
+    Navigator n;
+    ASSERT_EQ(n.load(path.get(), params), Status::Ok);
+    world.render(pose, *frame, &hidden);
+    ASSERT_EQ(frame->count, 7 - (with_wall ? 0 : 1));
+    const NavOutput out = n.step(*frame, 0);
+    if (with_wall) {
+      EXPECT_EQ(out.status.state, NavState::Fault);
+      EXPECT_EQ(out.status.fault, FaultReason::GeometryFailure) << to_string(out.status.fault);
+      EXPECT_TRUE(out.v.isZero(0));
+      EXPECT_EQ(out.status.transferred_count, 0);
+    } else {
+      EXPECT_EQ(out.status.state, NavState::Navigating) << to_string(out.status.fault);
+      EXPECT_GT(out.status.transferred_count, 0);
+    }
+  }
+}
+
 TEST_F(NavigatorTest, WithoutLookaheadTheQualitativeLawWalksEverySet) {
   params.selection_lookahead = 0;  // advance only when M_i is satisfied (METHOD.md 6.3)
   Navigator n;

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -1332,6 +1333,22 @@ TEST(VmnavFw, InterfaceDownMidRunIsReportedAndRecovered) {
   EXPECT_NE(log.find("send down"), std::string::npos) << log;
 }
 
+// Sends a frame, waiting while the firmware's socket queue is full (EAGAIN): a firmware under
+// emulation (aarch64 under qemu) on a loaded machine reads late, and the tests that send on a
+// timer are about what it does with the frames, not how fast it reads them (CI at f927e85
+// failed here once, with Monte Carlo runs beside it). False on any other error, or after 2 s.
+bool send_when_room(UnixFeatureSender& sender, const TrackedFrame& frame, std::uint32_t seq,
+                    Nanoseconds capture) {
+  for (int attempt = 0; attempt < 400; ++attempt) {
+    errno = 0;
+    if (sender.send(frame, seq, capture)) return true;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) return false;
+    const timespec pause{0, 5 * 1000 * 1000};
+    nanosleep(&pause, nullptr);
+  }
+  return false;
+}
+
 // The operator's re-arm over the bus: the camera sees nothing for lost_ticks_to_fault frames,
 // SetLost latches and holds while the view is back; a command frame (repeated, as a sender
 // would, plus a corrupted copy) lifts it in place, and after the resume rule the controller
@@ -1358,7 +1375,7 @@ TEST(VmnavFw, ARearmCommandFrameLiftsALatchedSetLost) {
     for (Count i = 0; i < f->count; ++i) f->points[i].xp.x() += 1e-4 * static_cast<double>(seq % 7);
     if (empty) f->count = 0;
     capture += 20 * kMs;
-    EXPECT_TRUE(sender.send(*f, seq++, capture));
+    EXPECT_TRUE(send_when_room(sender, *f, seq++, capture));
     std::vector<Rx> rx;
     collect(port, clock, clock.now() + 20 * kMs, rx);
     for (const Rx& r : rx) {

@@ -1108,7 +1108,10 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   out.status.tracked_count = view_.n_tracked;
   out.status.transferred_count = view_.n_transferred;
   out.status.min_border_margin_px = view_.min_margin_px;
-  if (vs != Status::Ok || view_.n_inside < params_.min_visible_points) {
+  // A view without geometry (too few correspondences, or none of a homography that fits
+  // them) cannot be servoed on either: the set is as good as lost, and a streak of such views
+  // latches SetLost (a re-plan's cue), not a GeometryFailure nothing recovers from.
+  if (vs != Status::Ok || view_.n_inside < params_.min_visible_points || !view_.has_geometry) {
     ++lost_ticks_;
     last_ = out;
     if (lost_ticks_ >= params_.lost_ticks_to_fault) {

@@ -837,8 +837,9 @@ TEST_F(NavigatorTest, ThePlanarFallbackTransfersOnlyThePointsOnItsPlane) {
 // points tracked (fewer than 8: no parallax), five on the floor and two on the left wall,
 // seen after a translation, and kept (RANSAC off here; with it on, a set of F's inliers too
 // small for the parallax is the same case): no homography fits them, and the motion
-// estimated from one (the rotation the law servoes) would be wrong. No geometry, a
-// GeometryFailure at zero velocity; the floor points alone (coplanar) are fine.
+// estimated from one (the rotation the law servoes) would be wrong. No geometry: a lost tick
+// (TooFewPoints) at zero velocity, SetLost after lost_ticks_to_fault of them; the floor points
+// alone (coplanar) are fine.
 TEST_F(NavigatorTest, ThePlanarFallbackNeedsAHomographyThatFitsItsCorrespondences) {
   params.reject_outliers = false;
   const Pose pose = camera_at(Vec3(-0.1, 0.05, -0.2), -0.03);  // behind psi_0: 0.8 m from psi_1
@@ -854,9 +855,14 @@ TEST_F(NavigatorTest, ThePlanarFallbackNeedsAHomographyThatFitsItsCorrespondence
     const NavOutput out = n.step(*frame, 0);
     if (with_wall) {
       EXPECT_EQ(out.status.state, NavState::Fault);
-      EXPECT_EQ(out.status.fault, FaultReason::GeometryFailure) << to_string(out.status.fault);
+      EXPECT_EQ(out.status.fault, FaultReason::TooFewPoints) << to_string(out.status.fault);
       EXPECT_TRUE(out.v.isZero(0));
       EXPECT_EQ(out.status.transferred_count, 0);
+      // As good as lost: a streak of such views latches SetLost (a re-plan's cue).
+      NavOutput later = out;
+      for (Count k = 1; k < params.lost_ticks_to_fault; ++k) later = n.step(*frame, 0.04 * k);
+      EXPECT_EQ(later.status.fault, FaultReason::SetLost) << to_string(later.status.fault);
+      EXPECT_TRUE(later.v.isZero(0));
     } else {
       EXPECT_EQ(out.status.state, NavState::Navigating) << to_string(out.status.fault);
       EXPECT_GT(out.status.transferred_count, 0);

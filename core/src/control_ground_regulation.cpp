@@ -9,13 +9,6 @@
 namespace vmnav::control {
 namespace {
 
-// Into (-pi, pi]; a is in (-3 pi, 3 pi] here (a difference of two atan2 results).
-Real wrap_angle(Real a) {
-  if (a > math::kPi) a -= 2 * math::kPi;
-  if (a <= -math::kPi) a += 2 * math::kPi;
-  return a;
-}
-
 struct PolarTerms {
   Real e, theta, alpha;
 };
@@ -24,7 +17,7 @@ PolarTerms polar(Real x, Real y, Real heading) {
   PolarTerms p;
   p.e = std::sqrt(x * x + y * y);
   p.theta = math::atan2(-y, -x);
-  p.alpha = wrap_angle(p.theta - heading);
+  p.alpha = wrap_pi(p.theta - heading);
   return p;
 }
 
@@ -47,6 +40,12 @@ Status planar_pose_from_camera(const Mat3& gRc, const Vec3& gtc, Real offset_m, 
   out.y = -gtc.x() - offset_m * s;
   out.heading = heading;
   return Status::Ok;
+}
+
+Real wrap_pi(Real a) {
+  if (a > math::kPi) a -= 2 * math::kPi;
+  if (a <= -math::kPi) a += 2 * math::kPi;
+  return a;
 }
 
 bool valid(const GroundRegulationParams& p) {
@@ -81,7 +80,7 @@ Status compute_ground_regulation(const PlanarPose& pose, bool backward,
   Real omega = 0;
   if (p.e < params.e_min) {
     // At the goal position: bearing and approach direction are undefined; turn in place.
-    omega = -params.k * wrap_angle(pose.heading);
+    omega = -params.k * wrap_pi(pose.heading);
   } else {
     const Real ca = math::cos(p.alpha);
     // Aicardi et al. 1995, eq. (15)-(16): v = gamma cos(a) e,

@@ -130,6 +130,15 @@ control::IbvsParams ibvs_params(const NavigatorParams& p) {
   return q;
 }
 
+control::GroundPoseFilterParams ground_filter_params(const NavigatorParams& p) {
+  control::GroundPoseFilterParams q;
+  q.gain = p.final_pose_gain;
+  q.gate_m = p.final_pose_gate_m;
+  q.gate_rad = p.final_pose_gate_rad;
+  q.reset_ticks = p.final_pose_reset_ticks;
+  return q;
+}
+
 control::GroundRegulationParams ground_params(const NavigatorParams& p) {
   control::GroundRegulationParams q;
   q.gamma = p.final_lambda;
@@ -142,15 +151,6 @@ control::GroundRegulationParams ground_params(const NavigatorParams& p) {
   q.heading_max = p.final_heading_max_rad;
   return q;
 }
-
-// Into (-pi, pi] for |a| < 3 pi (a difference of two headings, or one plus a small step).
-Real wrap_pi(Real a) {
-  if (a > math::kPi) a -= 2 * math::kPi;
-  if (a <= -math::kPi) a += 2 * math::kPi;
-  return a;
-}
-
-Real clamp_abs(Real a, Real c) { return a > c ? c : (a < -c ? -c : a); }
 
 // RMS over the n points of |s - s*| (normalized), the final servo's convergence measure.
 Real rms_error(const Vec2* s, const Vec2* s_star, Count n) {
@@ -286,9 +286,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   ctn_over_d_ = Vec3::Zero();
   ground_backward_ = false;
   ground_ibvs_ = false;
-  ground_filter_valid_ = false;
-  ground_pose_hat_[0] = ground_pose_hat_[1] = ground_pose_hat_[2] = 0;
-  ground_outside_ticks_ = 0;
+  ground_filter_.reset();
   ground_t_prev_ = 0;
   resuming_ = false;
   transition_ = false;
@@ -1145,49 +1143,11 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
     if (ps != Status::Ok) return fault(FaultReason::GeometryFailure, ps);
     control::PlanarPose pose = meas;
     if (params_.final_pose_gain < 1) {
-      // Filter in G (fixed): predict with the last command, a unicycle over the tick
-      // (v_prev_ is the camera twist sent: v = v_z, omega = -w_y), then correct.
-      Real* h = ground_pose_hat_;
-      if (!ground_filter_valid_) {
-        h[0] = meas.x;
-        h[1] = meas.y;
-        h[2] = meas.heading;
-        ground_filter_valid_ = true;
-      } else {
-        const Real dt = t - ground_t_prev_;
-        Real sh = 0;
-        Real ch = 1;
-        math::sincos(h[2], sh, ch);
-        h[0] += v_prev_(2) * ch * dt;
-        h[1] += v_prev_(2) * sh * dt;
-        h[2] = wrap_pi(h[2] - v_prev_(4) * dt);
-        const Real g = params_.final_pose_gain;
-        const Real e_hat = std::sqrt(h[0] * h[0] + h[1] * h[1]);
-        const Real gate = e_hat > params_.final_pose_gate_m ? e_hat : params_.final_pose_gate_m;
-        const Real dx = meas.x - h[0];
-        const Real dy = meas.y - h[1];
-        const Real dh = wrap_pi(meas.heading - h[2]);
-        // The gate follows the estimate: an estimate that is itself wrong (started from a
-        // wild first measurement, on the other side of the goal) only shrinks towards the
-        // goal, never across it, and the law then turns in place far from the goal. So a
-        // measurement outside the gate for final_pose_reset_ticks ticks in a row restarts it.
-        const bool outside = std::fabs(dx) > gate || std::fabs(dy) > gate ||
-                             std::fabs(dh) > params_.final_pose_gate_rad;
-        ground_outside_ticks_ = outside ? ground_outside_ticks_ + 1 : 0;
-        if (params_.final_pose_reset_ticks > 0 && ground_outside_ticks_ >= params_.final_pose_reset_ticks) {
-          h[0] = meas.x;
-          h[1] = meas.y;
-          h[2] = meas.heading;
-          ground_outside_ticks_ = 0;
-        } else {
-          h[0] += g * clamp_abs(dx, gate);
-          h[1] += g * clamp_abs(dy, gate);
-          h[2] = wrap_pi(h[2] + g * clamp_abs(dh, params_.final_pose_gate_rad));
-        }
-      }
-      pose.x = h[0];
-      pose.y = h[1];
-      pose.heading = h[2];
+      // Filtered in G (control/ground_pose_filter.hpp), predicted with the command sent last
+      // tick (v_prev_ is the camera twist: base v = v_z, omega = -w_y).
+      const Status fs = ground_filter_.update(meas, v_prev_(2), -v_prev_(4), t - ground_t_prev_,
+                                              ground_filter_params(params_), pose);
+      if (fs != Status::Ok) return fault(FaultReason::GeometryFailure, fs);
     }
     ground_t_prev_ = t;
     control::GroundRegulationOutput go;

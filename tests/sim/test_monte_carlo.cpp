@@ -140,13 +140,15 @@ TEST(MonteCarloSeeds, TheGroundServoKeepsTheGoalsPointsInViewNearTheGoal) {
 }
 
 // exp3's seed 7204 and exp4's seed 7186 took the final set ~9 m from the goal, and the first
-// pose measurement of the ground servo (the planar fallback's, at the set change) put the
-// robot 33 m off on the wrong side. The filter's gate follows its estimate, so the estimate
-// shrank to the goal and never crossed it: "at the goal", the law turned in place until the
-// set was lost. The measurements outside the gate restart the estimate after
-// final_pose_reset_ticks ticks: both converge. (With final_pose_reset_ticks = 0 both fail
-// again, SetLost: checked by hand.)
-TEST(MonteCarloSeeds, TheGroundPoseFilterRecoversFromAWildFirstMeasurement) {
+// pose measurement of the ground servo (the planar fallback's, at the set change, from a
+// homography that did not fit its correspondences) put the robot 33 m off on the wrong side.
+// The filter's gate follows its estimate, so the estimate shrank to the goal before it could
+// grow out to the measurements: "at the goal", the law turned in place until the set was
+// lost. Two fixes, each enough for both seeds (checked by hand, each without the other): the
+// planar fallback takes no homography that misses its correspondences, and measurements
+// outside the gate for final_pose_reset_ticks ticks restart the estimate. (Without both,
+// both seeds lose the set again.)
+TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
   const std::pair<const char*, std::uint64_t> runs[] = {{"exp3_corridor_2dof.json", 7204u},
                                                         {"exp4_corridor_unicycle.json", 7186u}};
   for (const auto& [file, seed] : runs) {

@@ -65,6 +65,10 @@ struct GroundRegulationParams {
 
 bool valid(const GroundRegulationParams& params);
 
+/// a wrapped into (-pi, pi], for a in (-3 pi, 3 pi] (a difference of two angles in (-pi, pi],
+/// or one plus a step of less than pi).
+Real wrap_pi(Real a);
+
 struct GroundRegulationOutput {
   Real v{0};               ///< forward speed of the base [m/s]
   Real omega{0};           ///< yaw rate, counter-clockwise seen from above [rad/s]

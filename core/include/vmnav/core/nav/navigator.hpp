@@ -18,6 +18,7 @@
 #include "vmnav/core/geometry/transfer.hpp"
 #include "vmnav/core/nav/image_path.hpp"
 #include "vmnav/core/nav/tracked_frame.hpp"
+#include "vmnav/core/control/ground_pose_filter.hpp"
 #include "vmnav/core/control/twist_solver.hpp"
 #include "vmnav/core/status.hpp"
 
@@ -77,7 +78,8 @@ struct NavigatorParams {
   // jitters by centimetres a tick near the goal, and the polar law's angles, atan2 of that
   // vanishing vector, with it. So the pose is filtered in the goal frame G (fixed): predicted
   // by the last command (unicycle kinematics), then corrected by gain * innovation, the
-  // innovation clamped (a gross error moves the estimate by at most gain * gate).
+  // innovation clamped (a gross error moves the estimate by at most gain * gate); see
+  // control/ground_pose_filter.hpp.
   bool final_pose_all_points{true};   ///< refine the pose on every tracked point of M_{N-1}
                                       ///< (navigator.cpp refine_ground_pose)
   Real final_pose_gain{0.3};         ///< correction gain per tick, (0, 1]; 1: no filtering [-]
@@ -86,8 +88,9 @@ struct NavigatorParams {
   Real final_pose_gate_rad{0.05};    ///< heading innovation clamp [rad], > 0
   /// This many measurements in a row outside either gate restart the estimate from the
   /// measurement: the gate follows the estimate, so a wrong estimate (a wild first
-  /// measurement on the other side of the goal) would otherwise only shrink to the goal,
-  /// never cross it. [ticks], >= 0; 0: never.
+  /// measurement on the other side of the goal) would otherwise shrink to the goal before it
+  /// grows out to the measurements (~50 ticks from 33 m off), the law turning the robot in
+  /// place meanwhile. [ticks], >= 0; 0: never.
   Count final_pose_reset_ticks{5};
   // Pose-based end of the ground servo: within final_position_tolerance_m of the goal the
   // robot only turns in place to the goal heading (the polar law's e_min), and it has
@@ -424,9 +427,7 @@ class Navigator {
   Vec6 transition_offset_{Vec6::Zero()};
   Real transition_t0_{0};
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
-  bool ground_filter_valid_{false};  ///< GroundRobot: ground_pose_hat_ initialised
-  Real ground_pose_hat_[3]{0, 0, 0};  ///< GroundRobot: filtered base pose in G (x, y, heading)
-  Count ground_outside_ticks_{0};    ///< GroundRobot: measurements outside the gate in a row
+  control::GroundPoseFilter ground_filter_{};  ///< GroundRobot: the base pose in G, filtered
   Real ground_t_prev_{0};             ///< time of the last filter update [s]
   std::uint64_t frame_hash_{0};    ///< hash of the last frame's ids and coordinate bits
   bool has_frame_hash_{false};

@@ -6,12 +6,6 @@
 #include "vmnav/core/math/elementary.hpp"
 
 namespace vmnav::control {
-namespace {
-
-Real clamp_abs(Real a, Real c) { return a > c ? c : (a < -c ? -c : a); }
-
-}  // namespace
-
 bool valid(const GroundPoseFilterParams& p) {
   return is_finite(p.gain) && is_finite(p.gate_m) && is_finite(p.gate_rad) && p.gain > 0 &&
          p.gain <= 1 && p.gate_m > 0 && p.gate_rad > 0 && p.reset_ticks >= 0;
@@ -22,6 +16,12 @@ void GroundPoseFilter::reset() {
   valid_ = false;
   outside_ticks_ = 0;
   restarts_ = 0;
+}
+
+void GroundPoseFilter::forget_estimate() {
+  hat_ = PlanarPose{};
+  valid_ = false;
+  outside_ticks_ = 0;
 }
 
 Status GroundPoseFilter::update(const PlanarPose& measured, Real v, Real omega, Real dt,
@@ -60,9 +60,9 @@ Status GroundPoseFilter::update(const PlanarPose& measured, Real v, Real omega, 
     outside_ticks_ = 0;
     ++restarts_;
   } else {
-    h.x += g * clamp_abs(dx, gate);
-    h.y += g * clamp_abs(dy, gate);
-    h.heading = wrap_pi(h.heading + g * clamp_abs(dh, params.gate_rad));
+    h.x += g * math::clamp_abs(dx, gate);
+    h.y += g * math::clamp_abs(dy, gate);
+    h.heading = wrap_pi(h.heading + g * math::clamp_abs(dh, params.gate_rad));
   }
   out = h;
   return Status::Ok;

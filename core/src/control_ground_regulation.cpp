@@ -103,7 +103,7 @@ Status compute_ground_regulation(const PlanarPose& pose, bool backward,
     // small the law turns back by itself. |sin(phi)| >= sin(heading_max) > 0 here.
     const Real lateral_speed = -params.gamma * pose.y / math::sin(pose.heading);
     const Real cap = params.gamma * p.e;
-    v = lateral_speed > cap ? cap : (lateral_speed < -cap ? -cap : lateral_speed);
+    v = math::clamp_abs(lateral_speed, cap);
   }
 
   // One scale for both: the commanded path keeps its curvature under saturation.

@@ -452,6 +452,9 @@ Status Navigator::rearm() {
   track_jump_held_ = false;
   track_ref_count_ = 0;
   track_motion_s_ = 0;
+  // The ground servo's pose estimate, predicted by the commands, knows nothing of the push:
+  // the next measurement starts it again (not counted as a restart).
+  ground_filter_.forget_estimate();
   return Status::Ok;
 }
 
@@ -975,6 +978,8 @@ bool Navigator::tracks_jumped(const TrackedFrame& frame) const {
 
 NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   NavOutput out = step_once(frame, t);
+  out.status.final_pose_restarts = ground_filter_.restarts();
+  last_.status.final_pose_restarts = out.status.final_pose_restarts;
   v_sent_ = out.v;
   return out;
 }

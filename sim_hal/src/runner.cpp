@@ -123,6 +123,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
 
   int fault_run = 0;
   int first_drop_tick = -1;
+  std::uint32_t last_pose_restarts = 0;
   Count last_set = -1;
   Vec6 last_v = Vec6::Zero();
   std::size_t next_bump = 0;
@@ -159,6 +160,10 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     const ImagePath& path = *path_ptr;
     const NavOutput out = ctrl->step(*frame, t);
     if (opt.on_tick) opt.on_tick(*frame, t, out);
+    // The count restarts at each load (a re-plan): summed over the loads.
+    const std::uint32_t restarts = out.status.final_pose_restarts;
+    S.final_pose_restarts += static_cast<int>(restarts >= last_pose_restarts ? restarts - last_pose_restarts : restarts);
+    last_pose_restarts = restarts;
     // Handover: the tracker starts on what the navigator predicts in this view (next frame on).
     if (sc.sim.handover_radius_px > 0) {
       if (tick > 0) {
@@ -281,6 +286,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       << fmt("%.5f", S.final_rotation_error_deg) << " deg; path length " << fmt("%.3f", S.path_length_m)
       << " m; interest-set changes " << S.interest_set_changes << "; min border margin "
       << fmt("%.1f", S.min_border_margin_px) << " px; max velocity jump " << fmt("%.4f", S.max_velocity_jump);
+    if (sc.nav.final_servo == FinalServoKind::GroundRobot) l << "; ground pose restarts " << S.final_pose_restarts;
     log(l.str());
   }
   return res;
@@ -375,6 +381,7 @@ std::string summary_json(const RunResult& r) {
   j["initial_m0_visible_fraction"] = S.initial_m0_visible_fraction;
   j["points_dropped_frame_full"] = S.points_dropped_frame_full;
   j["ticks_with_dropped_points"] = S.ticks_with_dropped_points;
+  j["final_pose_restarts"] = S.final_pose_restarts;
   return j.dump(2) + "\n";
 }
 

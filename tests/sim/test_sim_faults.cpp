@@ -406,3 +406,106 @@ TEST(FaultWindows, TheHalControllerActsOnTheTickAtTheBoundary) {
   for (int tick = 0; tick < 30; ++tick) hl.step(frame_of_tick(tick), static_cast<Real>(tick) * kDt);
   EXPECT_GE(hl.task().counters().overrun_faults, 1u);
 }
+
+namespace {
+
+// Experiment 3 (the corridor, 2 dof) pushed 2.6 s into its ground servo (94.4 s .. 103.9 s,
+// 1.9 m from the goal), the run not stopped by a long fault.
+constexpr Real kGroundBumpS = 97.0;
+
+Scenario exp3_bumped(Real back_m, Real yaw_rad) {
+  Scenario sc = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp3_corridor_2dof.json");
+  sc.sim.fault_stop_ticks = 100000;
+  RobotBump bump;
+  bump.at_s = kGroundBumpS;
+  bump.displacement(2) = -back_m;  // along the optical axis: back
+  bump.displacement(4) = yaw_rad;  // about the camera's y: a turn of the base
+  sc.faults.robot_bumps.push_back(bump);
+  return sc;
+}
+
+// The camera's distance to psi_N's in the ground plane: the base's, base_offset_m = 0 in exp3.
+Real true_goal_distance(const Scenario& sc, const TickRecord& k) {
+  const Vec3 d = k.pose.t - sc.key_poses.back().t;
+  return std::sqrt(d.x() * d.x() + d.y() * d.y());
+}
+
+}  // namespace
+
+// A push small enough for the track continuity check (0.045 rad of yaw) but outside the
+// ground pose filter's heading gate (narrowed here to 0.02 rad): the measurements disagree
+// with the estimate predicted by the commands, and after final_pose_reset_ticks of them the
+// estimate restarts from the measurement. NavStatus::final_pose_restarts and the run summary
+// count it; with the restart off nothing is counted. Both runs converge.
+TEST(RobotBump, AGroundPushOutsideThePoseGateRestartsTheEstimateAndIsCounted) {
+  for (const Count reset_ticks : {5, 0}) {
+    Scenario sc = exp3_bumped(0, 0.045);
+    sc.nav.final_pose_gate_rad = 0.02;
+    sc.nav.final_pose_reset_ticks = reset_ticks;
+    const RenderedPath rp = render_path(sc);
+    RunOptions o;
+    o.quiet = true;
+    const RunResult r = run_scenario(sc, rp, o);
+    const RunSummary& S = r.summary;
+    int bump_tick = -1, restart_tick = -1;
+    bool faulted = false;
+    for (const TickRecord& k : r.ticks) {
+      if (bump_tick < 0 && k.t >= kGroundBumpS - 1e-9) bump_tick = k.tick;
+      if (restart_tick < 0 && k.status.final_pose_restarts > 0) restart_tick = k.tick;
+      faulted = faulted || (k.t >= kGroundBumpS - 1e-9 && k.status.state == NavState::Fault);
+    }
+    std::printf("[fault] ground push, reset_ticks %d: converged %d in %d ticks, %.2g mm; restarts %d, "
+                "the first %d ticks after the push\n",
+                static_cast<int>(reset_ticks), S.converged, S.iterations, S.final_translation_error_m * 1e3,
+                S.final_pose_restarts, restart_tick - bump_tick);
+    EXPECT_FALSE(faulted) << "the push was meant to pass the track continuity check";
+    EXPECT_TRUE(S.converged) << to_string(S.final_state) << " / " << to_string(S.final_fault);
+    EXPECT_LT(S.final_translation_error_m, 0.01);
+    if (reset_ticks > 0) {
+      EXPECT_EQ(S.final_pose_restarts, 1);
+      // The push's tick is the first measurement outside the gate: the fifth restarts.
+      EXPECT_EQ(restart_tick - bump_tick, reset_ticks - 1);
+      EXPECT_EQ(r.ticks.back().status.final_pose_restarts, 1u);
+    } else {
+      EXPECT_EQ(S.final_pose_restarts, 0);
+      EXPECT_EQ(restart_tick, -1);
+    }
+  }
+}
+
+// Pushed hard in its ground servo (0.3 m back and 0.12 rad): a TrackJump, held; the operator's
+// re-arm 2 s later lifts it, and the pose estimate starts again from the first measurement
+// after it. (Before, the estimate, predicted by zero commands, still held the pose before the
+// push: the law steered by a pose 0.1 m and 0.1 rad off until the gate restarted it.) The run
+// converges, with no restart counted.
+TEST(RobotBump, TheRearmAfterAGroundPushStartsThePoseEstimateAgain) {
+  Scenario sc = exp3_bumped(0.3, 0.12);
+  sc.faults.operator_rearms_s.push_back(kGroundBumpS + 2);
+  const RenderedPath rp = render_path(sc);
+  RunOptions o;
+  o.quiet = true;
+  const RunResult r = run_scenario(sc, rp, o);
+  const RunSummary& S = r.summary;
+  FaultReason first = FaultReason::None;
+  // final_distance is in d_plane units (exp3: 4 m for a plane ~1.35x nearer): the estimate's
+  // scale against the true distance, the last tick before the push and the first moving again.
+  Real scale_before = -1, scale_after = -1;
+  for (const TickRecord& k : r.ticks) {
+    const bool servo = k.status.state == NavState::FinalServo;
+    if (k.t < kGroundBumpS && servo) scale_before = k.status.final_distance / true_goal_distance(sc, k);
+    if (k.t >= kGroundBumpS && first == FaultReason::None && k.status.state == NavState::Fault) first = k.status.fault;
+    if (k.t >= kGroundBumpS + 2 && servo && scale_after < 0)
+      scale_after = k.status.final_distance / true_goal_distance(sc, k);
+  }
+  std::printf("[fault] ground push 0.3 m / 0.12 rad, re-armed: converged %d in %d ticks, %.2g mm; first fault %s; "
+              "estimated / true distance %.4f before the push, %.4f at the first tick moving again; restarts %d\n",
+              S.converged, S.iterations, S.final_translation_error_m * 1e3, to_string(first), scale_before,
+              scale_after, S.final_pose_restarts);
+  EXPECT_EQ(first, FaultReason::TrackJump);
+  EXPECT_TRUE(S.converged) << to_string(S.final_state) << " / " << to_string(S.final_fault);
+  EXPECT_LT(S.final_translation_error_m, 0.01);
+  ASSERT_GT(scale_before, 0);
+  ASSERT_GT(scale_after, 0) << "the ground servo never resumed";
+  EXPECT_NEAR(scale_after / scale_before, 1, 0.02);
+  EXPECT_EQ(S.final_pose_restarts, 0);
+}

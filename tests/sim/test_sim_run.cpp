@@ -101,7 +101,8 @@ TEST(SimRun, OutputsHaveTheDocumentedFields) {
   const nlohmann::json j = nlohmann::json::parse(in);
   for (const char* k : {"scenario", "converged", "iterations", "final_translation_error_m",
                         "final_rotation_error_deg", "min_border_margin_px", "interest_set_changes",
-                        "path_length_m", "max_velocity_jump", "closest_approach_to_intermediate_m"})
+                        "path_length_m", "max_velocity_jump", "closest_approach_to_intermediate_m",
+                        "final_pose_restarts"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["scenario"], "exp4_corridor_unicycle");
   EXPECT_EQ(j["iterations"], 120);

@@ -95,6 +95,31 @@ TEST(GroundPoseFilter, AnEstimateOutsideTheGateForResetTicksRestartsFromTheMeasu
   EXPECT_EQ(f.restarts(), 0u);
 }
 
+// forget_estimate() (the navigator's rearm: the base was pushed): the next measurement is
+// taken as is, however far, while reset() would also zero the restart count.
+TEST(GroundPoseFilter, ForgetEstimateStartsFromTheNextMeasurementAndKeepsTheCount) {
+  GroundPoseFilterParams params;
+  params.reset_ticks = 2;
+  GroundPoseFilter f;
+  PlanarPose out;
+  ASSERT_EQ(f.update(PlanarPose{-2, 0, 0}, 0, 0, 0.04, params, out), Status::Ok);
+  for (int k = 0; k < 2; ++k) ASSERT_EQ(f.update(PlanarPose{-2, 0, 1}, 0, 0, 0.04, params, out), Status::Ok);
+  ASSERT_EQ(f.restarts(), 1u);
+  // Without it a measurement 0.3 rad off moves the heading by gain * gate_rad only.
+  ASSERT_EQ(f.update(PlanarPose{-2, 0, 1.3}, 0, 0, 0.04, params, out), Status::Ok);
+  EXPECT_NEAR(out.heading, 1 + params.gain * params.gate_rad, 1e-12);
+  f.forget_estimate();
+  EXPECT_FALSE(f.has_estimate());
+  EXPECT_EQ(f.restarts(), 1u);
+  ASSERT_EQ(f.update(PlanarPose{-1.7, 0.2, 1.3}, 0.5, 0.1, 0.04, params, out), Status::Ok);
+  EXPECT_EQ(out.x, static_cast<Real>(-1.7));
+  EXPECT_EQ(out.y, static_cast<Real>(0.2));
+  EXPECT_EQ(out.heading, static_cast<Real>(1.3));
+  EXPECT_EQ(f.restarts(), 1u);
+  f.reset();
+  EXPECT_EQ(f.restarts(), 0u);
+}
+
 TEST(GroundPoseFilter, BadInputGivesAStatusAndKeepsTheEstimate) {
   const Real nan = std::numeric_limits<Real>::quiet_NaN();
   GroundPoseFilterParams params;

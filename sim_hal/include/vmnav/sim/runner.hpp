@@ -64,6 +64,9 @@ struct RunSummary {
   /// run, and the ticks that lost some: the navigator never saw them.
   int points_dropped_frame_full{0};
   int ticks_with_dropped_points{0};
+  /// GroundRobot final servo: restarts of the base pose estimate (NavStatus::final_pose_restarts),
+  /// summed over the loads of the run.
+  int final_pose_restarts{0};
 };
 
 struct RunOptions {

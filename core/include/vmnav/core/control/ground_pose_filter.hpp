@@ -36,8 +36,11 @@ bool valid(const GroundPoseFilterParams& params);
 
 class GroundPoseFilter {
  public:
-  /// Forgets the estimate: the next update() starts from its measurement.
+  /// Forgets the estimate and the restart count: the next update() starts from its measurement.
   void reset();
+  /// Forgets the estimate, keeps restarts(): the base was moved by something the commands do
+  /// not tell (Navigator::rearm after a push), so the next update() starts from its measurement.
+  void forget_estimate();
 
   /// One tick. `v`, `omega`: the base command applied since the last update (m/s, rad/s,
   /// counter-clockwise), over `dt` seconds. The first update after reset() (or a restart)

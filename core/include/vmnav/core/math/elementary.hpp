@@ -70,4 +70,7 @@ Real acos(Real x);
 /// kTrigMaxArgument (incl. Inf) -> 0.
 Real sinc(Real x);
 
+/// a clamped to [-c, c] (c >= 0): exact, no rounding. NaN a -> NaN (callers check inputs).
+constexpr Real clamp_abs(Real a, Real c) { return a > c ? c : (a < -c ? -c : a); }
+
 }  // namespace vmnav::math

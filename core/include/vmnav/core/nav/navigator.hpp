@@ -228,6 +228,10 @@ struct NavStatus {
   Real final_distance{0};           ///< GroundRobot final servo: base distance to psi_N's [m]
   Real min_border_margin_px{0};     ///< min distance of M_i's points to the image border [px]
   bool set_changed{false};          ///< the interest set changed this tick
+  /// GroundRobot final servo: restarts of the base pose estimate since load(), each after
+  /// final_pose_reset_ticks measurements in a row outside its gate (the estimate, not the
+  /// measurements, was wrong). Not counted: the fresh start after rearm().
+  std::uint32_t final_pose_restarts{0};
 };
 
 struct NavOutput {
@@ -316,7 +320,8 @@ class Navigator {
   ///     moved while stopped, or the camera was swapped).
   /// Either way the track continuity reference is dropped (the robot may have been moved to
   /// where the set is seen again): the next frame of >= kMinTrackJumpEvidence points becomes
-  /// the reference, judged by the geometry alone. The interest set, the final-servo state and the caches
+  /// the reference, judged by the geometry alone, and the GroundRobot servo's pose estimate
+  /// is dropped (the next measurement starts it). The interest set, the final-servo state and the caches
   /// are kept (a re-load would restart at M_0 and lose the way along the path). Not a tick:
   /// last_output() stays zero until the next step(), and the motion restarts only by the
   /// resume rule (resume_good_ticks good ticks in a row, then from zero, rate-limited).

@@ -15,6 +15,54 @@ constexpr Real pow2(int e) {
 // scaling needed (double: 2^-509 .. 2^511; float: 2^-61 .. 2^63).
 constexpr Real kHypotDirectMin = pow2((std::numeric_limits<Real>::min_exponent + 2) / 2);
 constexpr Real kHypotDirectMax = pow2((std::numeric_limits<Real>::max_exponent - 2) / 2);
+// R^+ z without the SVD, when that is exact: damping 0 and R's condition certified below
+// 1 / relative_threshold, so that no singular value is dropped and R^+ = R^-1 (k x k, upper
+// triangular). The certificate, with Rs = R / m (m = max |R_ij|, so no square over- or
+// underflows):
+//   sigma_max(Rs) <= ||Rs||_F,  sigma_min(Rs) >= 1 / ||Rs^-1||_F, hence
+//   ||Rs||_F^2 ||Rs^-1||_F^2 < 1 / (2 relative_threshold)^2  =>  sigma_i > 2 relative_threshold sigma_max
+// for every i: a factor 2 clear of the threshold, so the rounding of Rs^-1 (relative ~ eps times
+// the condition) and of the SVD's own sigma_min cannot decide differently. The Frobenius norms
+// overestimate by at most sqrt(k) each: a condition below 1 / (12 relative_threshold) always
+// passes (every tick of the recorded runs). Then x = R^-1 z by back substitution. Returns false
+// (the caller takes the SVD) when not certified or when anything is not finite.
+bool solve_well_conditioned(const Mat6& R, const Vec6& z, Count k, Real relative_threshold, Vec6& xs) {
+  Real m = 0;
+  for (Count i = 0; i < k; ++i)
+    for (Count j = i; j < k; ++j) {
+      const Real a = std::abs(R(i, j));
+      if (a > m) m = a;
+    }
+  const Real inv_m = 1 / m;
+  if (!(m > 0) || !is_finite(inv_m)) return false;
+  // Rs^-1 column by column (upper triangular): Rs Y = I.
+  Real frob_r = 0;
+  Real frob_inv = 0;
+  Real Y[6][6] = {};
+  for (Count j = 0; j < k; ++j) {
+    const Real d = R(j, j) * inv_m;
+    frob_r += d * d;
+    if (d == 0) return false;
+    Y[j][j] = 1 / d;
+    for (Count i = j - 1; i >= 0; --i) {
+      Real acc = 0;
+      for (Count l = i + 1; l <= j; ++l) acc += R(i, l) * inv_m * Y[l][j];
+      Y[i][j] = -acc / (R(i, i) * inv_m);
+    }
+    for (Count i = 0; i <= j; ++i) frob_inv += Y[i][j] * Y[i][j];
+    for (Count i = 0; i < j; ++i) frob_r += (R(i, j) * inv_m) * (R(i, j) * inv_m);
+  }
+  const Real limit = 1 / (4 * relative_threshold * relative_threshold);
+  if (!is_finite(frob_inv) || !(frob_r * frob_inv < limit)) return false;
+  xs.setZero();
+  for (Count j = k - 1; j >= 0; --j) {
+    Real acc = z(j);
+    for (Count l = j + 1; l < k; ++l) acc -= R(j, l) * xs(l);
+    xs(j) = acc / R(j, j);
+  }
+  return all_finite(xs);
+}
+
 }  // namespace
 
 Count dof_indices(DofSelection dof, Count (&indices)[6]) {
@@ -93,7 +141,14 @@ Status RowAccumulator::solve(const SolverParams& params, Vec6& x, Count& rank) c
   if (!valid(params)) return Status::InvalidArgument;
   if (non_finite_) return Status::NonFiniteInput;
   if (k_ <= 0 || rows_ <= 0) return Status::Degenerate;
-  // eq. (28): x = R^+ z, R^+ by SVD with the documented threshold / damping.
+  // eq. (28): x = R^+ z. Without damping and with R certified well conditioned, R^+ = R^-1.
+  Vec6 xw;
+  if (params.damping == 0 && solve_well_conditioned(R_, z_, k_, params.relative_threshold, xw)) {
+    rank = k_;
+    for (Count j = 0; j < k_; ++j) x(idx_[j]) = xw(j);
+    return Status::Ok;
+  }
+  // Otherwise R^+ by SVD with the documented threshold / damping.
   Eigen::JacobiSVD<Mat6> svd(R_, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Vec6& sigma = svd.singularValues();
   const Real sigma_max = sigma(0);

@@ -1,6 +1,9 @@
 // Final IBVS (eq. 7): convergence from a nearby pose, saturation, DOF selection, statuses.
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -216,6 +219,68 @@ TEST(TwistSolver, ExtremeRowScalesGiveTheSameSolution) {
       EXPECT_LT((x - x_ls).norm(), 1e-10 * (1 + x_ls.norm())) << c << " scale " << scale;
     }
   }
+}
+
+// solve() takes the back substitution where R's condition is certified (twist_solver.cpp) and
+// the SVD elsewhere: either way it is the thresholded pseudo-inverse of the stacked rows,
+// computed here by JacobiSVD of the 12 x 6 matrix, for conditions from 1 to 1e9 around the
+// threshold (1e-6: rank 6 below ~1e6, 5 above), every dof selection.
+TEST(TwistSolver, EveryConditionGivesTheThresholdedPseudoInverse) {
+  test::Rng rng(91);
+  const DofSelection dofs[] = {DofSelection::All6, DofSelection::NoOpticalAxisRotation, DofSelection::ZAndYaw};
+  int cases = 0;
+  for (const DofSelection dof : dofs) {
+    Count idx[6];
+    const Count k = dof_indices(dof, idx);
+    for (const Real cond : {1.0, 10.0, 1e3, 1e4, 8e4, 1e5, 3e5, 1e7, 1e9}) {
+      for (int c = 0; c < 20; ++c, ++cases) {
+        // A = U diag(s) V^T on the selected columns, s from 1 down to 1 / cond.
+        Eigen::Matrix<Real, 12, 12> Q1 = Eigen::Matrix<Real, 12, 12>::Zero();
+        for (int r = 0; r < 12; ++r)
+          for (int q = 0; q < 12; ++q) Q1(r, q) = rng.uniform(-1, 1);
+        const Eigen::Matrix<Real, 12, 12> U = Q1.householderQr().householderQ();
+        Eigen::MatrixXd Q2(k, k);
+        for (int r = 0; r < k; ++r)
+          for (int q = 0; q < k; ++q) Q2(r, q) = rng.uniform(-1, 1);
+        const Eigen::MatrixXd V = Q2.householderQr().householderQ();
+        Eigen::VectorXd sv(k);
+        for (int i = 0; i < k; ++i) sv(i) = k == 1 ? 1.0 : std::pow(cond, -static_cast<Real>(i) / (k - 1));
+        const Eigen::MatrixXd A = U.leftCols(k) * sv.asDiagonal() * V.transpose();
+        Eigen::Matrix<Real, 12, 1> e;
+        for (int r = 0; r < 12; ++r) e(r) = rng.uniform(-1, 1);
+        RowAccumulator acc(dof);
+        for (int r = 0; r < 12; ++r) {
+          RowVec6 row = RowVec6::Zero();
+          for (int j = 0; j < k; ++j) row(idx[j]) = A(r, j);
+          if (k < 6) row(5) = 3.0;  // column 5 (w_z) is never selected below 6 dof: ignored
+          acc.add_row(row, e(r), 1.0);
+        }
+        Vec6 x;
+        Count rank = 0;
+        ASSERT_EQ(acc.solve(SolverParams{}, x, rank), Status::Ok) << cond;
+        // The reference: thresholded pseudo-inverse of A (relative threshold 1e-6).
+        Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
+        const Eigen::VectorXd& s = svd.singularValues();
+        Eigen::VectorXd x_ref = Eigen::VectorXd::Zero(k);
+        Count rank_ref = 0;
+        for (int i = 0; i < k; ++i) {
+          if (!(s(i) > 1e-6 * s(0))) continue;
+          ++rank_ref;
+          x_ref += svd.matrixV().col(i) * (svd.matrixU().col(i).dot(e) / s(i));
+        }
+        EXPECT_EQ(rank, rank_ref) << "k " << k << " cond " << cond;
+        const Real kept_cond = std::min(cond, 1e6);
+        for (int j = 0; j < k; ++j)
+          EXPECT_NEAR(x(idx[j]), x_ref(j), 1e-13 * kept_cond * (1 + x_ref.norm())) << "k " << k << " cond " << cond;
+        for (int i = 0; i < 6; ++i) {
+          bool selected = false;
+          for (int j = 0; j < k; ++j) selected = selected || idx[j] == i;
+          if (!selected) EXPECT_EQ(x(i), 0.0);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cases, 3 * 9 * 20);
 }
 
 TEST(TwistSolver, RankZeroAndDamping) {

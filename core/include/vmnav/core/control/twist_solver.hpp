@@ -12,10 +12,13 @@
 // z = (Q^T y)_{1..k}. The singular values of R are those of A = W L (no squaring of the
 // condition number, unlike the normal matrix A^T A), and A^+ y = R^+ z exactly.
 //
-// Singularity policy (SolverParams): R^+ is computed with JacobiSVD<Mat6>; singular values
-// sigma_i <= relative_threshold * sigma_max are dropped (rank reduced). When damping > 0 the
-// kept singular values are inverted as sigma / (sigma^2 + damping^2) (damped least squares).
-// Rank 0 (sigma_max == 0, i.e. every selected column is zero, or no row added) -> Degenerate.
+// Singularity policy (SolverParams): singular values sigma_i <= relative_threshold * sigma_max
+// are dropped (rank reduced). When damping > 0 the kept singular values are inverted as
+// sigma / (sigma^2 + damping^2) (damped least squares). Rank 0 (sigma_max == 0, i.e. every
+// selected column is zero, or no row added) -> Degenerate. R^+ is computed with
+// JacobiSVD<Mat6>, except where that is R^-1 for certain: damping 0 and a condition bound
+// ||R||_F ||R^-1||_F < 1 / (2 relative_threshold) (no singular value dropped), then by back
+// substitution, ~10x fewer instructions (twist_solver.cpp, solve_well_conditioned).
 #pragma once
 
 #include <cstdint>

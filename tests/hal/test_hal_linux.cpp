@@ -153,13 +153,15 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
     NavStatus st;
     st.state = NavState::Fault;
     st.fault = FaultReason::TrackJump;
+    st.final_pose_restarts = 415;
     print_navigation_counters(f, c, st);
   });
   for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
                             "404 source errors", "405 input-timeout", "406 sink failures", "407 overrun-streak",
                             "408 watchdog", "409 re-arms", "410 with nothing to lift", "411 predictions published",
                             "412 refused", "413 view requests", "414 refused",
-                            "final state fault (fault: tracked points jumped)"})
+                            "final state fault (fault: tracked points jumped)",
+                            "ground pose restarts since the last load 415"})
     EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
   const std::string commands = printed([](std::FILE* f) {
     wire::CommandGateCounters c;

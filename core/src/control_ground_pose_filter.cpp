@@ -12,9 +12,7 @@ bool valid(const GroundPoseFilterParams& p) {
 }
 
 void GroundPoseFilter::reset() {
-  hat_ = PlanarPose{};
-  valid_ = false;
-  outside_ticks_ = 0;
+  forget_estimate();
   restarts_ = 0;
 }
 
@@ -31,10 +29,9 @@ Status GroundPoseFilter::update(const PlanarPose& measured, Real v, Real omega, 
   if (!is_finite(measured.x) || !is_finite(measured.y) || !is_finite(measured.heading) ||
       !is_finite(v) || !is_finite(omega) || !is_finite(dt) || dt < 0)
     return Status::NonFiniteInput;
-  if (!valid_) {
+  if (!valid_) {  // outside_ticks_ is 0 here: forget_estimate() cleared it
     hat_ = measured;
     valid_ = true;
-    outside_ticks_ = 0;
     out = hat_;
     return Status::Ok;
   }

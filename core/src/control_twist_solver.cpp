@@ -16,7 +16,7 @@ constexpr Real pow2(int e) {
 constexpr Real kHypotDirectMin = pow2((std::numeric_limits<Real>::min_exponent + 2) / 2);
 constexpr Real kHypotDirectMax = pow2((std::numeric_limits<Real>::max_exponent - 2) / 2);
 // R^+ z without the SVD, when that is exact: damping 0 and R's condition certified below
-// 1 / relative_threshold, so that no singular value is dropped and R^+ = R^-1 (k x k, upper
+// 1 / (2 relative_threshold), so that no singular value is dropped and R^+ = R^-1 (k x k, upper
 // triangular). The certificate, with Rs = R / m (m = max |R_ij|, so no square over- or
 // underflows):
 //   sigma_max(Rs) <= ||Rs||_F,  sigma_min(Rs) >= 1 / ||Rs^-1||_F, hence
@@ -35,22 +35,25 @@ bool solve_well_conditioned(const Mat6& R, const Vec6& z, Count k, Real relative
     }
   const Real inv_m = 1 / m;
   if (!(m > 0) || !is_finite(inv_m)) return false;
-  // Rs^-1 column by column (upper triangular): Rs Y = I.
+  // Rs, then Rs^-1 column by column (upper triangular): Rs Y = I.
+  Real Rs[6][6] = {};
   Real frob_r = 0;
+  for (Count i = 0; i < k; ++i)
+    for (Count j = i; j < k; ++j) {
+      Rs[i][j] = R(i, j) * inv_m;
+      frob_r += Rs[i][j] * Rs[i][j];
+    }
   Real frob_inv = 0;
   Real Y[6][6] = {};
   for (Count j = 0; j < k; ++j) {
-    const Real d = R(j, j) * inv_m;
-    frob_r += d * d;
-    if (d == 0) return false;
-    Y[j][j] = 1 / d;
+    if (Rs[j][j] == 0) return false;
+    Y[j][j] = 1 / Rs[j][j];
     for (Count i = j - 1; i >= 0; --i) {
       Real acc = 0;
-      for (Count l = i + 1; l <= j; ++l) acc += R(i, l) * inv_m * Y[l][j];
-      Y[i][j] = -acc / (R(i, i) * inv_m);
+      for (Count l = i + 1; l <= j; ++l) acc += Rs[i][l] * Y[l][j];
+      Y[i][j] = -acc / Rs[i][i];
     }
     for (Count i = 0; i <= j; ++i) frob_inv += Y[i][j] * Y[i][j];
-    for (Count i = 0; i < j; ++i) frob_r += (R(i, j) * inv_m) * (R(i, j) * inv_m);
   }
   const Real limit = 1 / (4 * relative_threshold * relative_threshold);
   if (!is_finite(frob_inv) || !(frob_r * frob_inv < limit)) return false;

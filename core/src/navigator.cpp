@@ -653,9 +653,7 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   bool key_plane_ok = false;
   if (need_geometry && !view.has_geometry && m >= 4) {
     AffineStructure cSn;
-    bool fits = estimate_planar_structure(corr_a_, corr_c_, m, cSn) == Status::Ok;
-    for (Count q = 0; q < m && fits; ++q) fits = on_plane(cSn, corr_a_[q], corr_c_[q]);
-    if (fits) {
+    if (fit_plane(corr_a_, corr_c_, m, cSn)) {
       view.cHn = cSn.bHa;
       view.c_c = Vec3::Zero();
       view.has_geometry = true;
@@ -718,9 +716,15 @@ bool Navigator::fit_key_plane(const PointSet& set, Count ns, AffineStructure& pS
   Count q = 0;
   for (Count k = 0; k < set.count && q < ns; ++k)
     if (find_tracked(set.ids[k]) >= 0) sub_c_[q++] = set_prev_[k];
-  if (q != ns || estimate_planar_structure(sub_a_, sub_c_, ns, pSn) != Status::Ok) return false;
-  for (Count r = 0; r < ns; ++r)
-    if (!on_plane(pSn, sub_a_[r], sub_c_[r])) return false;
+  return q == ns && fit_plane(sub_a_, sub_c_, ns, pSn);
+}
+
+// The homography a -> b of n correspondences, accepted when it puts every one of them within
+// outlier_threshold_px (on_plane): both planar checks of compute_set_view.
+bool Navigator::fit_plane(const Vec2* a, const Vec2* b, Count n, AffineStructure& bSa) const {
+  if (estimate_planar_structure(a, b, n, bSa) != Status::Ok) return false;
+  for (Count r = 0; r < n; ++r)
+    if (!on_plane(bSa, a[r], b[r])) return false;
   return true;
 }
 

@@ -68,6 +68,16 @@ const Case kCases[] = {
 };
 // clang-format on
 
+// The scenario run in the simulation, quietly (through_hal: NavigationTask, the wire format
+// and the reference receiver between the navigator and the robot).
+RunResult run_quietly(const Scenario& sc, bool through_hal = false) {
+  const RenderedPath rp = render_path(sc);
+  RunOptions o;
+  o.quiet = true;
+  o.through_hal = through_hal;
+  return run_scenario(sc, rp, o);
+}
+
 // Experiment 1 as the fault runs take it: noisy, and not stopped by a long fault.
 Scenario exp1_for_faults() {
   Scenario sc = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp1_object_5dof.json");
@@ -101,11 +111,7 @@ class Faults : public ::testing::TestWithParam<Case> {};
 TEST_P(Faults, TheRobotStaysSafeStopsWhenItMustAndTheRunRecovers) {
   const Case& c = GetParam();
   const Scenario sc = faulty_exp1(c);
-  const RenderedPath rp = render_path(sc);
-  RunOptions o;
-  o.quiet = true;
-  o.through_hal = true;
-  const RunResult r = run_scenario(sc, rp, o);
+  const RunResult r = run_quietly(sc, /*through_hal=*/true);
   const RunSummary& S = r.summary;
   const Real end = kStart + kDuration;
   Real max_v = 0, max_w = 0;
@@ -178,10 +184,7 @@ TEST(RobotBump, AHeldTrackJumpStopsTheRobotUntilTheOperatorRearmsIt) {
     bump.displacement(4) = 0.15;
     sc.faults.robot_bumps.push_back(bump);
     if (rearm) sc.faults.operator_rearms_s.push_back(kStart + kDuration);
-    const RenderedPath rp = render_path(sc);
-    RunOptions o;
-    o.quiet = true;
-    const RunResult r = run_scenario(sc, rp, o);
+    const RunResult r = run_quietly(sc);
     const RunSummary& S = r.summary;
     FaultReason first = FaultReason::None;
     Count set_before = -1, set_after = -1;
@@ -442,10 +445,7 @@ TEST(RobotBump, AGroundPushOutsideThePoseGateRestartsTheEstimateAndIsCounted) {
     Scenario sc = exp3_bumped(0, 0.045);
     sc.nav.final_pose_gate_rad = 0.02;
     sc.nav.final_pose_reset_ticks = reset_ticks;
-    const RenderedPath rp = render_path(sc);
-    RunOptions o;
-    o.quiet = true;
-    const RunResult r = run_scenario(sc, rp, o);
+    const RunResult r = run_quietly(sc);
     const RunSummary& S = r.summary;
     int bump_tick = -1, restart_tick = -1;
     bool faulted = false;
@@ -481,10 +481,7 @@ TEST(RobotBump, AGroundPushOutsideThePoseGateRestartsTheEstimateAndIsCounted) {
 TEST(RobotBump, TheRearmAfterAGroundPushStartsThePoseEstimateAgain) {
   Scenario sc = exp3_bumped(0.3, 0.12);
   sc.faults.operator_rearms_s.push_back(kGroundBumpS + 2);
-  const RenderedPath rp = render_path(sc);
-  RunOptions o;
-  o.quiet = true;
-  const RunResult r = run_scenario(sc, rp, o);
+  const RunResult r = run_quietly(sc);
   const RunSummary& S = r.summary;
   FaultReason first = FaultReason::None;
   // final_distance is in d_plane units (exp3: 4 m for a plane ~1.35x nearer): the estimate's

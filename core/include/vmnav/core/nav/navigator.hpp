@@ -463,6 +463,7 @@ class Navigator {
   /// Records (or, from a later set view, moves) the prediction of `id` at pixel xp.
   void record_prediction(PointId id, const Vec2& xp, Count set, bool parallax);
   bool fit_key_plane(const PointSet& set, Count ns, AffineStructure& pSn);
+  bool fit_plane(const Vec2* a, const Vec2* b, Count n, AffineStructure& bSa) const;
   /// x_prev within outlier_threshold_px of pSn's image of x_next (pSn planar: beta = 0).
   bool on_plane(const AffineStructure& pSn, const Vec2& x_next, const Vec2& x_prev) const;
   // Working memory (members, not stack: the M7 stack budget is 16 KiB).

@@ -125,7 +125,7 @@ Output:
 Signals: SIGINT / SIGTERM stop the run (one last zero tick with guard 'stopped' is sent,
 retried for a period, at least 20 ms, while the transmit queue is full);
 SIGUSR1 prints the tick statistics. At exit the tick statistics (wake-up latency, period,
-execution time: min/mean/max and histogram) and the CAN counters are printed to stderr.
+execution time: min/mean/max and histogram), the clock's failed reads and the CAN counters are printed to stderr.
 Exit status: 0 ok, 1 usage, 2 image-path, memory or params file, 3 CAN interface, 4 feature
 source or prediction sink (no view datagram in time included), 5 clock / watchdog, 6 the last
 zero tick could not be sent (the receiver's deadman stops it), 7 --memory: the view was not
@@ -794,6 +794,8 @@ int main(int argc, char** argv) {
     (void)std::fprintf(stderr, "[vmnav-fw] stop tick NOT sent: %s (%u attempts in %lld ms)\n", to_string(stop.sink),
                        static_cast<unsigned>(stop.attempts), static_cast<long long>(stop_window / 1000000));
   print_tick_statistics(stderr, executive.statistics(), period);
+  (void)std::fprintf(stderr, "clock: %u failed reads (the last good time held)\n",
+                     static_cast<unsigned>(clock.read_failures()));
   print_can_counters(stderr, port->counters(), port->bus_state());
   if (source == &unix_source) print_feature_counters(stderr, unix_source.counters());
   if (predictions != nullptr) print_prediction_counters(stderr, prediction_sink.counters());

@@ -133,6 +133,7 @@ TEST(VmnavFwCli, RunPrintsStatisticsAtExit) {
   EXPECT_EQ(exit_code(r), 0) << r.output;
   EXPECT_NE(r.output.find("tick statistics: 50 ticks at period 2000.0 us"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("histogram"), std::string::npos);
+  EXPECT_NE(r.output.find("clock: 0 failed reads"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("output guard no input"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("sent 153"), std::string::npos) << r.output;  // 51 ticks x 3 frames
   // The last zero tick went out, and every zero the guard sent is counted under its reason.

@@ -15,6 +15,7 @@
 #include <csignal>
 #include <memory>
 
+#include "vmnav/hal/executive.hpp"
 #include "vmnav/hal/linux/monotonic_clock.hpp"
 #include "vmnav/hal/linux/realtime.hpp"
 #include "vmnav/hal/linux/signal_watchdog.hpp"
@@ -617,6 +618,65 @@ TEST(MonotonicClock, SleepsToAnAbsoluteTime) {
   EXPECT_EQ(clock.sleep_until(t0 + 2000000), SleepResult::Ok);
   EXPECT_GE(clock.now(), t0 + 2000000);  // never early (no upper bound: noisy machine)
   EXPECT_EQ(clock.sleep_until(t0), SleepResult::Ok);  // the past: returns at once
+}
+
+TEST(MonotonicClock, NeverGoesBackwardsAndCountsNoFailureOnARealClock) {
+  MonotonicClock clock;
+  Nanoseconds last = clock.now();
+  for (int i = 0; i < 1000; ++i) {
+    const Nanoseconds t = clock.now();
+    EXPECT_GE(t, last);
+    last = t;
+  }
+  EXPECT_GT(last, 0);
+  EXPECT_EQ(clock.read_failures(), 0u);
+}
+
+// A clock that worked and then cannot be read: the CPU-time clock of a child process, which
+// the kernel rejects once the child is reaped. now() returns the last good reading.
+TEST(MonotonicClock, AClockThatStopsWorkingHoldsItsLastGoodTime) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    for (volatile int i = 0; i < 1000000; ++i) {
+    }
+    for (;;) pause();
+  }
+  ASSERT_GT(pid, 0);
+  clockid_t child_cpu{};
+  ASSERT_EQ(clock_getcpuclockid(pid, &child_cpu), 0);
+  MonotonicClock clock(child_cpu);
+  Nanoseconds alive = clock.now();
+  for (int i = 0; i < 2000 && alive == 0; ++i) {  // until the child has run (a held 0 proves nothing)
+    usleep(1000);
+    alive = clock.now();
+  }
+  ASSERT_GT(alive, 0);
+  EXPECT_EQ(clock.read_failures(), 0u);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_EQ(clock.now(), alive);
+  EXPECT_EQ(clock.read_failures(), 1u);
+}
+
+// A clock id the kernel rejects (EINVAL): now() holds its last good time (none yet: 0)
+// instead of returning an uninitialised or zeroed timespec, counts each failure, and the
+// sleep says Error, which stops the executive (ExecutiveStatus::ClockError).
+TEST(MonotonicClock, AClockThatCannotBeReadHoldsItsTimeCountsAndRefusesToSleep) {
+  MonotonicClock clock(static_cast<clockid_t>(4000));
+  EXPECT_EQ(clock.now(), 0);
+  EXPECT_EQ(clock.now(), 0);
+  EXPECT_EQ(clock.read_failures(), 2u);
+  EXPECT_EQ(clock.sleep_until(1000), SleepResult::Error);
+  struct CountingTask final : PeriodicTask {
+    int ticks{0};
+    void read(const TickContext&) override {}
+    void update(const TickContext&) override { ++ticks; }
+    void write(const TickContext&) override {}
+  } task;
+  PeriodicExecutive executive(clock);
+  EXPECT_EQ(executive.run(task, {1000000, 3}), ExecutiveStatus::ClockError);
+  EXPECT_EQ(task.ticks, 0);  // the first sleep fails: nothing runs on a clock it cannot read
 }
 
 TEST(UnixPredictionSink, ReachesTheTrackersSocketAndCountsWhenNobodyListens) {

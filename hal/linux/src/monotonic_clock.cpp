@@ -7,8 +7,16 @@ namespace vmnav::hal::linux_impl {
 
 Nanoseconds MonotonicClock::now() {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<Nanoseconds>(ts.tv_sec) * kNanosecondsPerSecond + ts.tv_nsec;
+  const bool read = clock_gettime(clock_id_, &ts) == 0;
+  const Nanoseconds t = static_cast<Nanoseconds>(ts.tv_sec) * kNanosecondsPerSecond + ts.tv_nsec;
+  if (!read || t < last_) {
+    // No usable time: hold the last one rather than jump to 0 (a schedule computed from 0
+    // would release every tick at once), and count it so the exit report says so.
+    if (read_failures_ != UINT32_MAX) ++read_failures_;
+    return last_;
+  }
+  last_ = t;
+  return t;
 }
 
 SleepResult MonotonicClock::sleep_until(Nanoseconds wake_at) {
@@ -16,7 +24,7 @@ SleepResult MonotonicClock::sleep_until(Nanoseconds wake_at) {
   ts.tv_sec = static_cast<time_t>(wake_at / kNanosecondsPerSecond);
   ts.tv_nsec = static_cast<long>(wake_at % kNanosecondsPerSecond);
   // clock_nanosleep returns the error number (it does not set errno).
-  const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+  const int rc = clock_nanosleep(clock_id_, TIMER_ABSTIME, &ts, nullptr);
   if (rc == 0) return SleepResult::Ok;
   if (rc == EINTR) return SleepResult::Interrupted;
   return SleepResult::Error;

@@ -279,6 +279,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   converged_ticks_ = 0;
   final_servo_ = false;
   advance_pending_ = false;
+  deferred_set_changes_ = 0;
   set_lost_latched_ = false;
   has_normal_prior_ = false;
   prior_set_ = -1;
@@ -984,12 +985,15 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   NavOutput out = step_once(frame, t);
   out.status.final_pose_restarts = ground_filter_.restarts();
   last_.status.final_pose_restarts = out.status.final_pose_restarts;
+  out.status.deferred_set_changes = deferred_set_changes_;
+  last_.status.deferred_set_changes = deferred_set_changes_;
   v_sent_ = out.v;
   return out;
 }
 
 NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   last_.status.tick += 1;
+  last_.status.set_change_deferred = false;  // this tick's, like set_changed (every output starts from last_)
   predicted_count_ = predicted_dropped_ = 0;
   if (path_ == nullptr) return fault(FaultReason::PathNotLoaded, Status::InvalidArgument);
   if (set_lost_latched_) return fault(FaultReason::SetLost, Status::TooFewPoints);
@@ -1097,18 +1101,35 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
         i = i + 1;
     }
     advance_pending_ = false;
-    if (i != interest_set_) {
-      out.status.set_changed = true;
-      interest_set_ = i;
-      view_.set = -1;  // set changed: fresh reference points, no normal prior
-      set_ref_count_[i] = 0;
-      has_normal_prior_ = false;
-    }
-    if (i == last_set) final_servo_ = true;  // 6. M_{N-1} in view: classical servo to psi_N
   }
 
   // 2-3. Transfer and visible points of the interest set.
-  const Status vs = compute_set_view(frame, i, view_, true);
+  Status vs = Status::Ok;
+  if (i != interest_set_) {
+    // The change is committed only once the new set's robust view (RANSAC, the planar
+    // fallback's fit check: the selection's view runs neither) can be servoed on. Otherwise
+    // this tick stays on M_i, whose view worked last tick, instead of a lost tick at zero
+    // velocity and a resume from standstill (exp4's Monte Carlo seed 7186: 0.5 m/s to 0 at
+    // the change to its last set, 3 ticks stopped). The selection runs again next tick.
+    const bool prior_before = has_normal_prior_;
+    set_ref_count_[i] = 0;  // set changed: fresh reference points, no normal prior
+    has_normal_prior_ = false;
+    vs = compute_set_view(frame, i, view_, true);
+    if (vs == Status::Ok && view_.n_inside >= params_.min_visible_points && view_.has_geometry) {
+      out.status.set_changed = true;
+      interest_set_ = i;
+    } else {
+      set_ref_count_[i] = 0;  // the next try chooses its reference points afresh too
+      has_normal_prior_ = prior_before;
+      out.status.set_change_deferred = true;
+      if (deferred_set_changes_ != UINT32_MAX) ++deferred_set_changes_;
+      i = interest_set_;
+      vs = compute_set_view(frame, i, view_, true);
+    }
+  } else {
+    vs = compute_set_view(frame, i, view_, true);
+  }
+  if (interest_set_ == last_set) final_servo_ = true;  // 6. M_{N-1} in view: classical servo to psi_N
   out.status.rejected_count = rejected_count_;
   out.status.interest_set = i;
   out.status.visible_count = view_.n_inside;

@@ -164,6 +164,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     const std::uint32_t restarts = out.status.final_pose_restarts;
     S.final_pose_restarts += static_cast<int>(restarts >= last_pose_restarts ? restarts - last_pose_restarts : restarts);
     last_pose_restarts = restarts;
+    S.deferred_set_changes += out.status.set_change_deferred ? 1 : 0;
     // Handover: the tracker starts on what the navigator predicts in this view (next frame on).
     if (sc.sim.handover_radius_px > 0) {
       if (tick > 0) {
@@ -287,6 +288,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       << " m; interest-set changes " << S.interest_set_changes << "; min border margin "
       << fmt("%.1f", S.min_border_margin_px) << " px; max velocity jump " << fmt("%.4f", S.max_velocity_jump);
     if (sc.nav.final_servo == FinalServoKind::GroundRobot) l << "; ground pose restarts " << S.final_pose_restarts;
+    if (S.deferred_set_changes > 0) l << "; deferred set changes " << S.deferred_set_changes;
     log(l.str());
   }
   return res;
@@ -382,6 +384,7 @@ std::string summary_json(const RunResult& r) {
   j["points_dropped_frame_full"] = S.points_dropped_frame_full;
   j["ticks_with_dropped_points"] = S.ticks_with_dropped_points;
   j["final_pose_restarts"] = S.final_pose_restarts;
+  j["deferred_set_changes"] = S.deferred_set_changes;
   return j.dump(2) + "\n";
 }
 

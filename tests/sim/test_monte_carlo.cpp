@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <random>
 #include <string>
 #include <utility>
@@ -46,7 +47,8 @@ bool single_seed(std::uint64_t& seed) {
 
 // One Monte Carlo run: seed's start pose, noise and outliers; `rejected` counts the ticks with
 // rejected outliers; verbose: every tick's status (VMNAV_MC_SEED).
-RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected) {
+RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected,
+                    const std::function<void(const NavOutput&)>& observe = {}) {
   const bool ground = nominal.robot.kind != RobotKind::FreeFlying;
   Scenario sc = nominal;
   sc.sim.seed = seed;
@@ -64,6 +66,7 @@ RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64
   rejected = 0;
   o.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) {
     rejected += out.status.rejected_count > 0;
+    if (observe) observe(out);
     if (!verbose) return;
     const NavStatus& st = out.status;
     std::printf("  t=%.2f %s (%s, %s) set %d visible %d tracked %d/%d rejected %d final d %.4f e %.2e "
@@ -91,13 +94,14 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   const bool single = single_seed(only_seed);
   const int n = single ? 1 : runs_per_scenario();
   std::vector<Real> err_m, err_deg;
-  int successes = 0, rejected_ticks = 0;
+  int successes = 0, rejected_ticks = 0, deferred_changes = 0;
   std::vector<int> failed_seeds;
   for (int k = 0; k < n; ++k) {
     const std::uint64_t seed = single ? only_seed : 7000 + static_cast<std::uint64_t>(k);
     int rejected = 0;
     const RunSummary S = run_seed(nominal, rp, seed, single, rejected);
     rejected_ticks += rejected;
+    deferred_changes += S.deferred_set_changes;
     err_m.push_back(S.converged ? S.final_translation_error_m : 1e9);
     err_deg.push_back(S.converged ? S.final_rotation_error_deg : 1e9);
     if (success(S)) ++successes; else failed_seeds.push_back(static_cast<int>(seed));
@@ -107,8 +111,9 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   std::sort(d.begin(), d.end());
   const Real rate = static_cast<Real>(successes) / n;
   std::printf("%s: %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
-              "(1e9: not converged), %d ticks with rejected outliers\n",
-              GetParam(), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks);
+              "(1e9: not converged), %d ticks with rejected outliers, %d deferred set changes\n",
+              GetParam(), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
+              deferred_changes);
   for (int s : failed_seeds) std::printf("  failed: seed %d\n", s);
   if (single) GTEST_SKIP() << "VMNAV_MC_SEED=" << only_seed << ": one run, diagnostics only (no rate asserted)";
   EXPECT_GE(rate, 0.95);
@@ -161,6 +166,46 @@ TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
                             << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m, "
                             << S.final_rotation_error_deg << " deg";
   }
+}
+
+// exp4's seed 7186 selected its last set M_8 at t = 2.44 s on a view of 18 tracked points
+// whose robust view had no geometry (the planar fallback's fit check; the selection's view runs
+// no RANSAC and no fit check). The navigator stopped the robot from 0.5 m/s (TooFewPoints),
+// held zero while resuming, and started the ground servo from standstill. The change now waits
+// for a view it can servo on: that tick stays on M_7 (set_change_deferred), the next one
+// changes, and the robot keeps its speed. (Without the deferral there is no deferred tick:
+// the change went through, and a TooFewPoints tick followed.)
+TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfStopping) {
+  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp4_corridor_unicycle.json");
+  const RenderedPath rp = render_path(nominal);
+  const Count last_set = rp.path->set_count() - 1;
+  int deferred = 0, ticks = 0, first_deferred_tick = -1, first_final_tick = -1, faults_in_between = 0;
+  Count set_while_deferred = -1;
+  double speed_while_deferred = 0;
+  std::uint32_t counted = 0;
+  int rejected = 0;
+  const RunSummary S = run_seed(nominal, rp, 7186u, false, rejected, [&](const NavOutput& out) {
+    const NavStatus& st = out.status;
+    if (st.set_change_deferred) {
+      if (deferred++ == 0) first_deferred_tick = ticks;
+      set_while_deferred = st.interest_set;
+      speed_while_deferred = out.v.head<3>().norm();
+    }
+    if (first_final_tick < 0 && st.interest_set == last_set) first_final_tick = ticks;
+    // From the first deferred tick to the change: the old code's TooFewPoints and resume.
+    if (first_deferred_tick >= 0 && first_final_tick < 0 && st.state == NavState::Fault) ++faults_in_between;
+    counted = st.deferred_set_changes;
+    ++ticks;
+  });
+  ASSERT_GE(deferred, 1);
+  EXPECT_EQ(counted, static_cast<std::uint32_t>(deferred));  // NavStatus counts since load()
+  EXPECT_EQ(S.deferred_set_changes, deferred);
+  EXPECT_EQ(set_while_deferred, last_set - 1);
+  EXPECT_GT(speed_while_deferred, 0.4);  // the corridor's 0.5 m/s, not a stop
+  EXPECT_GT(first_final_tick, first_deferred_tick);
+  EXPECT_EQ(faults_in_between, 0);
+  EXPECT_TRUE(success(S)) << to_string(S.final_state) << " (" << to_string(S.final_fault) << "), "
+                          << S.final_translation_error_m << " m, " << S.final_rotation_error_deg << " deg";
 }
 
 }  // namespace

@@ -67,6 +67,9 @@ struct RunSummary {
   /// GroundRobot final servo: restarts of the base pose estimate (NavStatus::final_pose_restarts),
   /// summed over the loads of the run.
   int final_pose_restarts{0};
+  /// Ticks on which a selected set's robust view had no geometry, so the interest set stayed
+  /// (NavStatus::set_change_deferred).
+  int deferred_set_changes{0};
 };
 
 struct RunOptions {

@@ -232,6 +232,12 @@ struct NavStatus {
   /// final_pose_reset_ticks measurements in a row outside its gate (the estimate, not the
   /// measurements, was wrong). Not counted: the fresh start after rearm().
   std::uint32_t final_pose_restarts{0};
+  /// A further set was selected this tick, but its robust view had no geometry (RANSAC or the
+  /// planar fallback's fit check took it away): the tick stayed on M_i (interest_set), and
+  /// the selection runs again next tick.
+  bool set_change_deferred{false};
+  /// Ticks with set_change_deferred since load().
+  std::uint32_t deferred_set_changes{0};
 };
 
 struct NavOutput {
@@ -419,6 +425,7 @@ class Navigator {
   Count converged_ticks_{0};
   bool final_servo_{false};
   bool advance_pending_{false};   ///< all constraints of M_i satisfied last tick
+  std::uint32_t deferred_set_changes_{0};  ///< NavStatus::deferred_set_changes
   bool set_lost_latched_{false};
   Vec3 normal_prior_{0, 0, 1};
   bool has_normal_prior_{false};

@@ -289,6 +289,8 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   ground_ibvs_ = false;
   ground_filter_.reset();
   ground_t_prev_ = 0;
+  has_ground_pose_ = false;
+  final_pose_refits_ = 0;
   resuming_ = false;
   transition_ = false;
   ground_switch_pending_ = false;
@@ -456,6 +458,7 @@ Status Navigator::rearm() {
   // The ground servo's pose estimate, predicted by the commands, knows nothing of the push:
   // the next measurement starts it again (not counted as a restart).
   ground_filter_.forget_estimate();
+  has_ground_pose_ = false;
   return Status::Ok;
 }
 
@@ -987,6 +990,8 @@ NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   last_.status.final_pose_restarts = out.status.final_pose_restarts;
   out.status.deferred_set_changes = deferred_set_changes_;
   last_.status.deferred_set_changes = deferred_set_changes_;
+  out.status.final_pose_refits = final_pose_refits_;
+  last_.status.final_pose_refits = final_pose_refits_;
   v_sent_ = out.v;
   return out;
 }
@@ -1162,10 +1167,24 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
     // from cHn's decomposition (metric with d_plane), refitted on all the tracked points
     // (refine_ground_pose; on Degenerate the decomposition's pose is used as is), filtered
     // (NavigatorParams::final_pose_gain), then the polar law.
-    if (ms != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
     Mat3 cRn = cRn_;
     Vec3 ctn_over_d = ctn_over_d_;
-    if (params_.final_pose_all_points) (void)refine_ground_pose(view_, cRn, ctn_over_d);
+    if (ms != Status::Ok) {
+      // The plane of the 3 reference points decomposed into no candidate with them in front
+      // (NoValidSolution: ~7 ticks a noisy corridor run, each a stop and a resume from
+      // zero). The fit on all the tracked points needs only a start near the pose: last
+      // tick's, a frame of motion away. Without one (or without the fit) it is a fault.
+      if (!params_.final_pose_all_points || !has_ground_pose_) return fault(FaultReason::GeometryFailure, ms);
+      cRn = ground_cRn_;
+      ctn_over_d = ground_ctn_over_d_;
+      if (refine_ground_pose(view_, cRn, ctn_over_d) != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
+      if (final_pose_refits_ != UINT32_MAX) ++final_pose_refits_;
+    } else if (params_.final_pose_all_points) {
+      (void)refine_ground_pose(view_, cRn, ctn_over_d);
+    }
+    ground_cRn_ = cRn;
+    ground_ctn_over_d_ = ctn_over_d;
+    has_ground_pose_ = true;
     const Mat3 nRc = cRn.transpose();
     const Vec3 ntc = -(nRc * ctn_over_d) * params_.d_plane;
     control::PlanarPose meas;

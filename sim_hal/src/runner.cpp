@@ -124,6 +124,7 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
   int fault_run = 0;
   int first_drop_tick = -1;
   std::uint32_t last_pose_restarts = 0;
+  std::uint32_t last_pose_refits = 0;
   Count last_set = -1;
   Vec6 last_v = Vec6::Zero();
   std::size_t next_bump = 0;
@@ -164,6 +165,9 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     const std::uint32_t restarts = out.status.final_pose_restarts;
     S.final_pose_restarts += static_cast<int>(restarts >= last_pose_restarts ? restarts - last_pose_restarts : restarts);
     last_pose_restarts = restarts;
+    const std::uint32_t refits = out.status.final_pose_refits;
+    S.final_pose_refits += static_cast<int>(refits >= last_pose_refits ? refits - last_pose_refits : refits);
+    last_pose_refits = refits;
     S.deferred_set_changes += out.status.set_change_deferred ? 1 : 0;
     // Handover: the tracker starts on what the navigator predicts in this view (next frame on).
     if (sc.sim.handover_radius_px > 0) {
@@ -287,7 +291,8 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
       << fmt("%.5f", S.final_rotation_error_deg) << " deg; path length " << fmt("%.3f", S.path_length_m)
       << " m; interest-set changes " << S.interest_set_changes << "; min border margin "
       << fmt("%.1f", S.min_border_margin_px) << " px; max velocity jump " << fmt("%.4f", S.max_velocity_jump);
-    if (sc.nav.final_servo == FinalServoKind::GroundRobot) l << "; ground pose restarts " << S.final_pose_restarts;
+    if (sc.nav.final_servo == FinalServoKind::GroundRobot)
+      l << "; ground pose restarts " << S.final_pose_restarts << ", refits from the last pose " << S.final_pose_refits;
     if (S.deferred_set_changes > 0) l << "; deferred set changes " << S.deferred_set_changes;
     log(l.str());
   }
@@ -385,6 +390,7 @@ std::string summary_json(const RunResult& r) {
   j["ticks_with_dropped_points"] = S.ticks_with_dropped_points;
   j["final_pose_restarts"] = S.final_pose_restarts;
   j["deferred_set_changes"] = S.deferred_set_changes;
+  j["final_pose_refits"] = S.final_pose_refits;
   return j.dump(2) + "\n";
 }
 

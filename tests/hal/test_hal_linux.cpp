@@ -156,6 +156,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
     st.fault = FaultReason::TrackJump;
     st.final_pose_restarts = 415;
     st.deferred_set_changes = 416;
+    st.final_pose_refits = 417;
     print_navigation_counters(f, c, st);
   });
   for (const char* field : {"401 frames stepped", "402 ticks without a frame", "403 malformed frames",
@@ -163,7 +164,7 @@ TEST(StatisticsReport, EveryFeatureSinkAndNavigationCounterIsPrinted) {
                             "408 watchdog", "409 re-arms", "410 with nothing to lift", "411 predictions published",
                             "412 refused", "413 view requests", "414 refused",
                             "final state fault (fault: tracked points jumped)",
-                            "ground pose restarts since the last load 415",
+                            "ground pose restarts since the last load 415, refits from the last pose 417",
                             "deferred set changes since the last load 416"})
     EXPECT_NE(navigation.find(field), std::string::npos) << field << " missing from: " << navigation;
   const std::string commands = printed([](std::FILE* f) {

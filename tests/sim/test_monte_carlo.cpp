@@ -94,14 +94,19 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   const bool single = single_seed(only_seed);
   const int n = single ? 1 : runs_per_scenario();
   std::vector<Real> err_m, err_deg;
-  int successes = 0, rejected_ticks = 0, deferred_changes = 0;
+  int successes = 0, rejected_ticks = 0, deferred_changes = 0, pose_refits = 0;
+  int fault_ticks = 0, geometry_faults = 0;
   std::vector<int> failed_seeds;
   for (int k = 0; k < n; ++k) {
     const std::uint64_t seed = single ? only_seed : 7000 + static_cast<std::uint64_t>(k);
     int rejected = 0;
-    const RunSummary S = run_seed(nominal, rp, seed, single, rejected);
+    const RunSummary S = run_seed(nominal, rp, seed, single, rejected, [&](const NavOutput& out) {
+      fault_ticks += out.status.state == NavState::Fault;
+      geometry_faults += out.status.state == NavState::Fault && out.status.fault == FaultReason::GeometryFailure;
+    });
     rejected_ticks += rejected;
     deferred_changes += S.deferred_set_changes;
+    pose_refits += S.final_pose_refits;
     err_m.push_back(S.converged ? S.final_translation_error_m : 1e9);
     err_deg.push_back(S.converged ? S.final_rotation_error_deg : 1e9);
     if (success(S)) ++successes; else failed_seeds.push_back(static_cast<int>(seed));
@@ -111,9 +116,10 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   std::sort(d.begin(), d.end());
   const Real rate = static_cast<Real>(successes) / n;
   std::printf("%s: %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
-              "(1e9: not converged), %d ticks with rejected outliers, %d deferred set changes\n",
+              "(1e9: not converged), %d ticks with rejected outliers; %d fault ticks at v = 0 (%d geometry "
+              "failures, the rest mostly the resume rule's), %d deferred set changes, %d ground pose refits\n",
               GetParam(), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
-              deferred_changes);
+              fault_ticks, geometry_faults, deferred_changes, pose_refits);
   for (int s : failed_seeds) std::printf("  failed: seed %d\n", s);
   if (single) GTEST_SKIP() << "VMNAV_MC_SEED=" << only_seed << ": one run, diagnostics only (no rate asserted)";
   EXPECT_GE(rate, 0.95);
@@ -206,6 +212,36 @@ TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfSto
   EXPECT_EQ(faults_in_between, 0);
   EXPECT_TRUE(success(S)) << to_string(S.final_state) << " (" << to_string(S.final_fault) << "), "
                           << S.final_translation_error_m << " m, " << S.final_rotation_error_deg << " deg";
+}
+
+// In a noisy corridor run the plane of the 3 reference points often decomposes into no
+// candidate with them in front (NoValidSolution): ~7 ticks a run in the ground servo, each a
+// GeometryFailure, a stop and a resume from zero (2852 such ticks in 400 runs of exp3 and exp4
+// at f98588f). The pose is then fitted on all the tracked points from the last tick's pose.
+// (Without that refit the first assertion fails: 7186 alone had 8 such faults.)
+TEST(MonteCarloSeeds, TheGroundServoMeasuresItsPoseWhenTheDecompositionFails) {
+  const std::pair<const char*, std::uint64_t> runs[] = {{"exp3_corridor_2dof.json", 7001u},
+                                                        {"exp4_corridor_unicycle.json", 7186u}};
+  for (const auto& [file, seed] : runs) {
+    const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
+    ASSERT_TRUE(nominal.nav.final_pose_all_points);
+    const RenderedPath rp = render_path(nominal);
+    const Count last_set = rp.path->set_count() - 1;
+    int geometry_faults_in_servo = 0;
+    bool servo_measured = false;
+    int rejected = 0;
+    const RunSummary S = run_seed(nominal, rp, seed, false, rejected, [&](const NavOutput& out) {
+      const NavStatus& st = out.status;
+      if (st.interest_set != last_set) return;
+      if (st.state == NavState::FinalServo) servo_measured = true;
+      if (servo_measured && st.state == NavState::Fault && st.fault == FaultReason::GeometryFailure)
+        ++geometry_faults_in_servo;
+    });
+    EXPECT_EQ(geometry_faults_in_servo, 0) << file << " seed " << seed;
+    EXPECT_GT(S.final_pose_refits, 0) << file << " seed " << seed;
+    EXPECT_TRUE(success(S)) << file << " seed " << seed << ": " << to_string(S.final_state) << " ("
+                            << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m";
+  }
 }
 
 }  // namespace

@@ -102,7 +102,7 @@ TEST(SimRun, OutputsHaveTheDocumentedFields) {
   for (const char* k : {"scenario", "converged", "iterations", "final_translation_error_m",
                         "final_rotation_error_deg", "min_border_margin_px", "interest_set_changes",
                         "path_length_m", "max_velocity_jump", "closest_approach_to_intermediate_m",
-                        "final_pose_restarts", "deferred_set_changes"})
+                        "final_pose_restarts", "deferred_set_changes", "final_pose_refits"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["scenario"], "exp4_corridor_unicycle");
   EXPECT_EQ(j["iterations"], 120);

@@ -71,12 +71,13 @@ void print_navigation_counters(std::FILE* out, const NavigationTaskCounters& c, 
                      " sink failures, %" PRIu64 " overrun-streak faults, %" PRIu64 " watchdog faults, %" PRIu64
                      " re-arms (%" PRIu64 " with nothing to lift), %" PRIu64 " predictions published (%" PRIu64
                      " refused), %" PRIu64 " view requests (%" PRIu64 " refused); final state %s (fault: %s); ground pose"
-                     " restarts since the last load %" PRIu32 "; deferred set changes since the last load %" PRIu32 "\n",
+                     " restarts since the last load %" PRIu32 ", refits from the last pose %" PRIu32
+                     "; deferred set changes since the last load %" PRIu32 "\n",
                      c.frames, c.no_frame_ticks, c.malformed_frames, c.source_errors, c.input_timeouts,
                      c.sink_failures, c.overrun_faults, c.watchdog_faults, c.rearms, c.rearms_refused,
                      c.predictions_published, c.prediction_failures, c.view_requests, c.view_request_failures,
                      to_string(final_status.state), to_string(final_status.fault), final_status.final_pose_restarts,
-                     final_status.deferred_set_changes);
+                     final_status.final_pose_refits, final_status.deferred_set_changes);
   (void)std::fflush(out);
 }
 

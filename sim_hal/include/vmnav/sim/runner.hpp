@@ -70,6 +70,9 @@ struct RunSummary {
   /// Ticks on which a selected set's robust view had no geometry, so the interest set stayed
   /// (NavStatus::set_change_deferred).
   int deferred_set_changes{0};
+  /// GroundRobot final servo: ticks measured by the refit from the last pose because the
+  /// decomposition had no valid candidate (NavStatus::final_pose_refits), summed over the loads.
+  int final_pose_refits{0};
 };
 
 struct RunOptions {

@@ -238,6 +238,10 @@ struct NavStatus {
   bool set_change_deferred{false};
   /// Ticks with set_change_deferred since load().
   std::uint32_t deferred_set_changes{0};
+  /// GroundRobot final servo, since load(): ticks whose decomposition had no valid candidate,
+  /// measured instead by the fit on all the tracked points (final_pose_all_points) started
+  /// from the last tick's pose, where they used to be GeometryFailure ticks.
+  std::uint32_t final_pose_refits{0};
 };
 
 struct NavOutput {
@@ -441,6 +445,10 @@ class Navigator {
   bool ground_ibvs_{false};        ///< GroundRobot final servo: near the goal, eq. (7) finishes
   control::GroundPoseFilter ground_filter_{};  ///< GroundRobot: the base pose in G, filtered
   Real ground_t_prev_{0};             ///< time of the last filter update [s]
+  Mat3 ground_cRn_{Mat3::Identity()};  ///< GroundRobot: the last tick's pose measurement (cRn, ...
+  Vec3 ground_ctn_over_d_{Vec3::Zero()};  ///< ... ctn / d), the start of a refit without decomposition
+  bool has_ground_pose_{false};
+  std::uint32_t final_pose_refits_{0};  ///< NavStatus::final_pose_refits
   std::uint64_t frame_hash_{0};    ///< hash of the last frame's ids and coordinate bits
   bool has_frame_hash_{false};
   Count frozen_frames_{0};         ///< consecutive frames equal to the one before, while moving

@@ -18,8 +18,9 @@ void print_tick_statistics(std::FILE* out, const TickStatistics& stats, Nanoseco
 void print_can_counters(std::FILE* out, const CanPortCounters& c, CanBusState state);
 /// vmnav-fw's exit lines, one a component, every counter (tests/hal/test_hal_linux.cpp checks
 /// each is printed): "features: ...", "output: ...", "navigation: ... final state S (fault: F);
-/// ground pose restarts since the last load N; deferred set changes since the last load N"
-/// (NavStatus::final_pose_restarts, NavStatus::deferred_set_changes).
+/// ground pose restarts since the last load N, refits from the last pose N; deferred set
+/// changes since the last load N" (NavStatus::final_pose_restarts, final_pose_refits,
+/// deferred_set_changes).
 void print_feature_counters(std::FILE* out, const FeatureSourceCounters& c);
 /// "predictions: N published, N without a listener, N queue full, N errors"
 void print_prediction_counters(std::FILE* out, const PredictionSinkCounters& c);

@@ -40,7 +40,8 @@ if(TARGET vmnav::sim)
     get_filename_component(n ${src} NAME_WE)
     vmnav_add_test(${n} ${src})
     target_link_libraries(${n} PRIVATE vmnav::sim)
-    target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+    target_compile_definitions(${n} PRIVATE VMNAV_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+                                              VMNAV_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sim/data")
   endforeach()
   # Golden replay: gcc and clang at -O0 and -O2 reproduce the recorded outputs bit for bit.
   # The sanitize preset excludes it by name: it rebuilds the core with plain gcc and clang.

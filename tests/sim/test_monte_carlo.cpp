@@ -15,6 +15,9 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <memory>
 #include <functional>
 #include <random>
 #include <string>
@@ -22,6 +25,8 @@
 #include <vector>
 
 #include "noisy_camera.hpp"
+#include "vmnav/core/replay/replay.hpp"
+#include "vmnav/sim/replay_writer.hpp"
 #include "vmnav/sim/runner.hpp"
 #include "vmnav/sim/se3.hpp"
 
@@ -38,6 +43,9 @@ int runs_per_scenario() {
 
 // VMNAV_MC_SEED=S: only the run of seed S (one the test printed as failed), with its progress
 // lines; the verdict is then the run's summary alone (diagnostics: no rate is asserted).
+// With it, VMNAV_MC_RECORD=FILE records the run's navigator inputs and outputs (the golden
+// replay format: `vmnav-replay FILE` replays it on any target), VMNAV_MC_TICKS=N stops it
+// after N ticks.
 bool single_seed(std::uint64_t& seed) {
   const char* e = std::getenv("VMNAV_MC_SEED");
   if (e == nullptr || *e == '\0') return false;
@@ -48,7 +56,8 @@ bool single_seed(std::uint64_t& seed) {
 // One Monte Carlo run: seed's start pose, noise and outliers; `rejected` counts the ticks with
 // rejected outliers; verbose: every tick's status (VMNAV_MC_SEED).
 RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected,
-                    const std::function<void(const NavOutput&)>& observe = {}) {
+                    const std::function<void(const NavOutput&)>& observe = {}, ReplayWriter* record = nullptr,
+                    int max_ticks = -1) {
   const bool ground = nominal.robot.kind != RobotKind::FreeFlying;
   Scenario sc = nominal;
   sc.sim.seed = seed;
@@ -63,8 +72,11 @@ RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64
   sc.initial_pose.R = sc.initial_pose.R * exp_so3(axis.normalized() * angle);
   RunOptions o;
   o.quiet = !verbose;
+  o.max_iterations = max_ticks;
   rejected = 0;
+  if (record != nullptr) *record = ReplayWriter(sc.nav, *rp.path);
   o.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) {
+    if (record != nullptr) record->add_tick(f, t, out);
     rejected += out.status.rejected_count > 0;
     if (observe) observe(out);
     if (!verbose) return;
@@ -100,10 +112,21 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   for (int k = 0; k < n; ++k) {
     const std::uint64_t seed = single ? only_seed : 7000 + static_cast<std::uint64_t>(k);
     int rejected = 0;
-    const RunSummary S = run_seed(nominal, rp, seed, single, rejected, [&](const NavOutput& out) {
-      fault_ticks += out.status.state == NavState::Fault;
-      geometry_faults += out.status.state == NavState::Fault && out.status.fault == FaultReason::GeometryFailure;
-    });
+    const char* record_file = single ? std::getenv("VMNAV_MC_RECORD") : nullptr;
+    const char* ticks_env = single ? std::getenv("VMNAV_MC_TICKS") : nullptr;
+    ReplayWriter recording(nominal.nav, *rp.path);
+    const RunSummary S = run_seed(
+        nominal, rp, seed, single, rejected,
+        [&](const NavOutput& out) {
+          fault_ticks += out.status.state == NavState::Fault;
+          geometry_faults += out.status.state == NavState::Fault && out.status.fault == FaultReason::GeometryFailure;
+        },
+        record_file != nullptr ? &recording : nullptr, ticks_env != nullptr ? std::atoi(ticks_env) : -1);
+    if (record_file != nullptr) {
+      recording.save(record_file);
+      std::printf("recorded %u ticks to %s, run hash %016llx\n", static_cast<unsigned>(recording.ticks()), record_file,
+                  static_cast<unsigned long long>(recording.run_hash()));
+    }
     rejected_ticks += rejected;
     deferred_changes += S.deferred_set_changes;
     pose_refits += S.final_pose_refits;
@@ -179,39 +202,44 @@ TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
 // no RANSAC and no fit check). The navigator stopped the robot from 0.5 m/s (TooFewPoints),
 // held zero while resuming, and started the ground servo from standstill. The change now waits
 // for a view it can servo on: that tick stays on M_7 (set_change_deferred), the next one
-// changes, and the robot keeps its speed. (Without the deferral there is no deferred tick:
-// the change went through, and a TooFewPoints tick followed.)
+// changes, and the robot keeps its speed. (With the change committed regardless, there is no
+// deferred tick: checked.)
+// The run's first 70 ticks are replayed from a recording (tests/sim/data/, made with
+// VMNAV_MC_SEED=7186 VMNAV_MC_TICKS=70 VMNAV_MC_RECORD=... build/host/bin/test_monte_carlo
+// --gtest_filter='Corridor/*/1'): the simulation differs in its last bits between compilers,
+// and a noisy run then diverges, but the core does not, so every build sees the same ticks.
 TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfStopping) {
-  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/exp4_corridor_unicycle.json");
-  const RenderedPath rp = render_path(nominal);
-  const Count last_set = rp.path->set_count() - 1;
-  int deferred = 0, ticks = 0, first_deferred_tick = -1, first_final_tick = -1, faults_in_between = 0;
-  Count set_while_deferred = -1;
-  double speed_while_deferred = 0;
-  std::uint32_t counted = 0;
-  int rejected = 0;
-  const RunSummary S = run_seed(nominal, rp, 7186u, false, rejected, [&](const NavOutput& out) {
+  std::ifstream in(std::string(VMNAV_TEST_DATA_DIR) + "/exp4_seed7186_set_change.vmrp", std::ios::binary);
+  ASSERT_TRUE(in.good());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  struct Watch final : replay::TickObserver {
+    std::vector<NavOutput> outs;
+    void before_step(std::uint32_t) override {}
+    void after_step(std::uint32_t, const NavOutput& out) override { outs.push_back(out); }
+  } watch;
+  auto ws = std::make_unique<replay::Workspace>();
+  replay::MemorySource src(bytes.data(), bytes.size());
+  const replay::Result r = replay::run(src, *ws, &watch);
+  ASSERT_TRUE(r.match()) << replay::to_string(r.status) << " in " << r.section << ", first mismatch "
+                         << r.first_mismatch;  // the recorded outputs, bit for bit, in this build
+  const Count last_set = ws->path.set_count() - 1;
+  int deferred = 0, first_deferred = -1, first_final = -1, faults_in_between = 0;
+  for (int k = 0; k < static_cast<int>(watch.outs.size()); ++k) {
+    const NavOutput& out = watch.outs[static_cast<std::size_t>(k)];
     const NavStatus& st = out.status;
     if (st.set_change_deferred) {
-      if (deferred++ == 0) first_deferred_tick = ticks;
-      set_while_deferred = st.interest_set;
-      speed_while_deferred = out.v.head<3>().norm();
+      if (deferred++ == 0) first_deferred = k;
+      EXPECT_EQ(st.interest_set, last_set - 1) << k;   // stayed on M_7
+      EXPECT_GT(out.v.head<3>().norm(), 0.4) << k;     // the corridor's 0.5 m/s, not a stop
     }
-    if (first_final_tick < 0 && st.interest_set == last_set) first_final_tick = ticks;
-    // From the first deferred tick to the change: the old code's TooFewPoints and resume.
-    if (first_deferred_tick >= 0 && first_final_tick < 0 && st.state == NavState::Fault) ++faults_in_between;
-    counted = st.deferred_set_changes;
-    ++ticks;
-  });
+    if (first_final < 0 && st.interest_set == last_set) first_final = k;
+    // From the deferred tick to the change: where the old code stopped and resumed.
+    if (first_deferred >= 0 && first_final < 0 && st.state == NavState::Fault) ++faults_in_between;
+    EXPECT_EQ(st.deferred_set_changes, static_cast<std::uint32_t>(deferred)) << k;  // counted since load()
+  }
   ASSERT_GE(deferred, 1);
-  EXPECT_EQ(counted, static_cast<std::uint32_t>(deferred));  // NavStatus counts since load()
-  EXPECT_EQ(S.deferred_set_changes, deferred);
-  EXPECT_EQ(set_while_deferred, last_set - 1);
-  EXPECT_GT(speed_while_deferred, 0.4);  // the corridor's 0.5 m/s, not a stop
-  EXPECT_GT(first_final_tick, first_deferred_tick);
+  EXPECT_GT(first_final, first_deferred);
   EXPECT_EQ(faults_in_between, 0);
-  EXPECT_TRUE(success(S)) << to_string(S.final_state) << " (" << to_string(S.final_fault) << "), "
-                          << S.final_translation_error_m << " m, " << S.final_rotation_error_deg << " deg";
 }
 
 // In a noisy corridor run the plane of the 3 reference points often decomposes into no

@@ -212,6 +212,11 @@ Status select_candidate(const Mat3& cHn, const Vec2* xn, const Vec2* xc, Count n
   return Status::Ok;
 }
 
+// A count that stops at its maximum instead of wrapping to 0.
+void saturating_increment(std::uint32_t& n) {
+  if (n != UINT32_MAX) ++n;
+}
+
 // A ground motion: rotation about the camera's y axis only, translation with no y component.
 Real planar_motion_score(const Mat3& R, const Vec3& t) {
   const Real tn = t.norm();
@@ -986,12 +991,14 @@ bool Navigator::tracks_jumped(const TrackedFrame& frame) const {
 
 NavOutput Navigator::step(const TrackedFrame& frame, Real t) {
   NavOutput out = step_once(frame, t);
-  out.status.final_pose_restarts = ground_filter_.restarts();
-  last_.status.final_pose_restarts = out.status.final_pose_restarts;
-  out.status.deferred_set_changes = deferred_set_changes_;
-  last_.status.deferred_set_changes = deferred_set_changes_;
-  out.status.final_pose_refits = final_pose_refits_;
-  last_.status.final_pose_refits = final_pose_refits_;
+  // The counters since load(), written here once for every return path of step_once.
+  const auto write_counters = [this](NavStatus& s) {
+    s.final_pose_restarts = ground_filter_.restarts();
+    s.deferred_set_changes = deferred_set_changes_;
+    s.final_pose_refits = final_pose_refits_;
+  };
+  write_counters(out.status);
+  write_counters(last_.status);
   v_sent_ = out.v;
   return out;
 }
@@ -1111,7 +1118,7 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   // 2-3. Transfer and visible points of the interest set.
   Status vs = Status::Ok;
   if (i != interest_set_) {
-    // The change is committed only once the new set's robust view (RANSAC, the planar
+    // The change is committed only once the selected set's robust view (RANSAC, the planar
     // fallback's fit check: the selection's view runs neither) can be servoed on. Otherwise
     // this tick stays on M_i, whose view worked last tick, instead of a lost tick at zero
     // velocity and a resume from standstill (exp4's Monte Carlo seed 7186: 0.5 m/s to 0 at
@@ -1120,14 +1127,14 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
     set_ref_count_[i] = 0;  // set changed: fresh reference points, no normal prior
     has_normal_prior_ = false;
     vs = compute_set_view(frame, i, view_, true);
-    if (vs == Status::Ok && view_.n_inside >= params_.min_visible_points && view_.has_geometry) {
+    if (servoable(vs, view_)) {
       out.status.set_changed = true;
       interest_set_ = i;
     } else {
-      set_ref_count_[i] = 0;  // the next try chooses its reference points afresh too
+      set_ref_count_[i] = 0;  // a later selection of M_j chooses its reference points afresh too
       has_normal_prior_ = prior_before;
       out.status.set_change_deferred = true;
-      if (deferred_set_changes_ != UINT32_MAX) ++deferred_set_changes_;
+      saturating_increment(deferred_set_changes_);
       i = interest_set_;
       vs = compute_set_view(frame, i, view_, true);
     }
@@ -1144,7 +1151,7 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   // A view without geometry (too few correspondences, or none of a homography that fits
   // them) cannot be servoed on either: the set is as good as lost, and a streak of such views
   // latches SetLost (a re-plan's cue), not a GeometryFailure nothing recovers from.
-  if (vs != Status::Ok || view_.n_inside < params_.min_visible_points || !view_.has_geometry) {
+  if (!servoable(vs, view_)) {
     ++lost_ticks_;
     last_ = out;
     if (lost_ticks_ >= params_.lost_ticks_to_fault) {
@@ -1178,7 +1185,7 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
       cRn = ground_cRn_;
       ctn_over_d = ground_ctn_over_d_;
       if (refine_ground_pose(view_, cRn, ctn_over_d) != Status::Ok) return fault(FaultReason::GeometryFailure, ms);
-      if (final_pose_refits_ != UINT32_MAX) ++final_pose_refits_;
+      saturating_increment(final_pose_refits_);
     } else if (params_.final_pose_all_points) {
       (void)refine_ground_pose(view_, cRn, ctn_over_d);
     }

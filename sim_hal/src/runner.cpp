@@ -33,6 +33,14 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+// The increase of a navigator counter since `last` (a counter restarted by a load counts from
+// 0); `last` takes the new value.
+int count_since(std::uint32_t now, std::uint32_t& last) {
+  const std::uint32_t d = now >= last ? now - last : now;
+  last = now;
+  return static_cast<int>(d);
+}
+
 }  // namespace
 
 RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOptions& opt) {
@@ -161,13 +169,9 @@ RunResult run_scenario(const Scenario& sc, const RenderedPath& rp, const RunOpti
     const ImagePath& path = *path_ptr;
     const NavOutput out = ctrl->step(*frame, t);
     if (opt.on_tick) opt.on_tick(*frame, t, out);
-    // The count restarts at each load (a re-plan): summed over the loads.
-    const std::uint32_t restarts = out.status.final_pose_restarts;
-    S.final_pose_restarts += static_cast<int>(restarts >= last_pose_restarts ? restarts - last_pose_restarts : restarts);
-    last_pose_restarts = restarts;
-    const std::uint32_t refits = out.status.final_pose_refits;
-    S.final_pose_refits += static_cast<int>(refits >= last_pose_refits ? refits - last_pose_refits : refits);
-    last_pose_refits = refits;
+    // These counts restart at each load (a re-plan): summed over the loads.
+    S.final_pose_restarts += count_since(out.status.final_pose_restarts, last_pose_restarts);
+    S.final_pose_refits += count_since(out.status.final_pose_refits, last_pose_refits);
     S.deferred_set_changes += out.status.set_change_deferred ? 1 : 0;
     // Handover: the tracker starts on what the navigator predicts in this view (next frame on).
     if (sc.sim.handover_radius_px > 0) {

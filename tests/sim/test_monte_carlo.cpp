@@ -114,18 +114,19 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
     int rejected = 0;
     const char* record_file = single ? std::getenv("VMNAV_MC_RECORD") : nullptr;
     const char* ticks_env = single ? std::getenv("VMNAV_MC_TICKS") : nullptr;
-    ReplayWriter recording(nominal.nav, *rp.path);
+    std::unique_ptr<ReplayWriter> recording;  // run_seed sets it up with the seed's parameters
+    if (record_file != nullptr) recording = std::make_unique<ReplayWriter>(nominal.nav, *rp.path);
     const RunSummary S = run_seed(
         nominal, rp, seed, single, rejected,
         [&](const NavOutput& out) {
           fault_ticks += out.status.state == NavState::Fault;
           geometry_faults += out.status.state == NavState::Fault && out.status.fault == FaultReason::GeometryFailure;
         },
-        record_file != nullptr ? &recording : nullptr, ticks_env != nullptr ? std::atoi(ticks_env) : -1);
-    if (record_file != nullptr) {
-      recording.save(record_file);
-      std::printf("recorded %u ticks to %s, run hash %016llx\n", static_cast<unsigned>(recording.ticks()), record_file,
-                  static_cast<unsigned long long>(recording.run_hash()));
+        recording.get(), ticks_env != nullptr ? std::atoi(ticks_env) : -1);
+    if (recording) {
+      recording->save(record_file);
+      std::printf("recorded %u ticks to %s, run hash %016llx\n", static_cast<unsigned>(recording->ticks()), record_file,
+                  static_cast<unsigned long long>(recording->run_hash()));
     }
     rejected_ticks += rejected;
     deferred_changes += S.deferred_set_changes;

@@ -411,6 +411,11 @@ class Navigator {
   Status key_structure(KeyStructure& key, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev);
   Count reject_outliers(Count m, Count j);
   Status estimate_motion(SetView& view, Vec3& thetau);
+  /// A robust view the interest set can be servoed on: computed, enough points in view, and
+  /// a geometry (else the set is as good as lost, and a set change waits).
+  bool servoable(Status view_status, const SetView& view) const {
+    return view_status == Status::Ok && view.n_inside >= params_.min_visible_points && view.has_geometry;
+  }
   Status refine_ground_pose(const SetView& view, Mat3& cRn, Vec3& ctn_over_d) const;
   NavOutput fault(FaultReason reason, Status detail);
   Vec6 limit(const Vec6& v);

@@ -3,6 +3,7 @@
 
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 namespace vmnav::sim {
@@ -133,6 +134,48 @@ void ReplayWriter::save(const std::string& file) const {
   if (!f) throw std::runtime_error("cannot write " + file);
   f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
   if (!f) throw std::runtime_error("error writing " + file);
+}
+
+Rerecorded rerecord(const std::vector<std::uint8_t>& recording) {
+  const auto fail = [](const char* section, replay::ReplayStatus st) {
+    return std::runtime_error(std::string("recording: ") + replay::to_string(st) + " in " + section);
+  };
+  replay::MemorySource src(recording.data(), recording.size());
+  std::uint8_t head[replay::kHeaderBytes];
+  if (!src.read(head, sizeof head)) throw fail("header", replay::ReplayStatus::Truncated);
+  replay::Header h;
+  replay::ReplayStatus st = replay::read_header(head, sizeof head, h);
+  if (st != replay::ReplayStatus::Ok) throw fail("header", st);
+  auto ws = std::make_unique<replay::Workspace>();  // ~90 kB: not on the stack
+  NavigatorParams params;
+  st = replay::read_setup(src, h.setup_bytes, params, ws->path);
+  if (st != replay::ReplayStatus::Ok) throw fail("setup", st);
+  if (ws->navigator.load(&ws->path, params) != Status::Ok)
+    throw std::runtime_error("recording: the navigator does not load its path and parameters");
+  ReplayWriter out(params, ws->path);
+  Rerecorded r;
+  for (std::uint32_t k = 0; k < h.tick_count; ++k) {
+    std::uint8_t len[4];
+    if (!src.read(len, sizeof len)) throw fail("tick", replay::ReplayStatus::Truncated);
+    const std::uint32_t n = replay::load_u32(len);
+    if (n > replay::kMaxTickBytes) throw fail("tick", replay::ReplayStatus::CapacityExceeded);
+    if (!src.read(ws->tick_bytes, n)) throw fail("tick", replay::ReplayStatus::Truncated);
+    double t = 0;
+    std::uint64_t recorded = 0;
+    st = replay::read_tick(ws->tick_bytes, n, ws->frame, t, recorded);
+    if (st != replay::ReplayStatus::Ok) throw fail("tick", st);
+    const NavOutput o = ws->navigator.step(ws->frame, static_cast<Real>(t));
+    if (replay::hash_output(o) != recorded) {
+      if (r.changed++ == 0) r.first_changed = k;
+    }
+    out.add_tick(ws->frame, static_cast<Real>(t), o);
+    ++r.ticks;
+  }
+  std::uint8_t tail[8];
+  if (!src.read(tail, sizeof tail)) throw fail("trailer", replay::ReplayStatus::Truncated);
+  if (src.left() != 0) throw fail("trailer", replay::ReplayStatus::TrailingBytes);
+  r.bytes = out.bytes();
+  return r;
 }
 
 }  // namespace vmnav::sim

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <memory>
 #include <new>
+#include <stdexcept>
 #include <type_traits>
 #include <string>
 #include <vector>
@@ -170,6 +171,46 @@ TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
   const long first = replay_buffer(b, st);
   std::printf("a 1e-9 px change at tick 100: first differing tick %ld\n", first);
   EXPECT_GE(first, 100);
+}
+
+// Where tick k's record starts (its u32 length prefix).
+std::size_t tick_offset(const std::vector<std::uint8_t>& b, int k) {
+  replay::Header h;
+  replay::read_header(b.data(), b.size(), h);
+  std::size_t at = replay::kHeaderBytes + h.setup_bytes;
+  for (int q = 0; q < k; ++q) at += 4 + replay::load_u32(b.data() + at);
+  return at;
+}
+
+// sim::rerecord (vmnav-rerecord): a recording of this build comes back byte for byte; one
+// whose recorded outputs are not this build's (here: a tick's hash altered, as a deliberate
+// change of the core would) is written with this build's outputs and then replays MATCH,
+// with the frames untouched; a broken recording is refused.
+TEST(Replay, RerecordKeepsTheFramesAndWritesThisBuildsOutputs) {
+  const Recording& r = exp1_recording();
+  const Rerecorded same = rerecord(r.bytes);
+  EXPECT_EQ(same.ticks, r.ticks);
+  EXPECT_EQ(same.changed, 0u);
+  EXPECT_EQ(same.first_changed, -1);
+  EXPECT_TRUE(same.bytes == r.bytes);
+
+  std::vector<std::uint8_t> b = r.bytes;
+  const std::size_t at = tick_offset(b, 200);
+  const std::size_t hash_at = at + 4 + replay::load_u32(b.data() + at) - 8;  // the record's last field
+  b[hash_at] ^= 0x5a;
+  replay::ReplayStatus st;
+  ASSERT_EQ(replay_buffer(b, st), 200);
+  const Rerecorded mended = rerecord(b);
+  EXPECT_EQ(mended.changed, 1u);
+  EXPECT_EQ(mended.first_changed, 200);
+  EXPECT_EQ(replay_buffer(mended.bytes, st), -1);
+  EXPECT_TRUE(mended.bytes == r.bytes);  // the frames, the setup and the other hashes as they were
+
+  std::vector<std::uint8_t> cut(r.bytes.begin(), r.bytes.end() - 3);
+  EXPECT_THROW(rerecord(cut), std::runtime_error);
+  std::vector<std::uint8_t> longer = r.bytes;
+  longer.push_back(0);
+  EXPECT_THROW(rerecord(longer), std::runtime_error);
 }
 
 TEST(Replay, RunStreamsTheFileInFixedMemoryAndObservesEveryTick) {

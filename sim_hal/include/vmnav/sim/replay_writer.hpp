@@ -29,4 +29,17 @@ class ReplayWriter {
   replay::Fnv1a64 run_;
 };
 
+/// The recording's inputs (parameters, image path, every tick's frame and time) stepped through
+/// this build's navigator and written with its outputs: a golden recording brought up to date
+/// after a deliberate change of the core's outputs (the frames stay those recorded, so the run
+/// is open loop from the first tick whose output differs). A recording this build made comes
+/// back byte for byte. Throws std::runtime_error when the recording does not read to its end.
+struct Rerecorded {
+  std::vector<std::uint8_t> bytes;  ///< the recording brought up to date
+  std::uint32_t ticks{0};
+  std::uint32_t changed{0};         ///< ticks whose output differs from the recorded one
+  std::int64_t first_changed{-1};   ///< the first of them, -1 if none
+};
+Rerecorded rerecord(const std::vector<std::uint8_t>& recording);
+
 }  // namespace vmnav::sim

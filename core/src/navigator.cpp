@@ -323,6 +323,7 @@ Status Navigator::load(const ImagePath* path, const NavigatorParams& params) {
   key_clock_ = 0;
   for (Count q = 0; q < kMaxPathImages; ++q) set_ref_count_[q] = 0;
   homography_probe_set_ = -1;
+  fundamental_prior_set_ = -1;
   if (path == nullptr || !check_params(params).ok()) return Status::InvalidArgument;
   const Status s = validate_image_path(*path);
   if (s != Status::Ok) return s;
@@ -410,6 +411,10 @@ Count Navigator::reject_outliers(Count m, Count j) {
     // the least-squares homography first too cost exp1's Monte Carlo 2.1 -> 5.6 mm).
     geometry::RobustParams rp_f = rp;
     rp_f.all_points_first = true;
+    // Last tick's F of this set, a frame of motion away: its inliers, refit, are this tick's
+    // likeliest ones (exp1's Monte Carlo: geometry failures 83 -> 15 in 200 runs; 20 samples of
+    // 8 had often kept an F passing a wrong track, at times a reference point).
+    if (fundamental_prior_set_ == j) rp_f.prior = &fundamental_prior_;
     const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp_f, rng, scratch);
     if (f.inliers > h_inliers) {
       fit = f;
@@ -419,9 +424,17 @@ Count Navigator::reject_outliers(Count m, Count j) {
       fit.inliers = h_inliers;
     }
   }
+  // The model rejects outliers only when it explains >= 60 % of the points (and >= 8).
+  const bool rejects = fit.inliers >= 8 && fit.inliers * 10 >= m * 6;
+  // The prior of the next tick: this F, when it is the one the outliers were rejected by.
+  fundamental_prior_set_ = -1;
+  if (won == RobustModel::Fundamental && rejects) {
+    fundamental_prior_ = fit.M;
+    fundamental_prior_set_ = j;
+  }
   // Probe next tick only in a clear case: F won and the homography explained < 60 %.
   homography_probe_set_ = (won == RobustModel::Fundamental && fit.inliers > 0 && h_inliers * 10 < m * 6) ? j : -1;
-  if (fit.inliers < 8 || fit.inliers * 10 < m * 6) return m;
+  if (!rejects) return m;
   Count kept = 0;
   for (Count q = 0; q < m; ++q) {
     if (robust_ws_.best_inlier[q] == 0) {
@@ -464,6 +477,7 @@ Status Navigator::rearm() {
   // the next measurement starts it again (not counted as a restart).
   ground_filter_.forget_estimate();
   has_ground_pose_ = false;
+  fundamental_prior_set_ = -1;  // the geometry before the push
   return Status::Ok;
 }
 

@@ -75,60 +75,11 @@ Count score_model_to_beat(RobustModel kind, const Mat3& M, const Vec2* xa, const
   return count;
 }
 
-}  // namespace
-
-Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
-                  std::uint8_t* inlier) {
-  return score_model_to_beat(kind, M, xa, xb, n, threshold, inlier, -1);
-}
-
-RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
-                     math::Pcg32& rng, RobustScratch& ws) {
-  RobustFit fit;
+// Least-squares refit of fit's model on its inliers (ws.best_inlier; the minimal sample's
+// model is noisier), twice at most, keeping a refit only when it has at least as many inliers.
+void refit_on_inliers(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
+                      RobustScratch& ws, RobustFit& fit) {
   const Count s = kind == RobustModel::Homography ? 4 : 8;
-  if (n < s || n > ws.capacity) return fit;
-  if (p.all_points_first) {
-    Mat3 M;
-    ConditionedFundamental cf{};
-    if (estimate(kind, xa, xb, n, M, &cf) == Status::Ok &&
-        score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.best_inlier, n - 1) == n) {
-      fit.M = M;
-      fit.inliers = n;
-      fit.cf = cf;
-      fit.cf_is_of_the_inliers = kind == RobustModel::Fundamental;
-      return fit;
-    }
-  }
-  for (Count i = 0; i < n; ++i) ws.order[i] = static_cast<std::uint16_t>(i);
-  Vec2 sa[8], sb[8];
-  for (Count it = 0; it < p.max_iterations; ++it) {
-    ++fit.iterations;
-    // Partial Fisher-Yates: the first s entries of `order` become a uniform random sample.
-    for (Count j = 0; j < s; ++j) {
-      const Count r = j + static_cast<Count>(rng.below(static_cast<std::uint32_t>(n - j)));
-      const std::uint16_t t = ws.order[j];
-      ws.order[j] = ws.order[r];
-      ws.order[r] = t;
-      sa[j] = xa[ws.order[j]];
-      sb[j] = xb[ws.order[j]];
-    }
-    Mat3 M;
-    if (estimate(kind, sa, sb, s, M) == Status::Ok) {
-      const Count c = score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.inlier, fit.inliers);
-      if (c > fit.inliers) {
-        fit.inliers = c;
-        fit.M = M;
-        for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
-      }
-    }
-    // Every point an inlier: no later sample can replace this model (that takes strictly more
-    // inliers), so the rest of the budget, min_iterations included, would end with this one.
-    if (fit.inliers == n) break;
-    if (it + 1 >= p.min_iterations && fit.inliers > 0 &&
-        confident(static_cast<Real>(fit.inliers) / static_cast<Real>(n), s, it + 1, p.confidence))
-      break;
-  }
-  // Least-squares refit on the inliers (the minimal sample's model is noisier).
   for (Count round = 0; round < 2 && fit.inliers >= s && fit.inliers >= p.refit_min_inliers; ++round) {
     Count m = 0;
     for (Count i = 0; i < n; ++i)
@@ -154,6 +105,76 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
     fit.cf_is_of_the_inliers = same_points;
     if (!grew) break;
   }
+}
+
+}  // namespace
+
+Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* xb, Count n, Real threshold,
+                  std::uint8_t* inlier) {
+  return score_model_to_beat(kind, M, xa, xb, n, threshold, inlier, -1);
+}
+
+RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
+                     math::Pcg32& rng, RobustScratch& ws) {
+  RobustFit fit;
+  const Count s = kind == RobustModel::Homography ? 4 : 8;
+  if (n < s || n > ws.capacity) return fit;
+  if (p.all_points_first) {
+    Mat3 M;
+    ConditionedFundamental cf{};
+    if (estimate(kind, xa, xb, n, M, &cf) == Status::Ok &&
+        score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.best_inlier, n - 1) == n) {
+      fit.M = M;
+      fit.inliers = n;
+      fit.cf = cf;
+      fit.cf_is_of_the_inliers = kind == RobustModel::Fundamental;
+      return fit;
+    }
+  }
+  // The prior, refit: the best model so far (a sample must beat it), or the result.
+  bool best_is_refit = false;
+  if (p.prior != nullptr) {
+    const Count c = score_model(kind, *p.prior, xa, xb, n, p.threshold, ws.best_inlier);
+    if (c >= s) {
+      fit.inliers = c;
+      fit.M = *p.prior;
+      refit_on_inliers(kind, xa, xb, n, p, ws, fit);
+      if (fit.inliers == n) return fit;
+      best_is_refit = true;
+    }
+  }
+  for (Count i = 0; i < n; ++i) ws.order[i] = static_cast<std::uint16_t>(i);
+  Vec2 sa[8], sb[8];
+  for (Count it = 0; it < p.max_iterations; ++it) {
+    ++fit.iterations;
+    // Partial Fisher-Yates: the first s entries of `order` become a uniform random sample.
+    for (Count j = 0; j < s; ++j) {
+      const Count r = j + static_cast<Count>(rng.below(static_cast<std::uint32_t>(n - j)));
+      const std::uint16_t t = ws.order[j];
+      ws.order[j] = ws.order[r];
+      ws.order[r] = t;
+      sa[j] = xa[ws.order[j]];
+      sb[j] = xb[ws.order[j]];
+    }
+    Mat3 M;
+    if (estimate(kind, sa, sb, s, M) == Status::Ok) {
+      const Count c = score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.inlier, fit.inliers);
+      if (c > fit.inliers) {
+        fit.inliers = c;
+        fit.M = M;
+        best_is_refit = false;
+        for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
+      }
+    }
+    // Every point an inlier: no later sample can replace this model (that takes strictly more
+    // inliers), so the rest of the budget, min_iterations included, would end with this one.
+    if (fit.inliers == n) break;
+    if (it + 1 >= p.min_iterations && fit.inliers > 0 &&
+        confident(static_cast<Real>(fit.inliers) / static_cast<Real>(n), s, it + 1, p.confidence))
+      break;
+  }
+  // The best sample's model refit (the prior's was, when no sample beat it).
+  if (!best_is_refit) refit_on_inliers(kind, xa, xb, n, p, ws, fit);
   return fit;
 }
 

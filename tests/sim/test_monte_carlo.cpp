@@ -18,6 +18,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <ostream>
 #include <functional>
 #include <random>
 #include <string>
@@ -97,10 +98,19 @@ bool success(const RunSummary& S) {
   return S.converged && S.final_translation_error_m < 0.02 && S.final_rotation_error_deg < 1.0;
 }
 
-class MonteCarlo : public ::testing::TestWithParam<const char*> {};
+// A scenario of the Monte Carlo, and its bound on the stops for a geometry failure (per run,
+// on average; < 0: none asserted).
+struct McCase {
+  const char* file;
+  double max_geometry_failures_per_run;
+};
+void PrintTo(const McCase& c, std::ostream* os) { *os << c.file; }
+
+class MonteCarlo : public ::testing::TestWithParam<McCase> {};
 
 TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
-  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + GetParam());
+  const char* const file = GetParam().file;
+  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
   const RenderedPath rp = render_path(nominal);
   std::uint64_t only_seed = 0;
   const bool single = single_seed(only_seed);
@@ -142,20 +152,28 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   std::printf("%s: %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
               "(1e9: not converged), %d ticks with rejected outliers; %d fault ticks at v = 0 (%d geometry "
               "failures, the rest mostly the resume rule's), %d deferred set changes, %d ground pose refits\n",
-              GetParam(), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
+              file, n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
               fault_ticks, geometry_faults, deferred_changes, pose_refits);
   for (int s : failed_seeds) std::printf("  failed: seed %d\n", s);
   if (single) GTEST_SKIP() << "VMNAV_MC_SEED=" << only_seed << ": one run, diagnostics only (no rate asserted)";
   EXPECT_GE(rate, 0.95);
   EXPECT_GT(rejected_ticks, 0);  // the outliers were there and were rejected
+  // Each geometry failure stops the robot from full speed (and 2 more ticks while resuming).
+  if (GetParam().max_geometry_failures_per_run >= 0) {
+    EXPECT_LE(static_cast<double>(geometry_faults) / n, GetParam().max_geometry_failures_per_run);
+  }
 }
 
+// exp1 and exp2: 0.08 and 0.06 geometry failures a run (200 runs), 0.42 and 0.28 before
+// RANSAC took last tick's F as its prior (RobustParams::prior); the bound sits between.
 INSTANTIATE_TEST_SUITE_P(Paper, MonteCarlo,
-                         ::testing::Values("exp1_object_5dof.json", "exp2_object_5dof_other_start.json"));
+                         ::testing::Values(McCase{"exp1_object_5dof.json", 0.2},
+                                           McCase{"exp2_object_5dof_other_start.json", 0.2}));
 
 // The corridor (ground robots): the final servo ends on the filtered metric pose (above).
 INSTANTIATE_TEST_SUITE_P(Corridor, MonteCarlo,
-                         ::testing::Values("exp3_corridor_2dof.json", "exp4_corridor_unicycle.json"));
+                         ::testing::Values(McCase{"exp3_corridor_2dof.json", -1},
+                                           McCase{"exp4_corridor_unicycle.json", -1}));
 
 // exp3's Monte Carlo seeds 7067 and 7084 reached the goal position (6-10 mm) with the polar
 // law's bearing swinging under noise, and turned 35 deg until psi_N's points left the view (the
@@ -209,6 +227,8 @@ TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
 // VMNAV_MC_SEED=7186 VMNAV_MC_TICKS=70 VMNAV_MC_RECORD=... build/host/bin/test_monte_carlo
 // --gtest_filter='Corridor/*/1'): the simulation differs in its last bits between compilers,
 // and a noisy run then diverges, but the core does not, so every build sees the same ticks.
+// Its outputs are this core's (vmnav-rerecord FILE FILE, after RANSAC took last tick's F as
+// its prior: 5 of the 70 changed); its frames are still those of the closed loop at 6131751.
 TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfStopping) {
   std::ifstream in(std::string(VMNAV_TEST_DATA_DIR) + "/exp4_seed7186_set_change.vmrp", std::ios::binary);
   ASSERT_TRUE(in.good());
@@ -247,29 +267,36 @@ TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfSto
 // candidate with them in front (NoValidSolution): ~7 ticks a run in the ground servo, each a
 // GeometryFailure, a stop and a resume from zero (2852 such ticks in 400 runs of exp3 and exp4
 // at f98588f). The pose is then fitted on all the tracked points from the last tick's pose.
-// (Without that refit the first assertion fails: 7186 alone had 8 such faults.)
+// Counted over 10 seeds of each corridor scenario, not one: a noisy closed loop reaches another
+// tick at the slightest change of the core (or of the compiler's simulation), and a fault
+// remains possible where the last tick's pose was itself off. Without the refit these runs
+// see 44 (exp3) and 75 (exp4) faults in the servo (checked); with it, 0 and 1.
 TEST(MonteCarloSeeds, TheGroundServoMeasuresItsPoseWhenTheDecompositionFails) {
-  const std::pair<const char*, std::uint64_t> runs[] = {{"exp3_corridor_2dof.json", 7001u},
-                                                        {"exp4_corridor_unicycle.json", 7186u}};
-  for (const auto& [file, seed] : runs) {
+  for (const char* file : {"exp3_corridor_2dof.json", "exp4_corridor_unicycle.json"}) {
     const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
     ASSERT_TRUE(nominal.nav.final_pose_all_points);
     const RenderedPath rp = render_path(nominal);
     const Count last_set = rp.path->set_count() - 1;
     int geometry_faults_in_servo = 0;
-    bool servo_measured = false;
-    int rejected = 0;
-    const RunSummary S = run_seed(nominal, rp, seed, false, rejected, [&](const NavOutput& out) {
-      const NavStatus& st = out.status;
-      if (st.interest_set != last_set) return;
-      if (st.state == NavState::FinalServo) servo_measured = true;
-      if (servo_measured && st.state == NavState::Fault && st.fault == FaultReason::GeometryFailure)
-        ++geometry_faults_in_servo;
-    });
-    EXPECT_EQ(geometry_faults_in_servo, 0) << file << " seed " << seed;
-    EXPECT_GT(S.final_pose_refits, 0) << file << " seed " << seed;
-    EXPECT_TRUE(success(S)) << file << " seed " << seed << ": " << to_string(S.final_state) << " ("
-                            << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m";
+    std::uint32_t refits = 0;
+    for (std::uint64_t seed = 7180; seed < 7190; ++seed) {
+      bool servo_measured = false;
+      int rejected = 0;
+      const RunSummary S = run_seed(nominal, rp, seed, false, rejected, [&](const NavOutput& out) {
+        const NavStatus& st = out.status;
+        if (st.interest_set != last_set) return;
+        if (st.state == NavState::FinalServo) servo_measured = true;
+        if (servo_measured && st.state == NavState::Fault && st.fault == FaultReason::GeometryFailure)
+          ++geometry_faults_in_servo;
+      });
+      refits += S.final_pose_refits;
+      EXPECT_TRUE(success(S)) << file << " seed " << seed << ": " << to_string(S.final_state) << " ("
+                              << to_string(S.final_fault) << "), " << S.final_translation_error_m << " m";
+    }
+    std::printf("%s, seeds 7180-7189: %d geometry faults in the ground servo, %u pose refits\n", file,
+                geometry_faults_in_servo, refits);
+    EXPECT_LE(geometry_faults_in_servo, 4) << file;
+    EXPECT_GT(refits, 0u) << file;
   }
 }
 

@@ -1014,6 +1014,94 @@ TEST(RansacFit, AllPointsFirstTakesTheLeastSquaresModelOnlyWhenItExplainsEveryPo
   EXPECT_EQ(general, 5);
 }
 
+// RobustParams::prior, as the navigator uses it: last frame's F, the second camera 1 cm and
+// 0.3 deg away from this frame's. Scored and refit on its inliers before any sample, it is
+// (1) the result when its refit explains every point, with no sample drawn; (2) with a third of
+// the tracks wrong and 3 samples (each all-inlier with probability 0.04), the model that flags
+// every wrong track and keeps the right ones, where the same 3 samples alone keep fewer;
+// (3) a wrong prior (F with two columns swapped) is beaten by the samples of the full budget:
+// the wrong tracks are still flagged.
+TEST(RansacFit, APriorIsRefitOnItsInliersAndASampleMustBeatIt) {
+  Rng rng(83);
+  int scenes = 0, helped = 0;
+  for (int c = 0; c < 40 && scenes < 10; ++c) {
+    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    Pose b_last = b;  // a frame earlier
+    b_last.ctw += Vec3(0.01, -0.004, 0.006);
+    b_last.cRw = Eigen::AngleAxis<Real>(0.3 * M_PI / 180, Vec3(0.3, 1, 0.2).normalized()).toRotationMatrix() * b.cRw;
+    const std::vector<Vec3> X = random_points_in_box(rng, 48, 1.0);
+    std::vector<Vec2> xa(48), xb(48), xb_last(48);
+    bool ok = true;
+    for (int i = 0; i < 48; ++i)
+      ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]) && project(b_last, X[i], xb_last[i]);
+    if (!ok) continue;
+    ++scenes;
+    Mat3 F_last, F_true;
+    ASSERT_EQ(estimate_fundamental_8pt(xa.data(), xb_last.data(), 48, F_last), Status::Ok);
+    ASSERT_EQ(estimate_fundamental_8pt(xa.data(), xb.data(), 48, F_true), Status::Ok);
+    for (Vec2& x : xb) x += Vec2(rng.gauss(2e-4), rng.gauss(2e-4));
+    geometry::RobustParams p;
+    p.threshold = 2e-3;
+    p.prior = &F_last;
+    geometry::RobustWorkspace<64> ws;
+    geometry::RobustScratch scratch = ws.scratch();
+
+    // (1) Noisy tracks, none wrong: the prior's refit, no sample.
+    math::Pcg32 g1(700 + c);
+    const geometry::RobustFit f1 = geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p, g1, scratch);
+    EXPECT_EQ(f1.inliers, 48) << c;
+    EXPECT_EQ(f1.iterations, 0) << c;
+    EXPECT_EQ(g1.next(), math::Pcg32(700 + c).next()) << c << ": a sample was drawn";
+    EXPECT_GT((f1.M / f1.M.norm() - F_last / F_last.norm()).norm() *
+                  (f1.M / f1.M.norm() + F_last / F_last.norm()).norm(), 1e-12) << c << ": not refit";
+
+    // (2) A third of the tracks wrong, 3 samples. (A wrong track that happens to fall on its
+    // epipolar line is an inlier of the true F too: only the others count as wrong; one of them
+    // near its line may still pass the estimated F's test, with or without a prior.)
+    corrupt_tracks(rng, 3, xb);
+    std::uint8_t on_true_f[48];
+    geometry::score_model(geometry::RobustModel::Fundamental, F_true, xa.data(), xb.data(), 48, p.threshold, on_true_f);
+    p.max_iterations = 3;
+    p.min_iterations = 3;
+    math::Pcg32 g2(800 + c);
+    const geometry::RobustFit f2 = geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p, g2, scratch);
+    // Wrong tracks kept and right ones lost by the flags in ws.best_inlier.
+    const auto flag_errors = [&](int& wrong_kept, int& right_lost) {
+      wrong_kept = right_lost = 0;
+      for (int i = 0; i < 48; ++i) {
+        if (i % 3 == 2 && ws.best_inlier[i] && !on_true_f[i]) ++wrong_kept;
+        if (i % 3 != 2 && !ws.best_inlier[i]) ++right_lost;
+      }
+    };
+    int wrong_kept = 0, right_lost = 0;
+    flag_errors(wrong_kept, right_lost);
+    EXPECT_LE(wrong_kept, 1) << c;
+    EXPECT_LE(right_lost, 1) << c;
+    geometry::RobustParams p_alone = p;
+    p_alone.prior = nullptr;
+    math::Pcg32 g3(800 + c);
+    const geometry::RobustFit alone = geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p_alone, g3, scratch);
+    EXPECT_LE(alone.inliers, f2.inliers) << c;
+    helped += alone.inliers < f2.inliers;
+
+    // (3) A wrong prior and the full budget: the tracks flagged as without a prior.
+    Mat3 F_other = F_last;
+    F_other.col(0).swap(F_other.col(2));
+    geometry::RobustParams p_wrong;
+    p_wrong.threshold = 2e-3;
+    p_wrong.prior = &F_other;
+    math::Pcg32 g4(900 + c);
+    const geometry::RobustFit f4 = geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p_wrong, g4, scratch);
+    EXPECT_GE(f4.iterations, p_wrong.min_iterations) << c;
+    flag_errors(wrong_kept, right_lost);
+    EXPECT_LE(wrong_kept, 1) << c;
+    EXPECT_LE(right_lost, 2) << c;
+  }
+  EXPECT_EQ(scenes, 10);
+  EXPECT_GE(helped, 8);  // 3 samples alone rarely find the 32 right tracks
+}
+
 TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   // RobustFit::cf, when cf_is_of_the_inliers, is estimate_fundamental_8pt_conditioned() of
   // the flagged correspondences bit for bit (the navigator's affine structure takes it instead

@@ -27,6 +27,13 @@ struct RobustParams {
   Count refit_min_inliers{0};   ///< least-squares refit only when the best sample has at least
                                 ///< this many inliers (0: always; a probe that is only asked
                                 ///< "does one model explain most points?" skips a hopeless refit)
+  /// A model hypothesis from outside the data (a tracker's last frame: the camera moved
+  /// little since), or null. After all_points_first, before any sample: scored, refit on its
+  /// inliers (the refit below) and taken as the best model so far; taken outright (no sample
+  /// drawn) when the refit explains all n points, else a sample must beat it. Points that were
+  /// inliers last frame are the likeliest ones now: 20 samples of 8 often miss every all-inlier
+  /// sample in noise and keep a model that passes a wrong track and rejects good ones.
+  const Mat3* prior{nullptr};
   bool all_points_first{false}; ///< before any sample, the least-squares model of all n points:
                                 ///< taken (no sample drawn, iterations 0) when every point is
                                 ///< its inlier. That is the model a run ends with once a sample
@@ -84,6 +91,8 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
 /// Degenerate samples count against the budget. With params.all_points_first the least-squares
 /// model of all n points is tried before any sample and taken when it explains all of them
 /// (F: cf and cf_is_of_the_inliers set as after a refit; the generator is not drawn from).
+/// Then params.prior, when given (see RobustParams::prior; taken: the generator is not drawn
+/// from either).
 /// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
 /// sample size or above ws.capacity.
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,

@@ -514,6 +514,10 @@ class Navigator {
   /// (wherever the caller places it: static storage on the firmware), not an allocation.
   Count set_ref_count_[kMaxPathImages]{};
   Count homography_probe_set_{-1};  ///< the set whose last RANSAC chose F over a homography of < 60 %, or -1
+  /// The fundamental matrix current <- psi_{j+1} that rejected set j's outliers last tick
+  /// (normalized coordinates): the next tick's RANSAC prior (RobustParams::prior) on that set.
+  Mat3 fundamental_prior_{Mat3::Zero()};
+  Count fundamental_prior_set_{-1};  ///< j, or -1: none
   /// RANSAC samples of the homography on that set (reject_outliers).
   static constexpr Count kHomographyProbeSamples = 10;
   /// The frame's ids, an open-addressing table (linear probing) rebuilt every tick: find_tracked

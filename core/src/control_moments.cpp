@@ -4,8 +4,10 @@
 
 namespace vmnav::control {
 
-Status compute_moments(const Vec2* points, Count n, Moments& out) {
-  out = Moments{};
+namespace {
+
+// The first pass of both: the argument checks and the centroid.
+Status centroid(const Vec2* points, Count n, Real& xg, Real& yg) {
   if (points == nullptr && n > 0) return Status::InvalidArgument;
   if (n < 3) return Status::TooFewPoints;
   if (n > kMaxTrackedPoints) return Status::CapacityExceeded;
@@ -16,10 +18,19 @@ Status compute_moments(const Vec2* points, Count n, Moments& out) {
     sx += points[k].x();
     sy += points[k].y();
   }
+  xg = sx / static_cast<Real>(n);
+  yg = sy / static_cast<Real>(n);
+  return Status::Ok;
+}
+
+}  // namespace
+
+Status compute_moments(const Vec2* points, Count n, Moments& out) {
+  out = Moments{};
   Moments m;
+  const Status s = centroid(points, n, m.xg, m.yg);
+  if (s != Status::Ok) return s;
   m.n = n;
-  m.xg = sx / static_cast<Real>(n);
-  m.yg = sy / static_cast<Real>(n);
   for (Count k = 0; k < n; ++k) {
     const Real dx = points[k].x() - m.xg;
     const Real dy = points[k].y() - m.yg;
@@ -41,6 +52,28 @@ Status compute_moments(const Vec2* points, Count n, Moments& out) {
   }
   if (!(m.a > kMinArea)) return Status::Degenerate;
   out = m;
+  return Status::Ok;
+}
+
+Status compute_area(const Vec2* points, Count n, Real& a) {
+  a = 0;
+  Real xg = 0;
+  Real yg = 0;
+  const Status s = centroid(points, n, xg, yg);
+  if (s != Status::Ok) return s;
+  Real mu20 = 0;
+  Real mu02 = 0;
+  for (Count k = 0; k < n; ++k) {  // the same sums, in the same order, as compute_moments
+    const Real dx = points[k].x() - xg;
+    const Real dy = points[k].y() - yg;
+    mu20 += dx * dx;
+    mu02 += dy * dy;
+  }
+  // eq. (8)
+  const Real area = mu20 + mu02;
+  if (!is_finite(area)) return Status::NonFiniteInput;
+  if (!(area > kMinArea)) return Status::Degenerate;
+  a = area;
   return Status::Ok;
 }
 

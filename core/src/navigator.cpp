@@ -168,15 +168,14 @@ Real rms_error(const Vec2* s, const Vec2* s_star, Count n) {
 // no further from psi_{j+1}'s than psi_j's is (RMS, within 1 + margin). Undecidable
 // (degenerate moments): no.
 bool progress_reached(const Vec2* x, const Vec2* x_prev, const Vec2* x_next, Count n, Real margin) {
-  control::Moments mc;
-  control::Moments mp;
-  control::Moments mn;
-  if (control::compute_moments(x, n, mc) != Status::Ok ||
-      control::compute_moments(x_prev, n, mp) != Status::Ok ||
-      control::compute_moments(x_next, n, mn) != Status::Ok)
+  Real a_c = 0;
+  Real a_prev = 0;
+  Real a_next = 0;
+  if (control::compute_area(x, n, a_c) != Status::Ok || control::compute_area(x_prev, n, a_prev) != Status::Ok ||
+      control::compute_area(x_next, n, a_next) != Status::Ok)
     return false;
-  if (mn.a > mp.a * (1 + margin)) return mc.a >= mp.a;  // approaching M_j
-  if (mn.a < mp.a * (1 - margin)) return mc.a <= mp.a;  // moving away from M_j
+  if (a_next > a_prev * (1 + margin)) return a_c >= a_prev;  // approaching M_j
+  if (a_next < a_prev * (1 - margin)) return a_c <= a_prev;  // moving away from M_j
   // No scale change (rising, turning, sideways): the image of M_j must be no further from psi_{j+1}'s than psi_j's is.
   Real d_next = 0;
   Real d_key = 0;

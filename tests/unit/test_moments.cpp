@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -113,4 +114,46 @@ TEST(Moments, DegenerateInputs) {
   EXPECT_EQ(area_eps(Moments{}, e1, e2), Status::Degenerate);
   EXPECT_EQ(e1, 0.0);
   EXPECT_EQ(e2, 0.0);
+}
+
+// compute_area is compute_moments' a, bit for bit, on random sets of 3-64 points (the
+// navigator's progress test switched to it with its outputs unchanged), and gives its
+// statuses on the degenerate inputs; only a third-order overflow is not its failure.
+TEST(Moments, AreaAloneIsTheMomentsAreaBitForBitWithTheSameStatuses) {
+  test::Rng rng(11);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = rng.integer(3, 64);
+    const Real scale = std::pow(10.0, rng.uniform(-4, 3));
+    std::vector<Vec2> p;
+    for (int i = 0; i < n; ++i) {
+      const Real u = rng.uniform(-scale, scale);
+      const Real v = rng.uniform(-scale, scale);
+      p.emplace_back(u + 0.3, v - 0.2);
+    }
+    Moments m;
+    Real a = -1;
+    ASSERT_EQ(compute_moments(p.data(), n, m), Status::Ok);
+    ASSERT_EQ(compute_area(p.data(), n, a), Status::Ok);
+    EXPECT_EQ(std::memcmp(&a, &m.a, sizeof a), 0) << trial << ": " << a << " vs " << m.a;
+  }
+  Real a = 1;
+  const Vec2 p3[3] = {Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)};
+  EXPECT_EQ(compute_area(p3, 2, a), Status::TooFewPoints);
+  EXPECT_EQ(a, 0.0);
+  EXPECT_EQ(compute_area(nullptr, 4, a), Status::InvalidArgument);
+  EXPECT_EQ(compute_area(p3, kMaxTrackedPoints + 1, a), Status::CapacityExceeded);
+  const Vec2 same[4] = {Vec2(0.1, 0.2), Vec2(0.1, 0.2), Vec2(0.1, 0.2), Vec2(0.1, 0.2)};
+  a = 1;
+  EXPECT_EQ(compute_area(same, 4, a), Status::Degenerate);
+  EXPECT_EQ(a, 0.0);
+  const Vec2 nan_pts[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(0, std::nan("")), Vec2(1, 1)};
+  EXPECT_EQ(compute_area(nan_pts, 4, a), Status::NonFiniteInput);
+  const Vec2 square_overflow[4] = {Vec2(0, 0), Vec2(1e200, 0), Vec2(0, 1e200), Vec2(1e200, 1e200)};
+  EXPECT_EQ(compute_area(square_overflow, 4, a), Status::NonFiniteInput);
+  // Large enough for mu30 to overflow, not a: the documented difference.
+  const Vec2 cube_overflow[4] = {Vec2(0, 0), Vec2(1e110, 0), Vec2(0, 1e110), Vec2(1e110, 1e110)};
+  Moments m;
+  EXPECT_EQ(compute_moments(cube_overflow, 4, m), Status::NonFiniteInput);
+  EXPECT_EQ(compute_area(cube_overflow, 4, a), Status::Ok);
+  EXPECT_GT(a, 0.0);
 }

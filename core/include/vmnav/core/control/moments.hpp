@@ -32,6 +32,13 @@ struct Moments {
 /// Collinear (but distinct) points are accepted: a > 0 even though the shape is flat.
 Status compute_moments(const Vec2* points, Count n, Moments& out);
 
+/// The area a of eq. (8) alone, for a caller that needs no other moment (about a third of
+/// compute_moments' work): where both are Ok, a is compute_moments' a bit for bit (the same
+/// sums in the same order). The same statuses, except that only a is checked for overflow:
+/// coordinates so large (|x| > ~1e100) that a third-order sum overflows are Ok here and
+/// NonFiniteInput there. On non-Ok, a = 0.
+Status compute_area(const Vec2* points, Count n, Real& a);
+
 /// eps_1, eps_2 of eq. (18) (dimensionless, normalized units):
 ///   eps_1 = y_g + (y_g mu_02 + x_g mu_11 + mu_21 + mu_03) / a
 ///   eps_2 = x_g + (x_g mu_20 + y_g mu_11 + mu_12 + mu_30) / a

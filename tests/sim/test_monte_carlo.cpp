@@ -159,7 +159,9 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   EXPECT_GE(rate, 0.95);
   EXPECT_GT(rejected_ticks, 0);  // the outliers were there and were rejected
   // Each geometry failure stops the robot from full speed (and 2 more ticks while resuming).
-  if (GetParam().max_geometry_failures_per_run >= 0) {
+  // A mean over 100 runs or more: the sanitize preset's 20 (VMNAV_MC_RUNS) would see 1.5 of
+  // them a scenario, too few for a bound.
+  if (GetParam().max_geometry_failures_per_run >= 0 && n >= 100) {
     EXPECT_LE(static_cast<double>(geometry_faults) / n, GetParam().max_geometry_failures_per_run);
   }
 }

@@ -337,7 +337,7 @@ Result run(ByteSource& src, Workspace& ws, TickObserver* observer) {
     std::uint64_t expected = 0;
     st = read_tick(ws.tick_bytes, n, ws.frame, t, expected);
     if (st != ReplayStatus::Ok) return fail("tick", st);
-    if (observer != nullptr) observer->before_step(k);
+    if (observer != nullptr) observer->before_step(k, ws.frame, t);
     const NavOutput out = ws.navigator.step(ws.frame, static_cast<Real>(t));
     if (observer != nullptr) observer->after_step(k, out);
     const std::uint64_t got = hash_output(out);

@@ -137,44 +137,32 @@ void ReplayWriter::save(const std::string& file) const {
 }
 
 Rerecorded rerecord(const std::vector<std::uint8_t>& recording) {
-  const auto fail = [](const char* section, replay::ReplayStatus st) {
-    return std::runtime_error(std::string("recording: ") + replay::to_string(st) + " in " + section);
-  };
-  replay::MemorySource src(recording.data(), recording.size());
-  std::uint8_t head[replay::kHeaderBytes];
-  if (!src.read(head, sizeof head)) throw fail("header", replay::ReplayStatus::Truncated);
-  replay::Header h;
-  replay::ReplayStatus st = replay::read_header(head, sizeof head, h);
-  if (st != replay::ReplayStatus::Ok) throw fail("header", st);
-  auto ws = std::make_unique<replay::Workspace>();  // ~90 kB: not on the stack
-  NavigatorParams params;
-  st = replay::read_setup(src, h.setup_bytes, params, ws->path);
-  if (st != replay::ReplayStatus::Ok) throw fail("setup", st);
-  if (ws->navigator.load(&ws->path, params) != Status::Ok)
-    throw std::runtime_error("recording: the navigator does not load its path and parameters");
-  ReplayWriter out(params, ws->path);
-  Rerecorded r;
-  for (std::uint32_t k = 0; k < h.tick_count; ++k) {
-    std::uint8_t len[4];
-    if (!src.read(len, sizeof len)) throw fail("tick", replay::ReplayStatus::Truncated);
-    const std::uint32_t n = replay::load_u32(len);
-    if (n > replay::kMaxTickBytes) throw fail("tick", replay::ReplayStatus::CapacityExceeded);
-    if (!src.read(ws->tick_bytes, n)) throw fail("tick", replay::ReplayStatus::Truncated);
-    double t = 0;
-    std::uint64_t recorded = 0;
-    st = replay::read_tick(ws->tick_bytes, n, ws->frame, t, recorded);
-    if (st != replay::ReplayStatus::Ok) throw fail("tick", st);
-    const NavOutput o = ws->navigator.step(ws->frame, static_cast<Real>(t));
-    if (replay::hash_output(o) != recorded) {
-      if (r.changed++ == 0) r.first_changed = k;
+  // replay::run reads the file and steps the navigator; this observer writes each recorded
+  // input with the output it got (the writer is made at the first tick, after the load).
+  struct Writer final : replay::TickObserver {
+    explicit Writer(const replay::Workspace& w) : ws(w) {}
+    void before_step(std::uint32_t, const TrackedFrame&, double time) override { t = time; }
+    void after_step(std::uint32_t, const NavOutput& o) override {
+      if (!out) out = std::make_unique<ReplayWriter>(ws.navigator.params(), ws.path);
+      out->add_tick(ws.frame, static_cast<Real>(t), o);
     }
-    out.add_tick(ws->frame, static_cast<Real>(t), o);
-    ++r.ticks;
-  }
-  std::uint8_t tail[8];
-  if (!src.read(tail, sizeof tail)) throw fail("trailer", replay::ReplayStatus::Truncated);
-  if (src.left() != 0) throw fail("trailer", replay::ReplayStatus::TrailingBytes);
-  r.bytes = out.bytes();
+    const replay::Workspace& ws;
+    double t{0};
+    std::unique_ptr<ReplayWriter> out;
+  };
+  auto ws = std::make_unique<replay::Workspace>();  // ~90 kB: not on the stack
+  Writer writer(*ws);
+  replay::MemorySource src(recording.data(), recording.size());
+  const replay::Result res = replay::run(src, *ws, &writer);
+  if (res.status != replay::ReplayStatus::Ok)
+    throw std::runtime_error(std::string("recording: ") + replay::to_string(res.status) + " in " + res.section);
+  if (res.load != Status::Ok)
+    throw std::runtime_error("recording: the navigator does not load its path and parameters");
+  Rerecorded r;
+  r.ticks = res.ticks_run;
+  r.changed = res.mismatches;
+  r.first_changed = res.first_mismatch;
+  r.bytes = writer.out ? writer.out->bytes() : ReplayWriter(ws->navigator.params(), ws->path).bytes();
   return r;
 }
 

@@ -237,7 +237,7 @@ TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfSto
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   struct Watch final : replay::TickObserver {
     std::vector<NavOutput> outs;
-    void before_step(std::uint32_t) override {}
+    void before_step(std::uint32_t, const TrackedFrame&, double) override {}
     void after_step(std::uint32_t, const NavOutput& out) override { outs.push_back(out); }
   } watch;
   auto ws = std::make_unique<replay::Workspace>();

@@ -218,7 +218,7 @@ TEST(Replay, RunStreamsTheFileInFixedMemoryAndObservesEveryTick) {
   struct Observer final : replay::TickObserver {
     std::uint32_t before{0}, after{0};
     bool in_order{true};
-    void before_step(std::uint32_t tick) override { in_order = in_order && tick == before++; }
+    void before_step(std::uint32_t tick, const TrackedFrame&, double) override { in_order = in_order && tick == before++; }
     void after_step(std::uint32_t tick, const NavOutput&) override { in_order = in_order && tick == after++; }
   } obs;
   auto ws = std::make_unique<replay::Workspace>();

@@ -38,8 +38,8 @@ TrackedFrame g_first_frame;  // tick 0's input, kept for the fixed-rate loop
 class TickMeter final : public replay::TickObserver {
  public:
   explicit TickMeter(board::SysTickClock& clock) : clock_(clock) {}
-  void before_step(std::uint32_t tick) override {
-    if (tick == 0) g_first_frame = g_ws.frame;
+  void before_step(std::uint32_t tick, const TrackedFrame& frame, double) override {
+    if (tick == 0) g_first_frame = frame;
     t0_ = clock_.counts();
   }
   void after_step(std::uint32_t tick, const NavOutput&) override {

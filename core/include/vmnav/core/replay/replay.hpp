@@ -102,10 +102,12 @@ ReplayStatus read_tick(const std::uint8_t* p, std::size_t n, TrackedFrame& frame
 /// Largest tick record (after its u32 length prefix) at the core's capacities.
 constexpr std::size_t kMaxTickBytes = 8 + 4 + 20 * static_cast<std::size_t>(kMaxTrackedPoints) + 8;
 
-/// Optional hooks around each navigator step (a board counts instructions per tick here).
+/// Optional hooks around each navigator step (a board counts instructions per tick here;
+/// vmnav-rerecord writes the recorded input with this build's output).
 class TickObserver {
  public:
-  virtual void before_step(std::uint32_t tick) = 0;
+  /// The tick's recorded input, about to be stepped.
+  virtual void before_step(std::uint32_t tick, const TrackedFrame& frame, double t) = 0;
   virtual void after_step(std::uint32_t tick, const NavOutput& out) = 0;
 
  protected:

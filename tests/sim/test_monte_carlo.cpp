@@ -17,9 +17,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
-#include <memory>
-#include <ostream>
 #include <functional>
+#include <memory>
+#include <optional>
+#include <ostream>
 #include <random>
 #include <string>
 #include <utility>
@@ -57,7 +58,8 @@ bool single_seed(std::uint64_t& seed) {
 // One Monte Carlo run: seed's start pose, noise and outliers; `rejected` counts the ticks with
 // rejected outliers; verbose: every tick's status (VMNAV_MC_SEED).
 RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected,
-                    const std::function<void(const NavOutput&)>& observe = {}, ReplayWriter* record = nullptr,
+                    const std::function<void(const NavOutput&)>& observe = {},
+                    std::optional<ReplayWriter>* record = nullptr,
                     int max_ticks = -1) {
   const bool ground = nominal.robot.kind != RobotKind::FreeFlying;
   Scenario sc = nominal;
@@ -75,9 +77,9 @@ RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64
   o.quiet = !verbose;
   o.max_iterations = max_ticks;
   rejected = 0;
-  if (record != nullptr) *record = ReplayWriter(sc.nav, *rp.path);
+  if (record != nullptr) record->emplace(sc.nav, *rp.path);  // the seed's parameters
   o.on_tick = [&](const TrackedFrame& f, Real t, const NavOutput& out) {
-    if (record != nullptr) record->add_tick(f, t, out);
+    if (record != nullptr) (*record)->add_tick(f, t, out);
     rejected += out.status.rejected_count > 0;
     if (observe) observe(out);
     if (!verbose) return;
@@ -124,15 +126,14 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
     int rejected = 0;
     const char* record_file = single ? std::getenv("VMNAV_MC_RECORD") : nullptr;
     const char* ticks_env = single ? std::getenv("VMNAV_MC_TICKS") : nullptr;
-    std::unique_ptr<ReplayWriter> recording;  // run_seed sets it up with the seed's parameters
-    if (record_file != nullptr) recording = std::make_unique<ReplayWriter>(nominal.nav, *rp.path);
+    std::optional<ReplayWriter> recording;  // made by run_seed with the seed's parameters
     const RunSummary S = run_seed(
         nominal, rp, seed, single, rejected,
         [&](const NavOutput& out) {
           fault_ticks += out.status.state == NavState::Fault;
           geometry_faults += out.status.state == NavState::Fault && out.status.fault == FaultReason::GeometryFailure;
         },
-        recording.get(), ticks_env != nullptr ? std::atoi(ticks_env) : -1);
+        record_file != nullptr ? &recording : nullptr, ticks_env != nullptr ? std::atoi(ticks_env) : -1);
     if (recording) {
       recording->save(record_file);
       std::printf("recorded %u ticks to %s, run hash %016llx\n", static_cast<unsigned>(recording->ticks()), record_file,

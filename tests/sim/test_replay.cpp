@@ -151,6 +151,15 @@ TEST(Replay, EveryByteOfTheParametersIsRecorded) {
               field_bytes.size(), refused);
 }
 
+// Where tick k's record starts (its u32 length prefix).
+std::size_t tick_offset(const std::vector<std::uint8_t>& b, int k) {
+  replay::Header h;
+  replay::read_header(b.data(), b.size(), h);
+  std::size_t at = replay::kHeaderBytes + h.setup_bytes;
+  for (int q = 0; q < k; ++q) at += 4 + replay::load_u32(b.data() + at);
+  return at;
+}
+
 TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
   const Recording& r = exp1_recording();
   replay::ReplayStatus st;
@@ -159,11 +168,7 @@ TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
   // One pixel of one tracked point of tick 100 moved by 1e-9 px: found at that tick (or
   // later, when it does not change that tick's rounded outputs).
   std::vector<std::uint8_t> b = r.bytes;
-  replay::Header h;
-  replay::read_header(b.data(), b.size(), h);
-  std::size_t at = replay::kHeaderBytes + h.setup_bytes;
-  for (int k = 0; k < 100; ++k) at += 4 + replay::load_u32(b.data() + at);
-  const std::size_t u_at = at + 4 + 8 + 4 + 4;  // record length, t, count, first point's id
+  const std::size_t u_at = tick_offset(b, 100) + 4 + 8 + 4 + 4;  // record length, t, count, first point's id
   double u;
   std::memcpy(&u, b.data() + u_at, 8);
   u += 1e-9;
@@ -171,15 +176,6 @@ TEST(Replay, ReplayReproducesEveryTickAndAChangedInputIsFound) {
   const long first = replay_buffer(b, st);
   std::printf("a 1e-9 px change at tick 100: first differing tick %ld\n", first);
   EXPECT_GE(first, 100);
-}
-
-// Where tick k's record starts (its u32 length prefix).
-std::size_t tick_offset(const std::vector<std::uint8_t>& b, int k) {
-  replay::Header h;
-  replay::read_header(b.data(), b.size(), h);
-  std::size_t at = replay::kHeaderBytes + h.setup_bytes;
-  for (int q = 0; q < k; ++q) at += 4 + replay::load_u32(b.data() + at);
-  return at;
 }
 
 // sim::rerecord (vmnav-rerecord): a recording of this build comes back byte for byte; one

@@ -894,8 +894,9 @@ TEST(RansacFit, FlagsOutliersAndRefitsOnlyAboveRefitMinInliers) {
 }
 
 // Two random views of n points in a 1 m box 3-6 m away (the general case); false when a point
-// projects behind a camera.
-bool general_view_pair(Rng& rng, int n, std::vector<Vec2>& xa, std::vector<Vec2>& xb) {
+// projects behind a camera. The second camera and the points, when asked for.
+bool general_view_pair(Rng& rng, int n, std::vector<Vec2>& xa, std::vector<Vec2>& xb, Pose* b_out = nullptr,
+                       std::vector<Vec3>* X_out = nullptr) {
   const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
   const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
   const std::vector<Vec3> X = random_points_in_box(rng, n, 1.0);
@@ -903,6 +904,8 @@ bool general_view_pair(Rng& rng, int n, std::vector<Vec2>& xa, std::vector<Vec2>
   xb.assign(static_cast<size_t>(n), Vec2::Zero());
   bool ok = true;
   for (int i = 0; i < n; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
+  if (b_out != nullptr) *b_out = b;
+  if (X_out != nullptr) *X_out = X;
   return ok;
 }
 
@@ -1025,16 +1028,14 @@ TEST(RansacFit, APriorIsRefitOnItsInliersAndASampleMustBeatIt) {
   Rng rng(83);
   int scenes = 0, helped = 0;
   for (int c = 0; c < 40 && scenes < 10; ++c) {
-    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
+    std::vector<Vec2> xa, xb, xb_last(48);
+    Pose b;
+    std::vector<Vec3> X;
+    bool ok = general_view_pair(rng, 48, xa, xb, &b, &X);
     Pose b_last = b;  // a frame earlier
     b_last.ctw += Vec3(0.01, -0.004, 0.006);
     b_last.cRw = Eigen::AngleAxis<Real>(0.3 * M_PI / 180, Vec3(0.3, 1, 0.2).normalized()).toRotationMatrix() * b.cRw;
-    const std::vector<Vec3> X = random_points_in_box(rng, 48, 1.0);
-    std::vector<Vec2> xa(48), xb(48), xb_last(48);
-    bool ok = true;
-    for (int i = 0; i < 48; ++i)
-      ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]) && project(b_last, X[i], xb_last[i]);
+    for (int i = 0; i < 48; ++i) ok = ok && project(b_last, X[i], xb_last[i]);
     if (!ok) continue;
     ++scenes;
     Mat3 F_last, F_true;
@@ -1109,13 +1110,8 @@ TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   Rng rng(78);
   int scenes = 0, reusable = 0;
   for (int c = 0; c < 40 && scenes < 20; ++c) {
-    const Pose a = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const Pose b = random_camera_looking_at_origin(rng, 3, 6, 0.15);
-    const std::vector<Vec3> X = random_points_in_box(rng, 48, 1.0);
-    std::vector<Vec2> xa(48), xb(48);
-    bool ok = true;
-    for (int i = 0; i < 48; ++i) ok = ok && project(a, X[i], xa[i]) && project(b, X[i], xb[i]);
-    if (!ok) continue;
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 48, xa, xb)) continue;
     ++scenes;
     corrupt_tracks(rng, 6, xb);
     geometry::RobustWorkspace<64> ws;

@@ -304,6 +304,56 @@ Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
   return is_finite(bound) ? bound : 0;
 }
 
+// Lower bound of sigma_7(R) from the directions orthogonal to the unit vector x. By
+// Courant-Fischer, sigma_7 = max over 8-dimensional subspaces S of min over unit y in S of
+// ||R y||, so every S gives a lower bound. Removing a column (above) is S = e_c^perp, loose
+// unless the null direction v_8 is close to e_c; S = x^perp is close to v_8^perp, where the
+// bound is sigma_7 itself, when x is close to v_8 (the iterate of solve_certified()).
+// With the Householder reflection P = I - 2 w w^T / (w^T w), w = x + sign(x_c) e_c (c where
+// |x_c| is largest, so w^T w >= 2), P e_c = -sign(x_c) x and the other columns of P are an
+// orthonormal basis of x^perp: A' = R P without column c, triangularized by Givens rotations
+// (T, 8x8 in its first 8 rows), has sigma_min(A') = sigma_min(T) >= 1 / ||T^-1||_F.
+// Returns 0 when T is singular or the result is not finite (no bound).
+Real sigma_min_lower_bound_orthogonal_to(const Mat9& R, const Vec9& x) {
+  int c = 0;
+  for (int k = 1; k < 9; ++k)
+    if (std::abs(x(k)) > std::abs(x(c))) c = k;
+  Vec9 w = x;
+  w(c) += (x(c) >= 0) ? 1 : -1;
+  const Real two_over_ww = 2 / w.squaredNorm();
+  Vec9 Rw;  // R w, R upper triangular
+  for (int i = 0; i < 9; ++i) {
+    Real s = 0;
+    for (int j = i; j < 9; ++j) s += R(i, j) * w(j);
+    Rw(i) = s;
+  }
+  Eigen::Matrix<Real, 9, 8> A;  // (R P) e_j = R e_j - (2 w_j / w^T w) R w, j != c
+  for (int j = 0, k = 0; j < 9; ++j) {
+    if (j == c) continue;
+    A.col(k++) = R.col(j) - (two_over_ww * w(j)) * Rw;
+  }
+  for (int k = 0; k < 8; ++k) {  // zero column k below the diagonal, from the bottom up
+    for (int i = 8; i > k; --i) {
+      const Real a = A(i - 1, k);
+      const Real b = A(i, k);
+      if (b == 0) continue;
+      const Real rho = std::sqrt(a * a + b * b);
+      const Real co = a / rho;
+      const Real si = b / rho;
+      for (int j = k; j < 8; ++j) {
+        const Real top = A(i - 1, j);
+        const Real bottom = A(i, j);
+        A(i - 1, j) = co * top + si * bottom;
+        A(i, j) = co * bottom - si * top;
+      }
+    }
+  }
+  const Real inv_norm2 = triangular_inverse_norm2(A, 8, -1);  // ||T^-1||_F^2 (0: T singular)
+  if (!is_finite(inv_norm2) || !(inv_norm2 > 0)) return 0;
+  const Real bound = 1 / std::sqrt(inv_norm2);
+  return is_finite(bound) ? bound : 0;
+}
+
 }  // namespace
 
 Status LeastSquares9::solve_minimal(Vec9& f) const {
@@ -385,14 +435,6 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
       return Status::Ok;
     }
     if (extra < 0 && it >= 2) {
-      if (gap_bound2 < 0) {
-        int c = 0;
-        for (int k = 1; k < 9; ++k)
-          if (std::abs(x(k)) > std::abs(x(c))) c = k;
-        const Real lb = sigma_min_lower_bound_without_column(Rm, c);
-        if (!(lb > kDegeneracyTolerance * r_norm)) return Status::Degenerate;  // rank not certified
-        gap_bound2 = lb * lb;
-      }
       // mu and the residual r = R^T R x - mu x.
       Vec9 Rx = Vec9::Zero();
       for (int i = 0; i < 9; ++i) {
@@ -408,9 +450,24 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
         const Real rj = s - mu * x(j);
         r2 += rj * rj;
       }
+      if (gap_bound2 < 0) {
+        int c = 0;
+        for (int k = 1; k < 9; ++k)
+          if (std::abs(x(k)) > std::abs(x(c))) c = k;
+        Real lb = sigma_min_lower_bound_without_column(Rm, c);
+        // Where removing a column bounds sigma_7 loosely (the rank test fails, or q > 1/4: slow
+        // or past kCertifiedMaxContraction), the bound on x^perp, ~3 k instructions. Both are
+        // lower bounds of sigma_7: the larger is taken.
+        if (!(lb > kDegeneracyTolerance * r_norm) || !(mu / (lb * lb) <= static_cast<Real>(0.25))) {
+          const Real lb_perp = sigma_min_lower_bound_orthogonal_to(Rm, x);
+          if (lb_perp > lb) lb = lb_perp;
+        }
+        if (!(lb > kDegeneracyTolerance * r_norm)) return Status::Degenerate;  // rank not certified
+        gap_bound2 = lb * lb;
+      }
       const Real q = mu / gap_bound2;
       if (!is_finite(q) || !is_finite(r2)) return Status::NumericalFailure;
-      if (q > static_cast<Real>(0.25)) return Status::Degenerate;  // slow: near a double root
+      if (!(q <= kCertifiedMaxContraction)) return Status::Degenerate;  // too slow: near a double root
       const Real sin_bound = std::sqrt(r2) / (gap_bound2 - mu);
       if (sin_bound < static_cast<Real>(1e-3)) {
         // tan <= sin / sqrt(1 - sin^2) < 1.000001 sin; k more steps contract it by q^k.

@@ -10,6 +10,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/QR>
+
 #include "synthetic.hpp"
 #include "vmnav/core/geometry/conditioning.hpp"
 #include "vmnav/core/geometry/homography.hpp"
@@ -824,6 +826,60 @@ TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
     EXPECT_EQ(ls.solve_certified(f), Status::NumericalFailure);
     EXPECT_TRUE(f.isZero(0));
   }
+}
+
+// Noisy views often give sigma_8 (the residual) within a factor 2 of sigma_7: a contraction q
+// = (sigma_8 / sigma_7)^2 between 1/4 and kCertifiedMaxContraction is iterated (it went to
+// the SVD, ~90 k instructions, in about half the solves of the Monte Carlo's runs), the gap
+// bounded on the iterate's orthogonal complement where removing a column is loose. Systems
+// of a prescribed spectrum (A = U diag(sigma) V^T, rows of A folded): accepted, the SVD's
+// vector, wherever (sigma_8 / sigma_7)^2 <= 0.4 with the rest well above, and in most cases up
+// to the maximum contraction (the gap is a bound); refused whenever (sigma_8 / sigma_7)^2 is
+// above it (no bound can then certify q).
+TEST(LeastSquares9, CertifiedSolveIteratesASlowContractionAndRefusesBeyondTheMaximum) {
+  std::mt19937 gen(2024);
+  std::normal_distribution<double> normal(0, 1);
+  int slow_cases = 0, slow_accepted = 0;
+  for (int c = 0; c < 300; ++c) {
+    const int rows = 12 + c % 40;
+    Eigen::MatrixXd G(rows, 9), H(9, 9);
+    for (int i = 0; i < rows; ++i)
+      for (int k = 0; k < 9; ++k) G(i, k) = normal(gen);
+    for (int i = 0; i < 9; ++i)
+      for (int k = 0; k < 9; ++k) H(i, k) = normal(gen);
+    const Eigen::MatrixXd U = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ() * Eigen::MatrixXd::Identity(rows, 9);
+    const Eigen::MatrixXd V = Eigen::HouseholderQR<Eigen::MatrixXd>(H).householderQ();
+    const double q = 0.05 + 0.9 * (c % 100) / 100.0;  // (sigma_8 / sigma_7)^2 in [0.05, 0.95)
+    Vec9 sigma;
+    for (int k = 0; k < 7; ++k) sigma(k) = 40.0 / (k + 1);  // 40 .. 5.7: well above sigma_7
+    sigma(7) = 1;
+    sigma(8) = std::sqrt(q);
+    const Eigen::MatrixXd A = U * sigma.asDiagonal() * V.transpose();
+    LeastSquares9 ls;
+    for (int i = 0; i < rows; ++i) ls.add_row(A.row(i).transpose());
+    Vec9 f_svd, sv, f;
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok);
+    const Status s = ls.solve_certified(f);
+    if (q > LeastSquares9::kCertifiedMaxContraction) {
+      EXPECT_EQ(s, Status::Degenerate) << c << " q " << q;  // q = mu / g >= (sigma_8 / sigma_7)^2
+      continue;
+    }
+    if (q > 0.25) ++slow_cases;
+    if (q <= 0.4) {
+      ASSERT_EQ(s, Status::Ok) << c << " q " << q;
+    } else if (s != Status::Ok) {
+      EXPECT_EQ(s, Status::Degenerate) << c;
+      continue;
+    }
+    if (q > 0.25) ++slow_accepted;
+    const Real d = std::min((f - f_svd).norm(), (f + f_svd).norm());
+    EXPECT_LT(d, 1e-13) << c << " q " << q;
+    const Vec9 v = V.col(8);
+    EXPECT_LT(std::min((f - v).norm(), (f + v).norm()), 1e-12) << c << " q " << q;
+  }
+  std::printf("slow contractions (1/4 < q <= max): %d, certified %d\n", slow_cases, slow_accepted);
+  EXPECT_GT(slow_cases, 100);
+  EXPECT_GE(slow_accepted, slow_cases * 2 / 3);  // 108 of 150 here; 0 with a maximum of 1/4
 }
 
 // RANSAC of a homography with 25 % wrong tracks: the wrong ones are flagged, the refit on the

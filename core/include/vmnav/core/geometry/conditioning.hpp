@@ -150,18 +150,27 @@ class LeastSquares9 {
   ///     largest (singular values interlace when a column is removed), and
   ///     sigma_min(A') >= 1 / ||R'^-1||_F with R' the re-triangularized A' (8 Givens rotations
   ///     at most, 8 back-substitutions); so lambda_8 of R^T R >= g = 1 / ||R'^-1||_F^2.
+  ///     Where that bound is loose (rank test failed, or q below > 1/4), also the bound on the
+  ///     directions orthogonal to the iterate (Courant-Fischer: sigma_7 >= min over unit y
+  ///     orthogonal to f of ||R y||, R times a Householder basis of f^perp, triangularized:
+  ///     ~3 k instructions), close to sigma_7 itself once f is close to v_8; the larger bound
+  ///     is g.
   ///   - angle: for the unit iterate f with mu = ||R f||^2 and r = R^T R f - mu f,
   ///     sin angle(f, v_8) <= ||r|| / (g - mu) (Davis-Kahan); the iteration then contracts
   ///     the tangent by q = mu / g (>= (sigma_8 / sigma_7)^2) each step, so it runs until the
   ///     tangent bound times q^k is below 1e-17 (bounded: kCertifiedMaxIterations).
   ///   - rank: 1 / ||R'^-1||_F > kDegeneracyTolerance ||R||_F (>= sigma_0) implies solve()'s
   ///     rank test sigma_7 > kDegeneracyTolerance sigma_0.
+  /// In noisy views sigma_8 (the residual) is often within a factor 2 of sigma_7: q up to
+  /// kCertifiedMaxContraction is iterated (~110 iterations at 0.7, ~250 instructions each:
+  /// still well below the SVD's ~70 k).
   /// Unit norm, sign as it comes. Returns Ok; Degenerate when a zero diagonal entry of R,
-  /// the rank bound, a slow contraction (q > 1/4) or the iteration bound leaves it
-  /// uncertified (the caller then decides with solve()); NumericalFailure if not finite.
-  /// f = 0 unless Ok.
+  /// the rank bound, a slow contraction (q > kCertifiedMaxContraction) or the iteration bound
+  /// leaves it uncertified (the caller then decides with solve()); NumericalFailure if not
+  /// finite. f = 0 unless Ok.
   Status solve_certified(Vec9& f) const;
-  static constexpr int kCertifiedMaxIterations = 32;
+  static constexpr int kCertifiedMaxIterations = 128;
+  static constexpr Real kCertifiedMaxContraction = static_cast<Real>(0.7);
 
   /// The null vector of a system that must have rank 8 (the 8-point F, the homography DLT):
   /// solve_minimal() when `minimal` (exactly 8 rows folded: RANSAC's samples), else

@@ -257,17 +257,91 @@ Mat9 LeastSquares9::R() const {
   return R;
 }
 
+namespace {
+
+// Columns (p, q) of M times the plane rotation [c s; -s c]: m_p <- c m_p - s m_q,
+// m_q <- s m_p + c m_q.
+inline void rotate_columns(Mat9& M, int p, int q, Real c, Real s) {
+#pragma GCC unroll 9
+  for (int i = 0; i < 9; ++i) {
+    const Real mp = M(i, p);
+    const Real mq = M(i, q);
+    M(i, p) = c * mp - s * mq;
+    M(i, q) = s * mp + c * mq;
+  }
+}
+
+}  // namespace
+
 Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
-  const Mat9 Rm = R();  // R, formed from (D, U)
+  // One-sided Jacobi (Hestenes): plane rotations J of column pairs (p, q) of G = R, G <- G J,
+  // V <- V J, until every pair is orthogonal to working precision; then G = U Sigma, the
+  // singular values are the column norms and V holds the right singular vectors. Each
+  // rotation zeroes g_p . g_q: with alpha = |g_p|^2, beta = |g_q|^2, gamma = g_p . g_q,
+  // zeta = (beta - alpha) / (2 gamma), t = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller
+  // root of t^2 + 2 zeta t - 1 = 0), c = 1 / sqrt(1 + t^2), s = c t. About a third of the
+  // instructions of Eigen's two-sided JacobiSVD<Mat9> (~90 k), with the same accuracy
+  // (relative, column by column).
+  Mat9 G = R();  // R, formed from (D, U)
   f.setZero();
   singular_values.setZero();
-  if (!all_finite(Rm)) return Status::NumericalFailure;
-  // Square fixed-size input: no QR preconditioner needed (and none is instantiated).
-  const Eigen::JacobiSVD<Mat9, Eigen::NoQRPreconditioner> svd(Rm, Eigen::ComputeFullV);
-  const Vec9& sv = svd.singularValues();
-  const Vec9 v = svd.matrixV().col(8);
+  if (!all_finite(G)) return Status::NumericalFailure;
+  Mat9 V = Mat9::Identity();
+  const Real tol = 9 * std::numeric_limits<Real>::epsilon();
+  const Real tiny = std::numeric_limits<Real>::min();  // the smallest normal number
+  bool orthogonal = false;
+  for (int sweep = 0; sweep < kSvdMaxSweeps && !orthogonal; ++sweep) {
+    orthogonal = true;
+    // The squared column norms, formed again each sweep and updated by each rotation between
+    // (alpha' = alpha - t gamma, beta' = beta + t gamma): one dot product a pair, not three.
+    Real norm2[9];
+    for (int j = 0; j < 9; ++j) norm2[j] = G.col(j).squaredNorm();
+    for (int p = 0; p < 8; ++p) {
+      for (int q = p + 1; q < 9; ++q) {
+        const Real alpha = norm2[p];
+        const Real beta = norm2[q];
+        // A column whose squared norm underflows (an exact null direction) is left as it is:
+        // its products are denormal rounding, which no rotation would reduce.
+        if (!(alpha >= tiny && beta >= tiny)) continue;
+        Real gamma = 0;
+#pragma GCC unroll 9
+        for (int i = 0; i < 9; ++i) gamma += G(i, p) * G(i, q);
+        if (!(std::abs(gamma) > tol * std::sqrt(alpha) * std::sqrt(beta))) continue;
+        orthogonal = false;
+        const Real zeta = (beta - alpha) / (2 * gamma);
+        const Real abs_zeta = std::abs(zeta);
+        // Beyond 1e100 zeta^2 could overflow: t = 1 / (2 zeta) to working precision there.
+        const Real t_abs = abs_zeta > static_cast<Real>(1e100) ? 1 / (2 * abs_zeta)
+                                                                : 1 / (abs_zeta + std::sqrt(1 + zeta * zeta));
+        const Real t = zeta >= 0 ? t_abs : -t_abs;
+        const Real c = 1 / std::sqrt(1 + t * t);
+        const Real s = c * t;
+        norm2[p] = alpha - t * gamma;
+        norm2[q] = beta + t * gamma;
+        rotate_columns(G, p, q, c, s);
+        rotate_columns(V, p, q, c, s);
+      }
+    }
+  }
+  if (!orthogonal || !all_finite(G) || !all_finite(V)) return Status::NumericalFailure;
+  // Column norms, sorted descending (insertion sort of 9 indices; ties keep column order).
+  Real norms[9];
+  int order[9];
+  for (int j = 0; j < 9; ++j) {
+    norms[j] = std::sqrt(G.col(j).squaredNorm());
+    order[j] = j;
+  }
+  for (int i = 1; i < 9; ++i) {
+    const int o = order[i];
+    int k = i;
+    for (; k > 0 && norms[order[k - 1]] < norms[o]; --k) order[k] = order[k - 1];
+    order[k] = o;
+  }
+  Vec9 sv;
+  for (int k = 0; k < 9; ++k) sv(k) = norms[order[k]];
+  const Vec9 v = V.col(order[8]);
   if (!all_finite(sv) || !all_finite(v)) return Status::NumericalFailure;
-  f = v;
+  f = v / std::sqrt(v.squaredNorm());
   singular_values = sv;
   return Status::Ok;
 }

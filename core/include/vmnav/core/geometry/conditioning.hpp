@@ -119,9 +119,13 @@ class LeastSquares9 {
 
   /// Unit right singular vector of the smallest singular value of A (the least-squares
   /// solution of A f = 0, ||f|| = 1), and the singular values of A, descending.
-  /// Uses Eigen::JacobiSVD<Mat9> (fixed size, no heap).
-  /// Returns Status::NumericalFailure if R or the result is not finite (f = 0, sv = 0 then).
+  /// One-sided Jacobi on R (column rotations until every pair is orthogonal to 9 eps;
+  /// bounded: kSvdMaxSweeps sweeps of the 36 pairs, quadratic convergence takes ~6), ~1/3 of
+  /// the instructions of Eigen's two-sided JacobiSVD<Mat9>. Fixed size, no heap.
+  /// Returns Status::NumericalFailure if R or the result is not finite, or the sweeps did not
+  /// converge (f = 0, sv = 0 then).
   Status solve(Vec9& f, Vec9& singular_values) const;
+  static constexpr int kSvdMaxSweeps = 30;
 
   /// The exactly determined case (8 rows folded, as a RANSAC minimal sample: 4 points for a
   /// homography, 8 for F): the null vector of A by back-substitution in R, ~40 flops instead

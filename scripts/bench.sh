@@ -79,6 +79,22 @@ for e in exp1_object_5dof exp3_corridor_2dof; do
 done
 echo '```' >> "$md"
 
+echo "== noisy runs: the Monte Carlo's seeds 7000-7002 of exp1 and exp3, recorded and replayed"
+# The runs above are noise-free. The Monte Carlo's (0.5 px noise, 5 % wrong tracks, random
+# starts: tests/sim/noisy_camera.hpp) cost more a tick: RANSAC draws its samples, and the 8-point
+# fits of noisy views are often too close to a double root for the certified solve (the SVD).
+# test_monte_carlo records one seed's run (VMNAV_MC_SEED, VMNAV_MC_RECORD).
+cmake --build build/bench -j2 --target test_monte_carlo vmnav-bench-replay
+{ echo; echo "## Every tick of noisy runs (the Monte Carlo's seeds 7000-7002; vmnav-bench-replay RUN.vmrp $replay_reps)"; echo; echo '```'; } >> "$md"
+for mc in 'Paper/MonteCarlo.*/0:exp1' 'Corridor/MonteCarlo.*/0:exp3'; do
+  for seed in 7000 7001 7002; do
+    f="$out/noisy_${mc##*:}_seed$seed.vmrp"
+    VMNAV_MC_SEED=$seed VMNAV_MC_RECORD="$f" build/bench/bin/test_monte_carlo --gtest_filter="${mc%%:*}" > /dev/null
+    build/bench/bin/vmnav-bench-replay "$f" "$replay_reps" --csv "${f%.vmrp}.csv" | tee -a "$md" || rc=1
+  done
+done
+echo '```' >> "$md"
+
 echo "== Cortex-M7 image (instructions per tick of the replay, from ctest -R cross_m7)"
 m7fig=build/host/tests/cross/m7/figures.txt
 { echo; echo "## Cortex-M7 image (qemu-system-arm -icount shift=0: 1 instruction = 1 ns)"; echo; } >> "$md"

@@ -279,9 +279,8 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
   // singular values are the column norms and V holds the right singular vectors. Each
   // rotation zeroes g_p . g_q: with alpha = |g_p|^2, beta = |g_q|^2, gamma = g_p . g_q,
   // zeta = (beta - alpha) / (2 gamma), t = sign(zeta) / (|zeta| + sqrt(1 + zeta^2)) (the smaller
-  // root of t^2 + 2 zeta t - 1 = 0), c = 1 / sqrt(1 + t^2), s = c t. About a third of the
-  // instructions of Eigen's two-sided JacobiSVD<Mat9> (~90 k), with the same accuracy
-  // (relative, column by column).
+  // root of t^2 + 2 zeta t - 1 = 0), c = 1 / sqrt(1 + t^2), s = c t. About two thirds of the
+  // instructions of Eigen's two-sided JacobiSVD<Mat9> (~90 k), as accurate (column by column).
   Mat9 G = R();  // R, formed from (D, U)
   f.setZero();
   singular_values.setZero();

@@ -120,8 +120,9 @@ class LeastSquares9 {
   /// Unit right singular vector of the smallest singular value of A (the least-squares
   /// solution of A f = 0, ||f|| = 1), and the singular values of A, descending.
   /// One-sided Jacobi on R (column rotations until every pair is orthogonal to 9 eps;
-  /// bounded: kSvdMaxSweeps sweeps of the 36 pairs, quadratic convergence takes ~6), ~1/3 of
-  /// the instructions of Eigen's two-sided JacobiSVD<Mat9>. Fixed size, no heap.
+  /// bounded: kSvdMaxSweeps sweeps of the 36 pairs, quadratic convergence takes far fewer):
+  /// ~60 k instructions a call, against ~90 k for Eigen's two-sided JacobiSVD<Mat9> (measured
+  /// on a noisy exp1 run). Fixed size, no heap.
   /// Returns Status::NumericalFailure if R or the result is not finite, or the sweeps did not
   /// converge (f = 0, sv = 0 then).
   Status solve(Vec9& f, Vec9& singular_values) const;
@@ -154,7 +155,7 @@ class LeastSquares9 {
   ///     largest (singular values interlace when a column is removed), and
   ///     sigma_min(A') >= 1 / ||R'^-1||_F with R' the re-triangularized A' (8 Givens rotations
   ///     at most, 8 back-substitutions); so lambda_8 of R^T R >= g = 1 / ||R'^-1||_F^2.
-  ///     Where that bound is loose (rank test failed, or q below > 1/4), also the bound on the
+  ///     Where that bound is loose (its rank test fails, or it gives q > 1/4), also the bound on the
   ///     directions orthogonal to the iterate (Courant-Fischer: sigma_7 >= min over unit y
   ///     orthogonal to f of ||R y||, R times a Householder basis of f^perp, triangularized:
   ///     ~3 k instructions), close to sigma_7 itself once f is close to v_8; the larger bound
@@ -166,8 +167,8 @@ class LeastSquares9 {
   ///   - rank: 1 / ||R'^-1||_F > kDegeneracyTolerance ||R||_F (>= sigma_0) implies solve()'s
   ///     rank test sigma_7 > kDegeneracyTolerance sigma_0.
   /// In noisy views sigma_8 (the residual) is often within a factor 2 of sigma_7: q up to
-  /// kCertifiedMaxContraction is iterated (~110 iterations at 0.7, ~250 instructions each:
-  /// still well below the SVD's ~70 k).
+  /// kCertifiedMaxContraction is iterated (~110 iterations at 0.7; a solve so certified took
+  /// ~35 k instructions on average in a noisy exp1 run, against ~60 k for solve()).
   /// Unit norm, sign as it comes. Returns Ok; Degenerate when a zero diagonal entry of R,
   /// the rank bound, a slow contraction (q > kCertifiedMaxContraction) or the iteration bound
   /// leaves it uncertified (the caller then decides with solve()); NumericalFailure if not

@@ -347,66 +347,33 @@ Status LeastSquares9::solve(Vec9& f, Vec9& singular_values) const {
 
 namespace {
 
-// Lower bound of sigma_min(A'), A' = R (upper triangular) without column c: A' is upper
-// Hessenberg from column c on; Givens rotations of rows (k, k+1) make it triangular (R',
-// 8x8 in its first 8 rows), then 1 / ||R'^-1||_F <= sigma_min(R') = sigma_min(A').
-// Returns 0 when R' is singular or the result is not finite (no bound).
-Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
-  Eigen::Matrix<Real, 9, 8> A;
-  for (int j = 0, k = 0; j < 9; ++j) {
-    if (j == c) continue;
-    A.col(k++) = R.col(j);
-  }
-  for (int k = c; k < 8; ++k) {  // zero A(k+1, k) against A(k, k)
-    const Real a = A(k, k);
-    const Real b = A(k + 1, k);
-    if (b == 0) continue;
-    const Real rho = std::sqrt(a * a + b * b);
-    const Real co = a / rho;
-    const Real si = b / rho;
-    for (int j = k; j < 8; ++j) {
-      const Real top = A(k, j);
-      const Real bottom = A(k + 1, j);
-      A(k, j) = co * top + si * bottom;
-      A(k + 1, j) = co * bottom - si * top;
-    }
-  }
-  const Real inv_norm2 = triangular_inverse_norm2(A, 8, -1);  // ||R'^-1||_F^2 (0: R' singular)
-  if (!is_finite(inv_norm2) || !(inv_norm2 > 0)) return 0;
-  const Real bound = 1 / std::sqrt(inv_norm2);
-  return is_finite(bound) ? bound : 0;
-}
-
-// Lower bound of sigma_7(R) from the directions orthogonal to the unit vector x. By
-// Courant-Fischer, sigma_7 = max over 8-dimensional subspaces S of min over unit y in S of
-// ||R y||, so every S gives a lower bound. Removing a column (above) is S = e_c^perp, loose
-// unless the null direction v_8 is close to e_c; S = x^perp is close to v_8^perp, where the
-// bound is sigma_7 itself, when x is close to v_8 (the iterate of solve_certified()).
-// With the Householder reflection P = I - 2 w w^T / (w^T w), w = x + sign(x_c) e_c (c where
-// |x_c| is largest, so w^T w >= 2), P e_c = -sign(x_c) x and the other columns of P are an
-// orthonormal basis of x^perp: A' = R P without column c, triangularized by Givens rotations
-// (T, 8x8 in its first 8 rows), has sigma_min(A') = sigma_min(T) >= 1 / ||T^-1||_F.
-// Returns 0 when T is singular or the result is not finite (no bound).
-Real sigma_min_lower_bound_orthogonal_to(const Mat9& R, const Vec9& x) {
-  int c = 0;
-  for (int k = 1; k < 9; ++k)
-    if (std::abs(x(k)) > std::abs(x(c))) c = k;
-  Vec9 w = x;
-  w(c) += (x(c) >= 0) ? 1 : -1;
-  const Real two_over_ww = 2 / w.squaredNorm();
-  Vec9 Rw;  // R w, R upper triangular
+// R x for an upper-triangular R (the entries below the diagonal are not read).
+Vec9 upper_triangular_times(const Mat9& R, const Vec9& x) {
+  Vec9 y;
   for (int i = 0; i < 9; ++i) {
     Real s = 0;
-    for (int j = i; j < 9; ++j) s += R(i, j) * w(j);
-    Rw(i) = s;
+    for (int j = i; j < 9; ++j) s += R(i, j) * x(j);
+    y(i) = s;
   }
-  Eigen::Matrix<Real, 9, 8> A;  // (R P) e_j = R e_j - (2 w_j / w^T w) R w, j != c
-  for (int j = 0, k = 0; j < 9; ++j) {
-    if (j == c) continue;
-    A.col(k++) = R.col(j) - (two_over_ww * w(j)) * Rw;
-  }
-  for (int k = 0; k < 8; ++k) {  // zero column k below the diagonal, from the bottom up
-    for (int i = 8; i > k; --i) {
+  return y;
+}
+
+// Index of the component of largest magnitude (the first of equals).
+int largest_magnitude_index(const Vec9& v) {
+  int c = 0;
+  for (int k = 1; k < 9; ++k)
+    if (std::abs(v(k)) > std::abs(v(c))) c = k;
+  return c;
+}
+
+// Lower bound of sigma_min(A) for a 9x8 A whose columns before `first_column` are already
+// triangular: Givens rotations of rows (i - 1, i), from the bottom up, zero each column below
+// its diagonal (from row k + 1 only where A is upper Hessenberg: one rotation a column); then
+// with T the triangle, 1 / ||T^-1||_F <= sigma_min(T) = sigma_min(A).
+// Returns 0 when T is singular or the result is not finite (no bound).
+Real sigma_min_lower_bound_triangularized(Eigen::Matrix<Real, 9, 8>& A, int first_column, bool hessenberg) {
+  for (int k = first_column; k < 8; ++k) {
+    for (int i = hessenberg ? k + 1 : 8; i > k; --i) {
       const Real a = A(i - 1, k);
       const Real b = A(i, k);
       if (b == 0) continue;
@@ -425,6 +392,41 @@ Real sigma_min_lower_bound_orthogonal_to(const Mat9& R, const Vec9& x) {
   if (!is_finite(inv_norm2) || !(inv_norm2 > 0)) return 0;
   const Real bound = 1 / std::sqrt(inv_norm2);
   return is_finite(bound) ? bound : 0;
+}
+
+// Lower bound of sigma_min(A'), A' = R (upper triangular) without column c (singular values
+// interlace when a column is removed): A' is upper Hessenberg from column c on.
+Real sigma_min_lower_bound_without_column(const Mat9& R, int c) {
+  Eigen::Matrix<Real, 9, 8> A;
+  for (int j = 0, k = 0; j < 9; ++j) {
+    if (j == c) continue;
+    A.col(k++) = R.col(j);
+  }
+  return sigma_min_lower_bound_triangularized(A, c, true);
+}
+
+// Lower bound of sigma_7(R) from the directions orthogonal to the unit vector x. By
+// Courant-Fischer, sigma_7 = max over 8-dimensional subspaces S of min over unit y in S of
+// ||R y||, so every S gives a lower bound. Removing a column (above) is S = e_c^perp, loose
+// unless the null direction v_8 is close to e_c; S = x^perp is close to v_8^perp, where the
+// bound is sigma_7 itself, when x is close to v_8 (the iterate of solve_certified()).
+// With the Householder reflection P = I - 2 w w^T / (w^T w), w = x + sign(x_c) e_c (c where
+// |x_c| is largest, so w^T w >= 2), P e_c = -sign(x_c) x and the other columns of P are an
+// orthonormal basis of x^perp: A' = R P without column c, triangularized by Givens rotations
+// (T, 8x8 in its first 8 rows), has sigma_min(A') = sigma_min(T) >= 1 / ||T^-1||_F.
+// Returns 0 when T is singular or the result is not finite (no bound).
+Real sigma_min_lower_bound_orthogonal_to(const Mat9& R, const Vec9& x) {
+  const int c = largest_magnitude_index(x);
+  Vec9 w = x;
+  w(c) += (x(c) >= 0) ? 1 : -1;
+  const Real two_over_ww = 2 / w.squaredNorm();
+  const Vec9 Rw = upper_triangular_times(R, w);
+  Eigen::Matrix<Real, 9, 8> A;  // (R P) e_j = R e_j - (2 w_j / w^T w) R w, j != c
+  for (int j = 0, k = 0; j < 9; ++j) {
+    if (j == c) continue;
+    A.col(k++) = R.col(j) - (two_over_ww * w(j)) * Rw;
+  }
+  return sigma_min_lower_bound_triangularized(A, 0, false);
 }
 
 }  // namespace
@@ -458,9 +460,7 @@ Status LeastSquares9::solve_minimal(Vec9& f) const {
   if (!certified_without_z) {
     // Removing column z bounds sigma_7 loosely when f(z) is small (B nearly holds the null
     // direction): the same bound without the column of f's largest component instead.
-    int c = 0;
-    for (int k = 1; k < 9; ++k)
-      if (std::abs(v(k)) > std::abs(v(c))) c = k;
+    const int c = largest_magnitude_index(v);
     if (c == empty) return Status::Degenerate;  // that was the bound just failed
     const Real lb = sigma_min_lower_bound_without_column(Rm, c);
     if (!(lb > kDegeneracyTolerance * std::sqrt(r_norm2))) return Status::Degenerate;
@@ -509,12 +509,7 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
     }
     if (extra < 0 && it >= 2) {
       // mu and the residual r = R^T R x - mu x.
-      Vec9 Rx = Vec9::Zero();
-      for (int i = 0; i < 9; ++i) {
-        Real s = 0;
-        for (int j = i; j < 9; ++j) s += Rm(i, j) * x(j);
-        Rx(i) = s;
-      }
+      const Vec9 Rx = upper_triangular_times(Rm, x);
       const Real mu = Rx.squaredNorm();
       Real r2 = 0;
       for (int j = 0; j < 9; ++j) {
@@ -524,10 +519,7 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
         r2 += rj * rj;
       }
       if (gap_bound2 < 0) {
-        int c = 0;
-        for (int k = 1; k < 9; ++k)
-          if (std::abs(x(k)) > std::abs(x(c))) c = k;
-        Real lb = sigma_min_lower_bound_without_column(Rm, c);
+        Real lb = sigma_min_lower_bound_without_column(Rm, largest_magnitude_index(x));
         // Where removing a column bounds sigma_7 loosely (the rank test fails, or q > 1/4: slow
         // or past kCertifiedMaxContraction), the bound on x^perp, ~3 k instructions. Both are
         // lower bounds of sigma_7: the larger is taken.

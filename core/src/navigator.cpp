@@ -369,8 +369,9 @@ Count Navigator::find_tracked(PointId id) const {
 // RANSAC over the m correspondences corr_a_ <-> corr_c_ of psi_{j+1}: flags the outliers in
 // rejected_ and compacts the correspondences to the inliers. Nothing is rejected unless a
 // model explains a clear majority (>= 8 points and >= 60 %): with fewer, no track can be
-// called wrong. Returns the inlier count (the compacted m).
-Count Navigator::reject_outliers(Count m, Count j) {
+// called wrong. Returns the inlier count (the compacted m). all_points_fit: the 8-point
+// estimate of these m correspondences, already computed this tick, or null.
+Count Navigator::reject_outliers(Count m, Count j, const ConditionedFundamental* all_points_fit) {
   rejected_count_ = 0;  // (has_corr_cf_: cleared by compute_set_view, set below)
   if (!params_.reject_outliers || m < 8) return m;
   geometry::RobustParams rp;
@@ -410,6 +411,7 @@ Count Navigator::reject_outliers(Count m, Count j) {
     // the least-squares homography first too cost exp1's Monte Carlo 2.1 -> 5.6 mm).
     geometry::RobustParams rp_f = rp;
     rp_f.all_points_first = true;
+    rp_f.all_points_fit = all_points_fit;
     // Last tick's F of this set, a frame of motion away: its inliers, refit, are this tick's
     // likeliest ones (exp1's Monte Carlo: geometry failures 83 -> 15 in 200 runs; 20 samples of
     // 8 had often kept an F passing a wrong track, at times a reference point).
@@ -581,8 +583,13 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
     corr_t_[m] = t;
     ++m;
   }
-  // Wrong tracks out before any geometry: from here on find_tracked() skips them.
-  if (robust) m = reject_outliers(m, j);
+  // Wrong tracks out before any geometry: from here on find_tracked() skips them. At a set
+  // change the selection has just fitted F to these same m correspondences (the same frame,
+  // set and order, nothing rejected yet): RANSAC takes that fit instead of repeating it.
+  if (robust) {
+    const bool fitted = selection_cf_set_ == j && selection_cf_count_ == m;
+    m = reject_outliers(m, j, fitted ? &selection_cf_ : nullptr);
+  }
   // M_j in psi_{j+1} (view.x_next, full, index-aligned with set.ids) and in psi_j; the
   // tracked subset (sub_*) is where the reference points are chosen.
   Count ns = 0;
@@ -613,8 +620,14 @@ Status Navigator::compute_set_view(const TrackedFrame& frame, Count j, SetView& 
   // choose other reference points than it would have (another virtual plane, the same transfer
   // up to noise).
   const bool need_geometry = robust || ns < set.count;
-  if (need_geometry && m >= 8 && ns >= 8 && !has_corr_cf_)
+  if (need_geometry && m >= 8 && ns >= 8 && !has_corr_cf_) {
     has_corr_cf_ = estimate_fundamental_8pt_conditioned(corr_a_, corr_c_, m, corr_cf_) == Status::Ok;
+    if (!robust && has_corr_cf_) {  // every correspondence (no RANSAC ran): kept for j's robust view
+      selection_cf_ = corr_cf_;
+      selection_cf_set_ = j;
+      selection_cf_count_ = m;
+    }
+  }
   if (need_geometry && m >= 8 && ns >= 8 && has_corr_cf_) {
     Count ref_sub[4] = {-1, -1, -1, -1};
     bool have_refs = false;
@@ -1038,6 +1051,7 @@ NavOutput Navigator::step_once(const TrackedFrame& frame, Real t) {
   if (frame.count < 0 || frame.count > kMaxTrackedPoints)
     return fault(FaultReason::BadInput, Status::CapacityExceeded);
   for (Count q = 0; q < kIdSlots; ++q) id_at_[q] = -1;
+  selection_cf_set_ = -1;  // of the last frame's correspondences
   for (Count k = 0; k < frame.count; ++k) {
     if (!all_finite(frame.points[k].xp)) return fault(FaultReason::NonFiniteInput, Status::NonFiniteInput);
     const PointId id = frame.points[k].id;

@@ -122,7 +122,10 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
   if (p.all_points_first) {
     Mat3 M;
     ConditionedFundamental cf{};
-    if (estimate(kind, xa, xb, n, M, &cf) == Status::Ok &&
+    // The caller's fit of these points: estimate() is these two steps.
+    const bool given = kind == RobustModel::Fundamental && p.all_points_fit != nullptr;
+    if (given) cf = *p.all_points_fit;
+    if ((given ? decondition_fundamental(cf, M) : estimate(kind, xa, xb, n, M, &cf)) == Status::Ok &&
         score_model_to_beat(kind, M, xa, xb, n, p.threshold, ws.best_inlier, n - 1) == n) {
       fit.M = M;
       fit.inliers = n;

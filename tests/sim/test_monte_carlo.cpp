@@ -55,6 +55,16 @@ bool single_seed(std::uint64_t& seed) {
   return true;
 }
 
+// VMNAV_MC_LOOKAHEAD=L: the scenarios run with NavigatorParams::selection_lookahead = L (>= 1)
+// instead of their own: what a shorter look-ahead costs in convergence (docs/benchmarks.md,
+// the worst tick's limits). Unset, empty or not a positive number: the scenario's value.
+void apply_lookahead_override(Scenario& sc) {
+  const char* e = std::getenv("VMNAV_MC_LOOKAHEAD");
+  if (e == nullptr || *e == '\0') return;
+  const int l = std::atoi(e);
+  if (l >= 1) sc.nav.selection_lookahead = static_cast<Count>(l);
+}
+
 // One Monte Carlo run: seed's start pose, noise and outliers; `rejected` counts the ticks with
 // rejected outliers; verbose: every tick's status (VMNAV_MC_SEED).
 RunSummary run_seed(const Scenario& nominal, const RenderedPath& rp, std::uint64_t seed, bool verbose, int& rejected,
@@ -112,7 +122,8 @@ class MonteCarlo : public ::testing::TestWithParam<McCase> {};
 
 TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   const char* const file = GetParam().file;
-  const Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
+  Scenario nominal = load_scenario(std::string(VMNAV_SCENARIO_DIR) + "/" + file);
+  apply_lookahead_override(nominal);
   const RenderedPath rp = render_path(nominal);
   std::uint64_t only_seed = 0;
   const bool single = single_seed(only_seed);
@@ -150,10 +161,10 @@ TEST_P(MonteCarlo, NoiseOutliersAndRandomStartsConvergeInAtLeast95Percent) {
   std::sort(m.begin(), m.end());
   std::sort(d.begin(), d.end());
   const Real rate = static_cast<Real>(successes) / n;
-  std::printf("%s: %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
+  std::printf("%s (selection_lookahead %d): %d runs, success %.1f %%, final error median %.3g m / %.3g deg, worst %.3g m / %.3g deg "
               "(1e9: not converged), %d ticks with rejected outliers; %d fault ticks at v = 0 (%d geometry "
               "failures, the rest mostly the resume rule's), %d deferred set changes, %d ground pose refits\n",
-              file, n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
+              file, static_cast<int>(nominal.nav.selection_lookahead), n, 100 * rate, m[m.size() / 2], d[d.size() / 2], m.back(), d.back(), rejected_ticks,
               fault_ticks, geometry_faults, deferred_changes, pose_refits);
   for (int s : failed_seeds) std::printf("  failed: seed %d\n", s);
   if (single) GTEST_SKIP() << "VMNAV_MC_SEED=" << only_seed << ": one run, diagnostics only (no rate asserted)";

@@ -964,12 +964,14 @@ void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb) {
 // with `seed`, the other parameters at their defaults; the flags end in ws.best_inlier.
 geometry::RobustFit run_ransac(geometry::RobustModel kind, const std::vector<Vec2>& xa, const std::vector<Vec2>& xb,
                                std::uint64_t seed, geometry::RobustWorkspace<64>& ws, Count refit_min_inliers = 0,
-                               bool all_points_first = false, std::uint32_t* next_draw = nullptr) {
+                               bool all_points_first = false, std::uint32_t* next_draw = nullptr,
+                               const ConditionedFundamental* all_points_fit = nullptr) {
   geometry::RobustScratch scratch = ws.scratch();
   geometry::RobustParams p;
   p.threshold = 2e-3;
   p.refit_min_inliers = refit_min_inliers;
   p.all_points_first = all_points_first;
+  p.all_points_fit = all_points_fit;
   math::Pcg32 rng(seed);
   const geometry::RobustFit fit =
       geometry::ransac_fit(kind, xa.data(), xb.data(), static_cast<Count>(xa.size()), p, rng, scratch);
@@ -1131,6 +1133,74 @@ TEST(RansacFit, AllPointsFirstTakesTheLeastSquaresModelOnlyWhenItExplainsEveryPo
   }
   EXPECT_EQ(planar, 5);
   EXPECT_EQ(general, 5);
+}
+
+// RobustParams::all_points_fit: the caller's 8-point fit of the same n points (the navigator's
+// selection view at a set change) replaces the run's own all-points fit, with the same result
+// bit for bit: the same model, flags, iterations and samples drawn, with wrong tracks (the run
+// goes on to its samples) and without (the fit is the result). It is the given fit that is
+// taken (one of points moved by 1e-6: the result is that one's model, not a fit of xb), and a
+// homography run ignores it.
+TEST(RansacFit, AGivenAllPointsFitIsTakenInPlaceOfTheRunsOwn) {
+  Rng rng(83);
+  const auto same = [](const Mat3& a, const Mat3& b) { return (a.array() == b.array()).all(); };
+  const auto run = [](geometry::RobustModel kind, const std::vector<Vec2>& xa, const std::vector<Vec2>& xb,
+                      std::uint64_t seed, const ConditionedFundamental* given, geometry::RobustWorkspace<64>& ws,
+                      std::uint32_t& next_draw) { return run_ransac(kind, xa, xb, seed, ws, 0, true, &next_draw, given); };
+  int views = 0;
+  for (int c = 0; c < 40 && views < 5; ++c) {
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 40, xa, xb)) continue;
+    ++views;
+    for (Vec2& x : xb) x += Vec2(rng.gauss(2e-4), rng.gauss(2e-4));
+    for (const bool wrong_tracks : {false, true}) {
+      if (wrong_tracks) corrupt_tracks(rng, 6, xb);
+      ConditionedFundamental cf;
+      ASSERT_EQ(estimate_fundamental_8pt_conditioned(xa.data(), xb.data(), 40, cf), Status::Ok);
+      geometry::RobustWorkspace<64> ws_given, ws_own;
+      std::uint32_t draw_given = 0, draw_own = 0;
+      const geometry::RobustFit given =
+          run(geometry::RobustModel::Fundamental, xa, xb, 700 + c, &cf, ws_given, draw_given);
+      const geometry::RobustFit own = run(geometry::RobustModel::Fundamental, xa, xb, 700 + c, nullptr, ws_own, draw_own);
+      EXPECT_EQ(given.inliers, own.inliers) << c;
+      EXPECT_EQ(given.iterations, own.iterations) << c;
+      EXPECT_EQ(draw_given, draw_own) << c << ": other samples drawn";
+      EXPECT_TRUE(same(given.M, own.M)) << c;
+      EXPECT_TRUE(same(given.cf.F_hat, own.cf.F_hat)) << c;
+      EXPECT_EQ(given.cf_is_of_the_inliers, own.cf_is_of_the_inliers) << c;
+      for (int i = 0; i < 40; ++i) EXPECT_EQ(ws_given.best_inlier[i], ws_own.best_inlier[i]) << c << " " << i;
+      if (wrong_tracks) {
+        EXPECT_LT(given.inliers, 40) << c;
+        EXPECT_GT(given.iterations, 0) << c;
+        continue;
+      }
+      EXPECT_EQ(given.inliers, 40) << c;
+      EXPECT_EQ(given.iterations, 0) << c;
+      // The fit of points 1e-6 away still explains every point: it is the result.
+      std::vector<Vec2> xb_moved = xb;
+      for (Vec2& x : xb_moved) x += Vec2(rng.gauss(1e-6), rng.gauss(1e-6));
+      ConditionedFundamental cf_moved;
+      ASSERT_EQ(estimate_fundamental_8pt_conditioned(xa.data(), xb_moved.data(), 40, cf_moved), Status::Ok);
+      Mat3 F_moved;
+      ASSERT_EQ(decondition_fundamental(cf_moved, F_moved), Status::Ok);
+      ASSERT_FALSE(same(F_moved, own.M)) << c;
+      geometry::RobustWorkspace<64> ws_moved;
+      std::uint32_t draw_moved = 0;
+      const geometry::RobustFit moved =
+          run(geometry::RobustModel::Fundamental, xa, xb, 700 + c, &cf_moved, ws_moved, draw_moved);
+      EXPECT_EQ(moved.inliers, 40) << c;
+      EXPECT_TRUE(same(moved.M, F_moved)) << c;
+      // A homography run fits its own model: the given F is not one.
+      geometry::RobustWorkspace<64> ws_h, ws_h_own;
+      std::uint32_t draw_h = 0, draw_h_own = 0;
+      const geometry::RobustFit h = run(geometry::RobustModel::Homography, xa, xb, 800 + c, &cf, ws_h, draw_h);
+      const geometry::RobustFit h_own = run(geometry::RobustModel::Homography, xa, xb, 800 + c, nullptr, ws_h_own, draw_h_own);
+      EXPECT_TRUE(same(h.M, h_own.M)) << c;
+      EXPECT_EQ(h.inliers, h_own.inliers) << c;
+      EXPECT_EQ(draw_h, draw_h_own) << c;
+    }
+  }
+  EXPECT_EQ(views, 5);
 }
 
 // RobustParams::prior, as the navigator uses it: last frame's F, the second camera 1 cm and

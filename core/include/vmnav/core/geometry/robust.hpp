@@ -39,6 +39,12 @@ struct RobustParams {
                                 ///< its inlier. That is the model a run ends with once a sample
                                 ///< takes every point (its refit on all n: the same estimator on
                                 ///< the same points); otherwise the run goes on as without it
+  /// With all_points_first (RobustModel::Fundamental only): the caller's own
+  /// estimate_fundamental_8pt_conditioned() of these same n points in this order, which returned
+  /// Status::Ok, or null (the run computes it). Taken in place of that fit, with the same
+  /// result: the navigator has fitted the new interest set's correspondences once already at
+  /// a set change (its selection view), a ~60-point fit of ~100 k instructions.
+  const ConditionedFundamental* all_points_fit{nullptr};
 };
 
 /// Caller-owned working arrays of `capacity` entries each (a RobustWorkspace<N>, or the memory

@@ -409,7 +409,7 @@ class Navigator {
   /// computed when they differ from the cached ones, from x_next (psi_{j+1}) and x_prev
   /// (psi_j) in set order. Returns their status.
   Status key_structure(KeyStructure& key, const Count ref_set[4], const Vec2* x_next, const Vec2* x_prev);
-  Count reject_outliers(Count m, Count j);
+  Count reject_outliers(Count m, Count j, const ConditionedFundamental* all_points_fit);
   Status estimate_motion(SetView& view, Vec3& thetau);
   /// A robust view the interest set can be servoed on: computed, enough points in view, and
   /// a geometry (else the set is as good as lost, and a set change waits).
@@ -501,6 +501,13 @@ class Navigator {
   /// choice and the affine structure share it.
   ConditionedFundamental corr_cf_{};
   bool has_corr_cf_{false};
+  /// The last selection view's (robust = false) 8-point estimate on all its m correspondences,
+  /// this tick's frame: set j's robust view fits the same m points first (RANSAC's
+  /// all_points_first), so at a set change it takes this one (RobustParams::all_points_fit).
+  /// -1: none this tick (cleared with the frame's id table).
+  ConditionedFundamental selection_cf_{};
+  Count selection_cf_set_{-1};
+  Count selection_cf_count_{0};
   Vec2 set_prev_[kMaxPointsPerSet];   ///< M_j in psi_j
   Vec2 sub_a_[kMaxPointsPerSet];
   Vec2 sub_c_[kMaxPointsPerSet];

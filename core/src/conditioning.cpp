@@ -469,9 +469,202 @@ Status LeastSquares9::solve_minimal(Vec9& f) const {
   return Status::Ok;
 }
 
+namespace {
+
+// R^T R of the upper-triangular R: entry (i, j), i <= j, sums rows 0..i of R.
+Mat9 normal_matrix(const Mat9& R) {
+  Mat9 M;
+  for (int i = 0; i < 9; ++i) {
+    for (int j = i; j < 9; ++j) {
+      Real s = 0;
+      for (int k = 0; k <= i; ++k) s += R(k, i) * R(k, j);
+      M(i, j) = s;
+      M(j, i) = s;
+    }
+  }
+  return M;
+}
+
+// T = Q^T A Q, tridiagonal, for the symmetric A (Householder): Q = P_0 P_1 ... P_6 with
+// P_k = I - beta_k v_k v_k^T acting on indices k+1..8, v_k left in A(k+1..8, k).
+struct Tridiagonal {
+  Real d[9];     // diagonal
+  Real e[8];     // off-diagonal: T(k+1, k) = T(k, k+1) = e[k]
+  Real beta[7];  // 0: no reflection at k
+};
+
+void tridiagonalize(Mat9& A, Tridiagonal& t) {
+  for (int k = 0; k < 7; ++k) {
+    t.d[k] = A(k, k);
+    const Real x0 = A(k + 1, k);
+    Real tail2 = 0;
+    for (int i = k + 2; i < 9; ++i) tail2 += A(i, k) * A(i, k);
+    if (tail2 == 0) {  // already tridiagonal in this column
+      t.e[k] = x0;
+      t.beta[k] = 0;
+      continue;
+    }
+    // P x = alpha e_1 with alpha = -sign(x0) ||x|| (no cancellation in v0 = x0 - alpha).
+    const Real norm = std::sqrt(x0 * x0 + tail2);
+    const Real alpha = x0 >= 0 ? -norm : norm;
+    const Real v0 = x0 - alpha;
+    const Real beta = 2 / (v0 * v0 + tail2);
+    A(k + 1, k) = v0;
+    t.e[k] = alpha;
+    t.beta[k] = beta;
+    // B <- P B P on the trailing block B = A(k+1.., k+1..): p = beta B v, w = p - (beta/2)(v^T p) v,
+    // B <- B - v w^T - w v^T.
+    Real p[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    Real vp = 0;
+    for (int i = k + 1; i < 9; ++i) {
+      Real s = 0;
+      for (int j = k + 1; j < 9; ++j) s += A(i, j) * A(j, k);
+      p[i] = beta * s;
+      vp += A(i, k) * p[i];
+    }
+    const Real half_beta_vp = beta * vp / 2;
+    for (int i = k + 1; i < 9; ++i) p[i] -= half_beta_vp * A(i, k);  // p is w now
+    for (int i = k + 1; i < 9; ++i)
+      for (int j = k + 1; j < 9; ++j) A(i, j) -= A(i, k) * p[j] + p[i] * A(j, k);
+  }
+  t.d[7] = A(7, 7);
+  t.d[8] = A(8, 8);
+  t.e[7] = A(8, 7);
+}
+
+// Eigenvalues of T below x (Sturm: the negative pivots of T - x I = L D L^T; exact for a T
+// perturbed by a few ulps, Kahan). A pivot smaller than pivmin is taken as -pivmin.
+int eigenvalues_below(const Tridiagonal& t, Real x, Real pivmin) {
+  int count = 0;
+  Real q = t.d[0] - x;
+  for (int i = 0;; ++i) {
+    if (std::abs(q) < pivmin) q = -pivmin;
+    if (q < 0) ++count;
+    if (i == 8) return count;
+    q = (t.d[i + 1] - x) - t.e[i] * t.e[i] / q;
+  }
+}
+
+// Gershgorin's interval [lo, hi] of T's eigenvalues (widened by rounding: eigenvalues_below
+// is 0 at lo and 9 at hi).
+void gershgorin_interval(const Tridiagonal& t, Real pivmin, Real& lo, Real& hi) {
+  lo = t.d[0];
+  hi = t.d[0];
+  for (int i = 0; i < 9; ++i) {
+    const Real radius = (i > 0 ? std::abs(t.e[i - 1]) : 0) + (i < 8 ? std::abs(t.e[i]) : 0);
+    if (t.d[i] - radius < lo) lo = t.d[i] - radius;
+    if (t.d[i] + radius > hi) hi = t.d[i] + radius;
+  }
+  const Real mag = std::abs(lo) > std::abs(hi) ? std::abs(lo) : std::abs(hi);
+  const Real widen = 2 * std::numeric_limits<Real>::epsilon() * mag + pivmin;
+  lo -= widen;
+  hi += widen;
+}
+
+// Narrows [lo, hi], with eigenvalues_below(lo) <= j < eigenvalues_below(hi), around T's j-th
+// smallest eigenvalue by bisection, until its width is at most `fraction` of next - hi (next:
+// a lower bound of the (j+1)-th eigenvalue above hi) or, without one (next <= hi), of lo (> 0);
+// or at rounding level (2 eps |x| + pivmin); or after LeastSquares9::kNormalEquationsBisections
+// halvings (bounded).
+void bisect_eigenvalue(const Tridiagonal& t, int j, Real pivmin, Real fraction, Real next, Real& lo, Real& hi) {
+  const Real eps = std::numeric_limits<Real>::epsilon();
+  for (int step = 0; step < LeastSquares9::kNormalEquationsBisections; ++step) {
+    const Real width = hi - lo;
+    const Real reference = next > hi ? next - hi : lo;
+    if (reference > 0 && width <= fraction * reference) return;
+    const Real mag = std::abs(lo) > std::abs(hi) ? std::abs(lo) : std::abs(hi);
+    const Real mid = lo + width / 2;
+    if (!(width > 2 * eps * mag + pivmin) || !(mid > lo && mid < hi)) return;
+    if (eigenvalues_below(t, mid, pivmin) > j) {
+      hi = mid;
+    } else {
+      lo = mid;
+    }
+  }
+}
+
+}  // namespace
+
+Status LeastSquares9::solve_normal_equations(Vec9& f) const {
+  f.setZero();
+  const Mat9 Rm = R();
+  if (!all_finite(Rm)) return Status::NumericalFailure;
+  const Real r_norm2 = Rm.squaredNorm();  // >= lambda_0 of R^T R
+  if (!(r_norm2 > 0) || !is_finite(r_norm2)) return Status::Degenerate;
+  Mat9 A = normal_matrix(Rm);
+  Tridiagonal t;
+  tridiagonalize(A, t);
+  Real e2_max = 1;
+  for (int i = 0; i < 8; ++i)
+    if (t.e[i] * t.e[i] > e2_max) e2_max = t.e[i] * t.e[i];
+  const Real pivmin = std::numeric_limits<Real>::min() * e2_max;
+  // lambda_7 in [lo7, hi7] to 1/64 of itself (the gap's bound needs no more), then lambda_8 in
+  // [lo8, hi8] below it, to 2^-20 of its distance lo7 - hi8: the shift of the inverse
+  // iteration below then contracts by 2^-20 or less a step.
+  Real lo7, hi7;
+  gershgorin_interval(t, pivmin, lo7, hi7);
+  Real lo8 = lo7;
+  bisect_eigenvalue(t, 1, pivmin, static_cast<Real>(1.0 / 64), lo7, lo7, hi7);
+  Real hi8 = hi7;
+  bisect_eigenvalue(t, 0, pivmin, static_cast<Real>(1.0 / 1048576), lo7, lo8, hi8);
+  // The computed M and T are R^T R + E: ||E|| <= 9 eps ||R||_F^2 from forming the products,
+  // a few n eps ||M|| from the reflections; kNormalEquationsErrorFactor eps ||R||_F^2 bounds
+  // both. Then sin angle(f, v_8) <= ||E|| / (lambda_7 - lambda_8 - 2 ||E||) (Davis-Kahan).
+  const Real err = kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm2;
+  const Real gap = lo7 - hi8 - 2 * err;
+  if (!(gap > 0) || !(err <= kNormalEquationsMaxAngle * gap)) return Status::Degenerate;
+  // That gap also passes the rank test: lambda_7 > gap > err / kNormalEquationsMaxAngle.
+  if (!(lo7 > kDegeneracyTolerance * kDegeneracyTolerance * r_norm2)) return Status::Degenerate;
+  // Inverse iteration on T - s I, s = lo8 <= lambda_8 (no eigenvalue below it: positive
+  // semidefinite, L D L^T without pivoting): it contracts by (lambda_8 - s) / (lambda_7 - s)
+  // <= (hi8 - lo8) / (lo7 - hi8) <= 2^-20 a step, so 3 steps from (1, ..., 1) end at v_8 to
+  // rounding. A pivot at rounding level (s at lambda_8) is lifted to floor: the solve then
+  // grows along v_8 only.
+  const Real floor = std::numeric_limits<Real>::epsilon() * r_norm2;
+  Real dd[9], l[8];
+  dd[0] = t.d[0] - lo8;
+  for (int i = 0; i < 8; ++i) {
+    if (!(dd[i] > floor)) dd[i] = floor;
+    l[i] = t.e[i] / dd[i];
+    dd[i + 1] = (t.d[i + 1] - lo8) - l[i] * t.e[i];
+  }
+  if (!(dd[8] > floor)) dd[8] = floor;
+  Real y[9] = {1, 1, 1, 1, 1, 1, 1, 1, 1};
+  for (int step = 0; step < 3; ++step) {
+    for (int i = 1; i < 9; ++i) y[i] -= l[i - 1] * y[i - 1];  // L z = y
+    for (int i = 0; i < 9; ++i) y[i] /= dd[i];               // D w = z
+    for (int i = 7; i >= 0; --i) y[i] -= l[i] * y[i + 1];    // L^T y = w
+    Real n2 = 0;
+    for (int i = 0; i < 9; ++i) n2 += y[i] * y[i];
+    const Real inv = 1 / std::sqrt(n2);
+    if (!is_finite(inv) || !(inv > 0)) return Status::NumericalFailure;
+    for (int i = 0; i < 9; ++i) y[i] *= inv;
+  }
+  // f = Q y = P_0 (P_1 (... P_6 y)).
+  Vec9 v;
+  for (int i = 0; i < 9; ++i) v(i) = y[i];
+  for (int k = 6; k >= 0; --k) {
+    if (t.beta[k] == 0) continue;
+    Real s = 0;
+    for (int i = k + 1; i < 9; ++i) s += A(i, k) * v(i);
+    s *= t.beta[k];
+    for (int i = k + 1; i < 9; ++i) v(i) -= s * A(i, k);
+  }
+  const Real vn = std::sqrt(v.squaredNorm());
+  if (!is_finite(vn) || !(vn > 0)) return Status::NumericalFailure;
+  v /= vn;
+  // Checked on R itself: ||R f||^2 within the error of lambda_8 (a vector of another
+  // eigenvalue would be off by the gap).
+  const Real mu = upper_triangular_times(Rm, v).squaredNorm();
+  if (!(mu <= hi8 + 4 * err)) return Status::Degenerate;
+  f = v;
+  return Status::Ok;
+}
+
 Status LeastSquares9::solve_rank8(bool minimal, Vec9& f) const {
   // Each fast solver's certificate implies the rank test below; otherwise the SVD decides.
   if ((minimal ? solve_minimal(f) : solve_certified(f)) == Status::Ok) return Status::Ok;
+  if (solve_normal_equations(f) == Status::Ok) return Status::Ok;
   Vec9 sv = Vec9::Zero();
   const Status s = solve(f, sv);
   if (s != Status::Ok) return s;

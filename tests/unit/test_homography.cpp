@@ -942,6 +942,87 @@ TEST(LeastSquares9, CertifiedSolveIteratesASlowContractionAndRefusesBeyondTheMax
   EXPECT_GE(slow_accepted, slow_cases * 2 / 3);  // 106 of 150 here; 0 with a maximum of 1/4
 }
 
+// LeastSquares9::solve_normal_equations, the step between solve_certified() and the SVD:
+// systems of a prescribed spectrum A = U diag(sigma) V^T (rows folded). Well conditioned with
+// sigma_8 up to 0.95 sigma_7 (the certified solve gives up beyond q = 0.7): accepted, and
+// its vector is the SVD's and V's last column to the documented angle bound (asserted at the
+// bound computed from the true spectrum, and below 1e-10); an exact null vector likewise.
+// Where the bound cannot hold (sigma_7 / sigma_0 = 1e-6, or sigma_8 = (1 - 1e-9) sigma_7),
+// rank 7, no rows: refused (the SVD decides); not finite: NumericalFailure. solve_rank8()
+// takes it where the certified solve refuses (bit for bit its answer).
+TEST(LeastSquares9, NormalEquationsSolveIsTheNullVectorWhereItsAngleBoundHolds) {
+  std::mt19937 gen(4242);
+  const double eps = std::numeric_limits<double>::epsilon();
+  int accepted = 0, via_rank8 = 0;
+  for (int c = 0; c < 200; ++c) {
+    const int rows = 12 + c % 40;
+    Eigen::MatrixXd U, V;
+    random_singular_bases(gen, rows, U, V);
+    const int kind = c % 5;  // 0-2 well conditioned, 3 ill conditioned, 4 near double root
+    const double q = 0.05 + 0.85 * (c % 50) / 50.0;  // (sigma_8 / sigma_7)^2 in [0.05, 0.9)
+    Vec9 sigma;
+    for (int k = 0; k < 7; ++k) sigma(k) = 1.0 / (1 + 0.7 * k);  // 1 .. 0.19
+    sigma(7) = kind == 3 ? 1e-6 : 0.1;
+    sigma(8) = kind == 4 ? (1 - 1e-9) * sigma(7) : std::sqrt(q) * sigma(7);
+    if (kind == 2 && c % 10 == 2) sigma(8) = 0;  // an exact null vector
+    const double scale = (c % 3 == 0) ? 1.0 : (c % 3 == 1 ? 1e-30 : 1e30);
+    const Eigen::MatrixXd A = scale * (U * sigma.asDiagonal() * V.transpose());
+    LeastSquares9 ls;
+    for (int i = 0; i < rows; ++i) ls.add_row(A.row(i).transpose());
+    Vec9 f;
+    const Status s = ls.solve_normal_equations(f);
+    // The documented bound, from the true spectrum (||R||_F^2 = sum sigma^2).
+    const double r_norm2 = scale * scale * sigma.squaredNorm();
+    const double err = LeastSquares9::kNormalEquationsErrorFactor * eps * r_norm2;
+    const double gap = scale * scale * (sigma(7) * sigma(7) - sigma(8) * sigma(8)) - 2 * err;
+    if (kind >= 3) {
+      EXPECT_EQ(s, Status::Degenerate) << c << " kind " << kind;  // err / gap far above 1e-10
+      EXPECT_TRUE(f.isZero(0)) << c;
+      continue;
+    }
+    ASSERT_GT(gap, 0) << c;
+    ASSERT_LT(err / gap, 0.5 * LeastSquares9::kNormalEquationsMaxAngle) << c;  // inside the bound
+    ASSERT_EQ(s, Status::Ok) << c << " q " << q;
+    ++accepted;
+    EXPECT_NEAR(f.norm(), 1, 1e-14) << c;
+    const Vec9 v = V.col(8);
+    const double angle = std::min((f - v).norm(), (f + v).norm());
+    EXPECT_LE(angle, err / gap + 1e-14) << c << " q " << q;
+    EXPECT_LT(angle, 1e-10) << c;
+    Vec9 f_svd, sv;
+    ASSERT_EQ(ls.solve(f_svd, sv), Status::Ok) << c;
+    EXPECT_LT(std::min((f - f_svd).norm(), (f + f_svd).norm()), 1e-10) << c;
+    Vec9 f_certified, f_rank8;
+    if (ls.solve_certified(f_certified) != Status::Ok) {  // q beyond what the certified solve takes
+      ASSERT_EQ(ls.solve_rank8(false, f_rank8), Status::Ok) << c;
+      EXPECT_TRUE((f_rank8.array() == f.array()).all()) << c << ": solve_rank8 took another path";
+      ++via_rank8;
+    }
+  }
+  EXPECT_EQ(accepted, 120);
+  EXPECT_GT(via_rank8, 10);
+  std::printf("accepted %d, of which solve_rank8 took %d past the certified solve\n", accepted, via_rank8);
+  // Rank 7 and an empty system: refused; not finite: NumericalFailure.
+  {
+    Eigen::MatrixXd U, V;
+    random_singular_bases(gen, 20, U, V);
+    Vec9 sigma;
+    for (int k = 0; k < 9; ++k) sigma(k) = k < 7 ? 1.0 / (1 + k) : 0.0;
+    const Eigen::MatrixXd A = U * sigma.asDiagonal() * V.transpose();
+    LeastSquares9 rank7;
+    for (int i = 0; i < 20; ++i) rank7.add_row(A.row(i).transpose());
+    Vec9 f;
+    EXPECT_EQ(rank7.solve_normal_equations(f), Status::Degenerate);
+    EXPECT_EQ(LeastSquares9().solve_normal_equations(f), Status::Degenerate);
+    LeastSquares9 nan_rows;
+    Vec9 row = Vec9::Ones();
+    row(4) = std::numeric_limits<Real>::quiet_NaN();
+    nan_rows.add_row(row);
+    EXPECT_EQ(nan_rows.solve_normal_equations(f), Status::NumericalFailure);
+    EXPECT_TRUE(f.isZero(0));
+  }
+}
+
 // RANSAC of a homography with 25 % wrong tracks: the wrong ones are flagged, the refit on the
 // inliers changes the model; RobustParams::refit_min_inliers above the best sample's count
 // skips the refit (the same samples are drawn: the model is the best sample's, with no more

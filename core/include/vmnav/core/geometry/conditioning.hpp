@@ -177,11 +177,36 @@ class LeastSquares9 {
   static constexpr int kCertifiedMaxIterations = 128;
   static constexpr Real kCertifiedMaxContraction = static_cast<Real>(0.7);
 
+  /// Where solve_certified() cannot certify (noisy views: sigma_8 within a factor ~1.2-2 of
+  /// sigma_7, which its gap bound cannot separate), but the 8 largest directions are well
+  /// conditioned (noisy 8-point fits: sigma_7 / sigma_0 ~ 0.1): the eigenvector of the
+  /// smallest eigenvalue of the normal matrix M = R^T R, ~10 k instructions against solve()'s
+  /// ~57 k. M is tridiagonalized (Householder, T = Q^T M Q), lambda_8 and lambda_7 of T
+  /// bracketed by Sturm bisection (at most kNormalEquationsBisections halvings each), the vector found by
+  /// inverse iteration on T - lo_8 I (positive semidefinite: lo_8 <= lambda_8; 3 steps) and
+  /// taken back by Q. Forming M squares R's condition, so it is accepted only where the
+  /// angle bound ||E|| / (lambda_7 - lambda_8 - 2 ||E||), ||E|| = kNormalEquationsErrorFactor
+  /// eps ||R||_F^2 (M's and T's rounding), is at most kNormalEquationsMaxAngle (1e-10 for
+  /// double: such a gap is far above the rank test's tolerance, which it therefore passes),
+  /// and ||R f||^2 is within 4 ||E|| of lambda_8 (checked on R). solve()'s answer differs from
+  /// it by that angle at most (~1e-13 for solve() itself). Unit norm, sign as it comes.
+  /// Returns Ok; Degenerate (the bound or the check fails: the caller then decides with
+  /// solve()); NumericalFailure if not finite. f = 0 unless Ok. Fixed size, no heap.
+  Status solve_normal_equations(Vec9& f) const;
+  static constexpr Real kNormalEquationsErrorFactor = 81;
+  static constexpr int kNormalEquationsBisections = 128;
+#if defined(VMNAV_REAL_FLOAT) && VMNAV_REAL_FLOAT
+  static constexpr Real kNormalEquationsMaxAngle = static_cast<Real>(1e-3);
+#else
+  static constexpr Real kNormalEquationsMaxAngle = static_cast<Real>(1e-10);
+#endif
+
   /// The null vector of a system that must have rank 8 (the 8-point F, the homography DLT):
   /// solve_minimal() when `minimal` (exactly 8 rows folded: RANSAC's samples), else
-  /// solve_certified(); when that cannot certify its answer, solve() (the SVD) and its rank
-  /// test sigma_7 > kDegeneracyTolerance sigma_0 decide. Returns Ok; Degenerate (rank below 8:
-  /// a planar scene or a pure rotation for F, collinear points for H); NumericalFailure.
+  /// solve_certified(); when that cannot certify its answer, solve_normal_equations(), and
+  /// where that refuses, solve() (the SVD) and its rank test sigma_7 > kDegeneracyTolerance
+  /// sigma_0 decide. Returns Ok; Degenerate (rank below 8: a planar scene or a pure rotation
+  /// for F, collinear points for H); NumericalFailure.
   Status solve_rank8(bool minimal, Vec9& f) const;
 
  private:

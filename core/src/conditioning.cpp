@@ -598,6 +598,13 @@ Status LeastSquares9::solve_normal_equations(Vec9& f) const {
   for (int i = 0; i < 8; ++i)
     if (t.e[i] * t.e[i] > e2_max) e2_max = t.e[i] * t.e[i];
   const Real pivmin = std::numeric_limits<Real>::min() * e2_max;
+  // The computed M and T are R^T R + E: ||E|| <= 9 eps ||R||_F^2 from forming the products,
+  // a few n eps ||M|| from the reflections; kNormalEquationsErrorFactor eps ||R||_F^2 bounds
+  // both. Then sin angle(f, v_8) <= ||E|| / (lambda_7 - lambda_8 - 2 ||E||) (Davis-Kahan).
+  const Real err = kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm2;
+  // The bound needs lambda_7 > 2 ||E|| + ||E|| / kNormalEquationsMaxAngle: one Sturm count
+  // refuses the rank-deficient and ill-conditioned systems (planar views) before any bisection.
+  if (eigenvalues_below(t, 2 * err + err / kNormalEquationsMaxAngle, pivmin) > 1) return Status::Degenerate;
   // lambda_7 in [lo7, hi7] to 1/64 of itself (the gap's bound needs no more), then lambda_8 in
   // [lo8, hi8] below it, to 2^-20 of its distance lo7 - hi8: the shift of the inverse
   // iteration below then contracts by 2^-20 or less a step.
@@ -607,10 +614,6 @@ Status LeastSquares9::solve_normal_equations(Vec9& f) const {
   bisect_eigenvalue(t, 1, pivmin, static_cast<Real>(1.0 / 64), lo7, lo7, hi7);
   Real hi8 = hi7;
   bisect_eigenvalue(t, 0, pivmin, static_cast<Real>(1.0 / 1048576), lo7, lo8, hi8);
-  // The computed M and T are R^T R + E: ||E|| <= 9 eps ||R||_F^2 from forming the products,
-  // a few n eps ||M|| from the reflections; kNormalEquationsErrorFactor eps ||R||_F^2 bounds
-  // both. Then sin angle(f, v_8) <= ||E|| / (lambda_7 - lambda_8 - 2 ||E||) (Davis-Kahan).
-  const Real err = kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm2;
   const Real gap = lo7 - hi8 - 2 * err;
   if (!(gap > 0) || !(err <= kNormalEquationsMaxAngle * gap)) return Status::Degenerate;
   // That gap also passes the rank test: lambda_7 > gap > err / kNormalEquationsMaxAngle.

@@ -608,16 +608,19 @@ Status LeastSquares9::solve_normal_equations(Vec9& f) const {
   // lambda_7 in [lo7, hi7] to 1/64 of itself (the gap's bound needs no more), then lambda_8 in
   // [lo8, hi8] below it, to 2^-20 of its distance lo7 - hi8: the shift of the inverse
   // iteration below then contracts by 2^-20 or less a step.
-  Real lo7, hi7;
-  gershgorin_interval(t, pivmin, lo7, hi7);
-  Real lo8 = lo7;
+  Real all_lo, all_hi;  // every eigenvalue of T
+  gershgorin_interval(t, pivmin, all_lo, all_hi);
+  Real lo7 = all_lo, hi7 = all_hi;
   bisect_eigenvalue(t, 1, pivmin, static_cast<Real>(1.0 / 64), lo7, lo7, hi7);
-  Real hi8 = hi7;
+  Real lo8 = all_lo, hi8 = hi7;
   bisect_eigenvalue(t, 0, pivmin, static_cast<Real>(1.0 / 1048576), lo7, lo8, hi8);
   const Real gap = lo7 - hi8 - 2 * err;
   if (!(gap > 0) || !(err <= kNormalEquationsMaxAngle * gap)) return Status::Degenerate;
-  // That gap also passes the rank test: lambda_7 > gap > err / kNormalEquationsMaxAngle.
-  if (!(lo7 > kDegeneracyTolerance * kDegeneracyTolerance * r_norm2)) return Status::Degenerate;
+  // That gap passes the rank test too: lambda_7 > gap >= err / kNormalEquationsMaxAngle, above
+  // kDegeneracyTolerance^2 ||R||_F^2 (>= (kDegeneracyTolerance sigma_0)^2) for every Real.
+  static_assert(kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() / kNormalEquationsMaxAngle >
+                    kDegeneracyTolerance * kDegeneracyTolerance,
+                "the angle bound no longer implies the rank test");
   // Inverse iteration on T - s I, s = lo8 <= lambda_8 (no eigenvalue below it: positive
   // semidefinite, L D L^T without pivoting): it contracts by (lambda_8 - s) / (lambda_7 - s)
   // <= (hi8 - lo8) / (lo7 - hi8) <= 2^-20 a step, so 3 steps from (1, ..., 1) end at v_8 to

@@ -556,6 +556,15 @@ TEST(HomographyDegenerate, RandomGarbageNeverNonFinite) {
 // LeastSquares9::solve_minimal (the RANSAC minimal samples): the same null vector as the SVD
 // (up to sign) for 8 generic rows; refused (the caller then uses the SVD) for rank < 8, for
 // more than 8 rows and for a nearly dependent row; bit-reproducible (no libm but sqrt).
+// One row of ones with entry k set to `value` (NaN or inf), folded: the solvers' non-finite case.
+LeastSquares9 one_row_with(int k, Real value) {
+  LeastSquares9 ls;
+  Vec9 row = Vec9::Ones();
+  row(k) = value;
+  ls.add_row(row);
+  return ls;
+}
+
 TEST(LeastSquares9, FoldedRowsGiveRTransposeREqualToATransposeA) {
   // The square-root-free Givens folding: R upper triangular, diagonal >= 0, R^T R = A^T A to
   // rounding; 8 rows leave exactly one zero diagonal entry (what solve_minimal relies on);
@@ -820,11 +829,7 @@ TEST(LeastSquares9, CertifiedSolveMatchesTheSvdAndRefusesWhatItCannotCertify) {
   }
   // Not finite.
   {
-    LeastSquares9 ls;
-    Vec9 row = Vec9::Ones();
-    row(3) = std::numeric_limits<Real>::quiet_NaN();
-    ls.add_row(row);
-    EXPECT_EQ(ls.solve_certified(f), Status::NumericalFailure);
+    EXPECT_EQ(one_row_with(3, std::numeric_limits<Real>::quiet_NaN()).solve_certified(f), Status::NumericalFailure);
     EXPECT_TRUE(f.isZero(0));
   }
 }
@@ -885,12 +890,8 @@ TEST(LeastSquares9, SolveIsTheSingularValueDecompositionOfR) {
       EXPECT_LT((R * f).norm(), 1e-13 * s0 + ref.singularValues()(7) * 1.0001) << c;  // in the null space's span
     }
   }
-  LeastSquares9 nan_rows;
-  Vec9 row = Vec9::Ones();
-  row(2) = std::numeric_limits<Real>::infinity();
-  nan_rows.add_row(row);
   Vec9 f, sv;
-  EXPECT_EQ(nan_rows.solve(f, sv), Status::NumericalFailure);
+  EXPECT_EQ(one_row_with(2, std::numeric_limits<Real>::infinity()).solve(f, sv), Status::NumericalFailure);
   EXPECT_TRUE(f.isZero(0));
   EXPECT_TRUE(sv.isZero(0));
 }
@@ -1014,11 +1015,8 @@ TEST(LeastSquares9, NormalEquationsSolveIsTheNullVectorWhereItsAngleBoundHolds) 
     Vec9 f;
     EXPECT_EQ(rank7.solve_normal_equations(f), Status::Degenerate);
     EXPECT_EQ(LeastSquares9().solve_normal_equations(f), Status::Degenerate);
-    LeastSquares9 nan_rows;
-    Vec9 row = Vec9::Ones();
-    row(4) = std::numeric_limits<Real>::quiet_NaN();
-    nan_rows.add_row(row);
-    EXPECT_EQ(nan_rows.solve_normal_equations(f), Status::NumericalFailure);
+    EXPECT_EQ(one_row_with(4, std::numeric_limits<Real>::quiet_NaN()).solve_normal_equations(f),
+              Status::NumericalFailure);
     EXPECT_TRUE(f.isZero(0));
   }
 }

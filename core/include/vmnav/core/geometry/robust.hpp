@@ -42,8 +42,8 @@ struct RobustParams {
   /// With all_points_first (RobustModel::Fundamental only): the caller's own
   /// estimate_fundamental_8pt_conditioned() of these same n points in this order, which returned
   /// Status::Ok, or null (the run computes it). Taken in place of that fit, with the same
-  /// result: the navigator has fitted the new interest set's correspondences once already at
-  /// a set change (its selection view), a ~60-point fit of ~100 k instructions.
+  /// result: at a set change the navigator's selection view has already fitted the entered
+  /// set's correspondences, a ~60-point fit of ~100 k instructions.
   const ConditionedFundamental* all_points_fit{nullptr};
 };
 

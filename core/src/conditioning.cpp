@@ -733,14 +733,28 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
       if (!is_finite(q) || !is_finite(r2)) return Status::NumericalFailure;
       if (!(q <= kCertifiedMaxContraction)) return Status::Degenerate;  // too slow: near a double root
       const Real sin_bound = std::sqrt(r2) / (gap_bound2 - mu);
-      if (sin_bound < static_cast<Real>(1e-3)) {
-        // tan <= sin / sqrt(1 - sin^2) < 1.000001 sin; k more steps contract it by q^k.
-        Real tan_k = static_cast<Real>(1.000001) * sin_bound;
-        extra = 0;
-        while (tan_k > static_cast<Real>(1e-17) && extra < kCertifiedMaxIterations) {
+      // The steps left: k more steps contract the tangent by q^k, down to 1e-17 (once sin <
+      // 1e-3, tan <= sin / sqrt(1 - sin^2) < 1.000001 sin). Where solve_normal_equations()'s
+      // angle bound is met with a factor 2 to spare (its gap lambda_7 - lambda_8 >= g - mu),
+      // more than kCertifiedHandOverSteps left hand the system over to it: cheaper than the
+      // steps. (Before sin < 1e-3 the steps are counted from sin itself: fewer than are left.)
+      const bool tan_bounded = sin_bound < static_cast<Real>(1e-3);
+      const bool hand_over =
+          kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm * r_norm <=
+          static_cast<Real>(0.5) * kNormalEquationsMaxAngle * (gap_bound2 - mu);
+      if (tan_bounded || hand_over) {
+        Real tan_k = tan_bounded ? static_cast<Real>(1.000001) * sin_bound : sin_bound;
+        const int limit = tan_bounded ? kCertifiedMaxIterations : kCertifiedHandOverSteps + 1;
+        int steps = 0;
+        while (tan_k > static_cast<Real>(1e-17) && steps < limit) {
           tan_k *= q;
-          extra += 1;
+          steps += 1;
         }
+        if (hand_over && steps > kCertifiedHandOverSteps) return Status::Degenerate;
+        if (!tan_bounded) steps = -1;  // not yet
+        extra = steps;
+      }
+      if (extra >= 0) {
         if (it + extra >= kCertifiedMaxIterations) return Status::Degenerate;
         if (extra == 0) {
           f = x;

@@ -847,6 +847,17 @@ void random_singular_bases(std::mt19937& gen, int rows, Eigen::MatrixXd& U, Eige
   U = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ() * Eigen::MatrixXd::Identity(rows, 9);
   V = Eigen::HouseholderQR<Eigen::MatrixXd>(H).householderQ();
 }
+
+// The rows of scale * U diag(sigma) V^T (random bases, above) folded into a LeastSquares9;
+// V returned (its last column: the null vector to expect).
+LeastSquares9 fold_spectrum(std::mt19937& gen, int rows, const Vec9& sigma, double scale, Eigen::MatrixXd& V) {
+  Eigen::MatrixXd U;
+  random_singular_bases(gen, rows, U, V);
+  const Eigen::MatrixXd A = scale * (U * sigma.asDiagonal() * V.transpose());
+  LeastSquares9 ls;
+  for (int i = 0; i < rows; ++i) ls.add_row(A.row(i).transpose());
+  return ls;
+}
 }  // namespace
 
 // LeastSquares9::solve (one-sided Jacobi on R) against Eigen's two-sided JacobiSVD of the same
@@ -943,6 +954,43 @@ TEST(LeastSquares9, CertifiedSolveIteratesASlowContractionAndRefusesBeyondTheMax
   EXPECT_GE(slow_accepted, slow_cases * 2 / 3);  // 106 of 150 here; 0 with a maximum of 1/4
 }
 
+// The hand-over (LeastSquares9::kCertifiedHandOverSteps): a well-conditioned system whose
+// contraction is slow, (sigma_8 / sigma_7)^2 in [0.35, 0.7) with sigma_7 / sigma_0 = 0.1 (a
+// noisy view's 8-point fit), has more than 20 steps left; the normal equations' bound holds
+// there by far, so the certified solve refuses at once and solve_rank8() returns the normal
+// equations' vector bit for bit. A fast contraction (q = 0.01) stays certified; so does a
+// slow one where the normal equations' bound is not met by a factor 2 (sigma_7 / sigma_0 =
+// 1/40: CertifiedSolveIteratesASlowContractionAndRefusesBeyondTheMaximum).
+TEST(LeastSquares9, CertifiedSolveHandsSlowContractionsToTheNormalEquations) {
+  std::mt19937 gen(777);
+  for (int c = 0; c < 150; ++c) {
+    const bool fast = c % 3 == 0;
+    const double q = fast ? 0.01 : 0.35 + 0.35 * (c % 50) / 50.0;
+    Vec9 sigma;
+    for (int k = 0; k < 7; ++k) sigma(k) = 1.0 / (1 + 0.7 * k);
+    sigma(7) = 0.1;
+    sigma(8) = std::sqrt(q) * sigma(7);
+    const double scale = (c % 4 == 1) ? 1e-30 : (c % 4 == 2 ? 1e30 : 1.0);
+    Eigen::MatrixXd V;
+    const LeastSquares9 ls = fold_spectrum(gen, 12 + c % 40, sigma, scale, V);
+    Vec9 f_certified, f_normal, f_rank8;
+    const Status s = ls.solve_certified(f_certified);
+    ASSERT_EQ(ls.solve_normal_equations(f_normal), Status::Ok) << c;
+    ASSERT_EQ(ls.solve_rank8(false, f_rank8), Status::Ok) << c;
+    const Vec9 v = V.col(8);
+    if (fast) {
+      ASSERT_EQ(s, Status::Ok) << c;
+      EXPECT_TRUE((f_rank8.array() == f_certified.array()).all()) << c;
+      EXPECT_LT(std::min((f_certified - v).norm(), (f_certified + v).norm()), 1e-12) << c;
+      continue;
+    }
+    EXPECT_EQ(s, Status::Degenerate) << c << " q " << q;
+    EXPECT_TRUE(f_certified.isZero(0)) << c;
+    EXPECT_TRUE((f_rank8.array() == f_normal.array()).all()) << c << ": solve_rank8 took another path";
+    EXPECT_LT(std::min((f_rank8 - v).norm(), (f_rank8 + v).norm()), 1e-10) << c;
+  }
+}
+
 // LeastSquares9::solve_normal_equations, the step between solve_certified() and the SVD:
 // systems of a prescribed spectrum A = U diag(sigma) V^T (rows folded). Well conditioned with
 // sigma_8 up to 0.95 sigma_7 (the certified solve gives up beyond q = 0.7): accepted, and
@@ -956,9 +1004,6 @@ TEST(LeastSquares9, NormalEquationsSolveIsTheNullVectorWhereItsAngleBoundHolds) 
   const double eps = std::numeric_limits<double>::epsilon();
   int accepted = 0, via_rank8 = 0;
   for (int c = 0; c < 200; ++c) {
-    const int rows = 12 + c % 40;
-    Eigen::MatrixXd U, V;
-    random_singular_bases(gen, rows, U, V);
     const int kind = c % 5;  // 0-2 well conditioned, 3 ill conditioned, 4 near double root
     const double q = 0.05 + 0.85 * (c % 50) / 50.0;  // (sigma_8 / sigma_7)^2 in [0.05, 0.9)
     Vec9 sigma;
@@ -967,9 +1012,8 @@ TEST(LeastSquares9, NormalEquationsSolveIsTheNullVectorWhereItsAngleBoundHolds) 
     sigma(8) = kind == 4 ? (1 - 1e-9) * sigma(7) : std::sqrt(q) * sigma(7);
     if (kind == 2 && c % 10 == 2) sigma(8) = 0;  // an exact null vector
     const double scale = (c % 3 == 0) ? 1.0 : (c % 3 == 1 ? 1e-30 : 1e30);
-    const Eigen::MatrixXd A = scale * (U * sigma.asDiagonal() * V.transpose());
-    LeastSquares9 ls;
-    for (int i = 0; i < rows; ++i) ls.add_row(A.row(i).transpose());
+    Eigen::MatrixXd V;
+    const LeastSquares9 ls = fold_spectrum(gen, 12 + c % 40, sigma, scale, V);
     Vec9 f;
     const Status s = ls.solve_normal_equations(f);
     // The documented bound, from the true spectrum (||R||_F^2 = sum sigma^2).

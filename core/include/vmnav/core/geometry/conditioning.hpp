@@ -171,10 +171,18 @@ class LeastSquares9 {
   /// ~35 k instructions on average in a noisy exp1 run, against ~60 k for solve()).
   /// Unit norm, sign as it comes. Returns Ok; Degenerate when a zero diagonal entry of R,
   /// the rank bound, a slow contraction (q > kCertifiedMaxContraction) or the iteration bound
-  /// leaves it uncertified (the caller then decides with solve()); NumericalFailure if not
-  /// finite. f = 0 unless Ok.
+  /// leaves it uncertified, or when the hand-over below applies (the caller then decides with
+  /// solve_normal_equations() or solve()); NumericalFailure if not finite. f = 0 unless Ok.
+  /// Hand-over: where more than kCertifiedHandOverSteps steps are left and the normal
+  /// equations' angle bound (below) holds with a factor 2 to spare on g - mu, it returns
+  /// Degenerate at once: solve_normal_equations() (~10-16 k instructions) is cheaper than those
+  /// steps. Noisy exp1 recordings: 2.0-2.5 % fewer instructions in all, p99 tick 7-9 % fewer,
+  /// every output bit for bit the same (the two solves' vectors differ by rounding, which
+  /// reached no output there); 20 steps measured best of 10 to 60. The noise-free runs are
+  /// not handed over (pinned hashes unchanged).
   Status solve_certified(Vec9& f) const;
   static constexpr int kCertifiedMaxIterations = 128;
+  static constexpr int kCertifiedHandOverSteps = 20;
   static constexpr Real kCertifiedMaxContraction = static_cast<Real>(0.7);
 
   /// Where solve_certified() cannot certify (noisy views: sigma_8 within a factor ~1.2-2 of

@@ -176,7 +176,7 @@ class LeastSquares9 {
   /// Hand-over: where more than kCertifiedHandOverSteps steps are left and the normal
   /// equations' angle bound (below) holds with a factor 2 to spare on g - mu, it returns
   /// Degenerate at once: solve_normal_equations() (~10-16 k instructions) is cheaper than those
-  /// steps. Noisy exp1 recordings: 2.0-2.5 % fewer instructions in all, p99 tick 7-9 % fewer,
+  /// steps. Noisy exp1 recordings: 2.1-2.5 % fewer instructions in all, p99 tick 7-9 % fewer,
   /// every output bit for bit the same (the two solves' vectors differ by rounding, which
   /// reached no output there); 20 steps measured best of 10 to 60. The noise-free runs are
   /// not handed over (pinned hashes unchanged).

@@ -583,6 +583,11 @@ void bisect_eigenvalue(const Tridiagonal& t, int j, Real pivmin, Real fraction, 
   }
 }
 
+// ||E||, the rounding of the normal matrix and its tridiagonal form (solve_normal_equations()).
+Real normal_equations_error(Real r_norm2) {
+  return LeastSquares9::kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm2;
+}
+
 }  // namespace
 
 Status LeastSquares9::solve_normal_equations(Vec9& f) const {
@@ -601,7 +606,7 @@ Status LeastSquares9::solve_normal_equations(Vec9& f) const {
   // The computed M and T are R^T R + E: ||E|| <= 9 eps ||R||_F^2 from forming the products,
   // a few n eps ||M|| from the reflections; kNormalEquationsErrorFactor eps ||R||_F^2 bounds
   // both. Then sin angle(f, v_8) <= ||E|| / (lambda_7 - lambda_8 - 2 ||E||) (Davis-Kahan).
-  const Real err = kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm2;
+  const Real err = normal_equations_error(r_norm2);
   // The bound needs lambda_7 > 2 ||E|| + ||E|| / kNormalEquationsMaxAngle: one Sturm count
   // refuses the rank-deficient and ill-conditioned systems (planar views) before any bisection.
   if (eigenvalues_below(t, 2 * err + err / kNormalEquationsMaxAngle, pivmin) > 1) return Status::Degenerate;
@@ -687,7 +692,8 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
     if (!(Rm(k, k) != 0)) return Status::Degenerate;  // R singular: the SVD decides
     inv_d[k] = 1 / Rm(k, k);
   }
-  const Real r_norm = std::sqrt(Rm.squaredNorm());  // ||R||_F >= sigma_0
+  const Real r_norm2 = Rm.squaredNorm();
+  const Real r_norm = std::sqrt(r_norm2);  // ||R||_F >= sigma_0
   // Start: R^-1 e_8 (one step of inverse iteration on R from e_8).
   Vec9 x = Vec9::Zero();
   x(8) = inv_d[8];
@@ -740,8 +746,7 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
       // steps. (Before sin < 1e-3 the steps are counted from sin itself: fewer than are left.)
       const bool tan_bounded = sin_bound < static_cast<Real>(1e-3);
       const bool hand_over =
-          kNormalEquationsErrorFactor * std::numeric_limits<Real>::epsilon() * r_norm * r_norm <=
-          static_cast<Real>(0.5) * kNormalEquationsMaxAngle * (gap_bound2 - mu);
+          normal_equations_error(r_norm2) <= static_cast<Real>(0.5) * kNormalEquationsMaxAngle * (gap_bound2 - mu);
       if (tan_bounded || hand_over) {
         Real tan_k = tan_bounded ? static_cast<Real>(1.000001) * sin_bound : sin_bound;
         const int limit = tan_bounded ? kCertifiedMaxIterations : kCertifiedHandOverSteps + 1;
@@ -751,8 +756,7 @@ Status LeastSquares9::solve_certified(Vec9& f) const {
           steps += 1;
         }
         if (hand_over && steps > kCertifiedHandOverSteps) return Status::Degenerate;
-        if (!tan_bounded) steps = -1;  // not yet
-        extra = steps;
+        if (tan_bounded) extra = steps;
       }
       if (extra >= 0) {
         if (it + extra >= kCertifiedMaxIterations) return Status::Degenerate;

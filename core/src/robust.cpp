@@ -77,8 +77,10 @@ Count score_model_to_beat(RobustModel kind, const Mat3& M, const Vec2* xa, const
 
 // Least-squares refit of fit's model on its inliers (ws.best_inlier; the minimal sample's
 // model is noisier), twice at most, keeping a refit only when it has at least as many inliers.
-void refit_on_inliers(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
+// True when a refit was kept (fit.M is then a least-squares model).
+bool refit_on_inliers(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& p,
                       RobustScratch& ws, RobustFit& fit) {
+  bool kept = false;
   const Count s = kind == RobustModel::Homography ? 4 : 8;
   for (Count round = 0; round < 2 && fit.inliers >= s && fit.inliers >= p.refit_min_inliers; ++round) {
     Count m = 0;
@@ -103,8 +105,10 @@ void refit_on_inliers(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n,
     }
     fit.cf = cf;
     fit.cf_is_of_the_inliers = same_points;
+    kept = true;
     if (!grew) break;
   }
+  return kept;
 }
 
 }  // namespace
@@ -147,6 +151,7 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
     }
   }
   for (Count i = 0; i < n; ++i) ws.order[i] = static_cast<std::uint16_t>(i);
+  bool local_refit_done = false;
   Vec2 sa[8], sb[8];
   for (Count it = 0; it < p.max_iterations; ++it) {
     ++fit.iterations;
@@ -167,6 +172,10 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
         fit.M = M;
         best_is_refit = false;
         for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
+        if (p.local_refit && !local_refit_done && 2 * c >= n) {
+          local_refit_done = true;
+          best_is_refit = refit_on_inliers(kind, xa, xb, n, p, ws, fit);
+        }
       }
     }
     // Every point an inlier: no later sample can replace this model (that takes strictly more

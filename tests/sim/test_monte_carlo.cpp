@@ -237,14 +237,19 @@ TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
 // for a view it can servo on: that tick stays on M_7 (set_change_deferred), the next one
 // changes, and the robot keeps its speed. (With the change committed regardless, there is no
 // deferred tick: checked.)
-// The run's first 70 ticks are replayed from a recording (tests/sim/data/, made with
-// VMNAV_MC_SEED=7186 VMNAV_MC_TICKS=70 VMNAV_MC_RECORD=... build/host/bin/test_monte_carlo
-// --gtest_filter='Corridor/*/1'): the simulation differs in its last bits between compilers,
-// and a noisy run then diverges, but the core does not, so every build sees the same ticks.
-// Its outputs are this core's (vmnav-rerecord FILE FILE, after RANSAC took last tick's F as
-// its prior: 5 of the 70 changed); its frames are still those of the closed loop at 6131751.
+// A run's first ticks are replayed from a recording (tests/sim/data/): the simulation differs
+// in its last bits between compilers, and a noisy run then diverges, but the core does not, so
+// every build sees the same ticks. Seed 7186's recording (70 ticks of the closed loop at
+// 6131751) stopped exercising the change with the local refit of the set change's RANSAC: on
+// its deferred tick M_7's view, refit on 28 inliers instead of 26, met the corridor's
+// decomposition failure (a GeometryFailure stop; see the ground servo's test below). The
+// recording is now exp4's seed 9028: of 5000 runs at that commit (exp3 and exp4, seeds
+// 7000-9499), three deferred a change (exp3's 7418 and 9028, exp4's 9028), and this one keeps
+// exp4's 0.5 m/s through it with no fault (exp3 runs at 0.4). Its first 30 ticks, made with
+// VMNAV_MC_SEED=9028 VMNAV_MC_TICKS=30 VMNAV_MC_RECORD=... build/host/bin/test_monte_carlo
+// --gtest_filter='Corridor/*/1' (the change to M_8 is deferred at tick 21, committed at 22).
 TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfStopping) {
-  std::ifstream in(std::string(VMNAV_TEST_DATA_DIR) + "/exp4_seed7186_set_change.vmrp", std::ios::binary);
+  std::ifstream in(std::string(VMNAV_TEST_DATA_DIR) + "/exp4_seed9028_set_change.vmrp", std::ios::binary);
   ASSERT_TRUE(in.good());
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   struct Watch final : replay::TickObserver {

@@ -1412,6 +1412,75 @@ TEST(RansacFit, APriorIsRefitOnItsInliersAndASampleMustBeatIt) {
   EXPECT_GE(helped, 8);  // 3 samples alone rarely find the 32 right tracks
 }
 
+TEST(RansacFit, ALocalRefitLetsTheAdaptiveStopCountTheRefitsInliers) {
+  // RobustParams::local_refit: the first sample that becomes the best model with >= half the
+  // points is refit at once. An 8-point sample's F in noise (a quarter of the threshold a
+  // coordinate, as 0.5 px against the navigator's 2 px) takes ~3/4 of the right tracks, its
+  // refit nearly all, so the adaptive stop (confidence 0.99, from 5 samples: the navigator's
+  // RANSAC) comes after fewer samples, never more, with the wrong tracks flagged as well.
+  Rng rng(84);
+  int scenes = 0, fewer = 0, samples_lo = 0, samples_plain = 0;
+  for (int c = 0; c < 40 && scenes < 20; ++c) {
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 64, xa, xb)) continue;
+    ++scenes;
+    std::vector<Vec2> x_true = xb;
+    for (int i = 0; i < 64; ++i) {
+      if (i % 20 == 19) {
+        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // 3 wrong tracks of 64
+      } else {
+        const Real du = rng.gauss(5e-4);
+        const Real dv = rng.gauss(5e-4);
+        xb[i] += Vec2(du, dv);
+      }
+    }
+    geometry::RobustParams p;
+    p.threshold = 2e-3;
+    p.confidence = 0.99;
+    p.min_iterations = 5;
+    geometry::RobustWorkspace<64> ws;
+    geometry::RobustScratch scratch = ws.scratch();
+    math::Pcg32 g_plain(1000 + c);
+    const geometry::RobustFit plain =
+        geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 64, p, g_plain, scratch);
+    std::uint8_t plain_flags[64];
+    std::memcpy(plain_flags, ws.best_inlier, 64);
+    p.local_refit = true;
+    math::Pcg32 g_lo(1000 + c);
+    const geometry::RobustFit lo =
+        geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 64, p, g_lo, scratch);
+    EXPECT_LE(lo.iterations, plain.iterations) << c;
+    EXPECT_GE(lo.iterations, p.min_iterations) << c;  // wrong tracks: no model takes all 64
+    fewer += lo.iterations < plain.iterations;
+    samples_lo += lo.iterations;
+    samples_plain += plain.iterations;
+    // (A wrong track that falls near its epipolar line is an inlier of the true F too: only
+    // the others count as wrong.)
+    Mat3 F_true;
+    ASSERT_EQ(estimate_fundamental_8pt(xa.data(), x_true.data(), 64, F_true), Status::Ok);
+    std::uint8_t on_true_f[64];
+    geometry::score_model(geometry::RobustModel::Fundamental, F_true, xa.data(), xb.data(), 64, p.threshold, on_true_f);
+    int wrong_kept = 0, right_lost = 0, plain_wrong_kept = 0, plain_right_lost = 0;
+    for (int i = 0; i < 64; ++i) {
+      const bool wrong = (xb[i] - x_true[i]).norm() > 1e-2 && !on_true_f[i];
+      const bool right = (xb[i] - x_true[i]).norm() < 1e-2;
+      wrong_kept += wrong && ws.best_inlier[i];
+      right_lost += right && !ws.best_inlier[i];
+      plain_wrong_kept += wrong && plain_flags[i];
+      plain_right_lost += right && !plain_flags[i];
+    }
+    // As well as without it (here the same: 61 inliers, or 62 where both keep one wrong track).
+    EXPECT_LE(wrong_kept, plain_wrong_kept) << c;
+    EXPECT_LE(wrong_kept, 1) << c;
+    EXPECT_LE(right_lost, plain_right_lost) << c;
+    EXPECT_GE(lo.inliers, plain.inliers) << c;
+  }
+  EXPECT_EQ(scenes, 20);
+  EXPECT_GE(fewer, 10) << samples_lo << " samples against " << samples_plain;
+  std::printf("[local refit] %d scenes: %d samples with the local refit, %d without\n", scenes, samples_lo,
+              samples_plain);
+}
+
 TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   // RobustFit::cf, when cf_is_of_the_inliers, is estimate_fundamental_8pt_conditioned() of
   // the flagged correspondences bit for bit (the navigator's affine structure takes it instead

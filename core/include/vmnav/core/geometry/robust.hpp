@@ -45,6 +45,10 @@ struct RobustParams {
   /// result: at a set change the navigator's selection view has already fitted the entered
   /// set's correspondences, a ~60-point fit of ~100 k instructions.
   const ConditionedFundamental* all_points_fit{nullptr};
+  /// Local optimization (LO-RANSAC), once a run: the first sample that becomes the best model
+  /// with at least half the points as inliers is refit on them at once (the refit below), so
+  /// the adaptive stop counts the refit's inlier share, not the noisier sample's.
+  bool local_refit{false};
 };
 
 /// Caller-owned working arrays of `capacity` entries each (a RobustWorkspace<N>, or the memory
@@ -98,7 +102,8 @@ Count score_model(RobustModel kind, const Mat3& M, const Vec2* xa, const Vec2* x
 /// model of all n points is tried before any sample and taken when it explains all of them
 /// (F: cf and cf_is_of_the_inliers set as after a refit; the generator is not drawn from).
 /// Then params.prior, when given (see RobustParams::prior; taken: the generator is not drawn
-/// from either).
+/// from either). With params.local_refit, one sample's model is refit within the run (see there)
+/// and the final refit is skipped while that refit is still the best model.
 /// The best model's inlier flags end in ws.best_inlier. Returns inliers = 0 when n is below the
 /// sample size or above ws.capacity.
 RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, const RobustParams& params,

@@ -418,7 +418,7 @@ Count Navigator::reject_outliers(Count m, Count j, const ConditionedFundamental*
     if (fundamental_prior_set_ == j) rp_f.prior = &fundamental_prior_;
     // Without it (a set change), the first sample with >= half the points is refit at once
     // (LO-RANSAC): the stop counts the refit's inliers (~95 %), not the 8-point sample's (~75 %
-    // in 0.5 px noise). Noisy exp1's worst ticks (set changes): 1.30-1.36 -> 1.10-1.17 M.
+    // in 0.5 px noise). Noisy exp1's worst ticks (set changes): 1.30-1.36 -> 1.10-1.14 M.
     rp_f.local_refit = rp_f.prior == nullptr;
     const geometry::RobustFit f = geometry::ransac_fit(RobustModel::Fundamental, corr_a_, corr_c_, m, rp_f, rng, scratch);
     if (f.inliers > h_inliers) {

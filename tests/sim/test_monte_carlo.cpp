@@ -245,7 +245,8 @@ TEST(MonteCarloSeeds, TheGroundServoStartsFromARightPoseFarFromTheGoal) {
 // decomposition failure (a GeometryFailure stop; see the ground servo's test below). The
 // recording is now exp4's seed 9028: of 5000 runs at that commit (exp3 and exp4, seeds
 // 7000-9499), three deferred a change (exp3's 7418 and 9028, exp4's 9028), and this one keeps
-// exp4's 0.5 m/s through it with no fault (exp3 runs at 0.4). Its first 30 ticks, made with
+// 0.5 m/s through it with no fault (exp3's 7418 slowed to 0.4 m/s on its deferred tick, the
+// rate limit's step; its 9028 had fault ticks). Its first 30 ticks, made with
 // VMNAV_MC_SEED=9028 VMNAV_MC_TICKS=30 VMNAV_MC_RECORD=... build/host/bin/test_monte_carlo
 // --gtest_filter='Corridor/*/1' (the change to M_8 is deferred at tick 21, committed at 22).
 TEST(MonteCarloSeeds, ASetChangeWithoutGeometryStaysOnTheSetItLeavesInsteadOfStopping) {

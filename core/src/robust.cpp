@@ -171,6 +171,7 @@ RobustFit ransac_fit(RobustModel kind, const Vec2* xa, const Vec2* xb, Count n, 
         fit.inliers = c;
         fit.M = M;
         best_is_refit = false;
+        fit.cf_is_of_the_inliers = false;  // cf is an earlier refit's (prior, local), not of M
         for (Count i = 0; i < n; ++i) ws.best_inlier[i] = ws.inlier[i];
         if (p.local_refit && !local_refit_done && 2 * c >= n) {
           local_refit_done = true;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/QR>
@@ -1481,6 +1482,79 @@ TEST(RansacFit, ALocalRefitLetsTheAdaptiveStopCountTheRefitsInliers) {
               samples_plain);
 }
 
+// What RobustFit::cf_is_of_the_inliers promises: fit.cf is estimate_fundamental_8pt_conditioned()
+// of the correspondences flagged in ws.best_inlier (index order), bit for bit, and fit.M its
+// de-conditioned F. `what` names the run in the failure messages.
+void expect_cf_of_the_flagged_inliers(const std::vector<Vec2>& xa, const std::vector<Vec2>& xb,
+                                      const geometry::RobustWorkspace<64>& ws, const geometry::RobustFit& fit,
+                                      const std::string& what) {
+  std::vector<Vec2> ia, ib;
+  for (size_t i = 0; i < xa.size(); ++i)
+    if (ws.best_inlier[i]) {
+      ia.push_back(xa[i]);
+      ib.push_back(xb[i]);
+    }
+  ConditionedFundamental cf;
+  ASSERT_EQ(estimate_fundamental_8pt_conditioned(ia.data(), ib.data(), static_cast<Count>(ia.size()), cf),
+            Status::Ok) << what;
+  EXPECT_TRUE((cf.F_hat.array() == fit.cf.F_hat.array()).all()) << what;
+  EXPECT_EQ(cf.ca.scale, fit.cf.ca.scale) << what;
+  EXPECT_EQ(cf.cb.centroid, fit.cf.cb.centroid) << what;
+  Mat3 F;
+  ASSERT_EQ(decondition_fundamental(fit.cf, F), Status::Ok) << what;
+  EXPECT_TRUE((F.array() == fit.M.array()).all()) << what;
+}
+
+TEST(RansacFit, CfIsOfTheInliersOnlyWhileItDescribesTheBestModel) {
+  // RobustFit::cf_is_of_the_inliers promises that cf is the 8-point estimate of the flagged
+  // inliers and fit.M its de-conditioned F. A refit made during the run (the prior's, or the
+  // local refit's) sets it; a sample that beats that refit replaces the model, and when the
+  // final refit of that sample is not kept (fewer inliers) the flag must be down too. Checked
+  // over 9000 noisy runs (noise half the threshold) with a prior, with the local refit and with
+  // neither. Without that reset the local refit's runs of scenes 2468 and 2900 fail: a sample
+  // beat the local refit, its own refit was refused, and cf was still the local refit's (in
+  // the navigator's noisy recordings 0-3 of ~370 F runs a run: a corr_cf_ of other points).
+  Rng rng(86);
+  int runs = 0, reusable = 0;
+  for (int c = 0; c < 4000 && runs < 9000; ++c) {
+    std::vector<Vec2> xa, xb;
+    if (!general_view_pair(rng, 48, xa, xb)) continue;
+    Mat3 F_true;
+    ASSERT_EQ(estimate_fundamental_8pt(xa.data(), xb.data(), 48, F_true), Status::Ok);
+    const int period = 3 + c % 5;
+    for (int i = 0; i < 48; ++i) {
+      if (i % period == period - 1) {
+        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
+      } else {
+        const Real du = rng.gauss(1e-3);
+        const Real dv = rng.gauss(1e-3);
+        xb[i] += Vec2(du, dv);
+      }
+    }
+    Mat3 F_prior = F_true;
+    F_prior(0, 2) += 0.02 * F_true.norm();  // a frame of motion away, roughly
+    for (int mode = 0; mode < 3; ++mode) {
+      geometry::RobustParams p;
+      p.threshold = 2e-3;
+      p.confidence = 0.99;
+      p.min_iterations = 5;
+      p.local_refit = mode == 1;
+      p.prior = mode == 2 ? &F_prior : nullptr;
+      geometry::RobustWorkspace<64> ws;
+      geometry::RobustScratch scratch = ws.scratch();
+      math::Pcg32 g(2000 + 3 * c + mode);
+      const geometry::RobustFit fit =
+          geometry::ransac_fit(geometry::RobustModel::Fundamental, xa.data(), xb.data(), 48, p, g, scratch);
+      ++runs;
+      if (!fit.cf_is_of_the_inliers) continue;
+      ++reusable;
+      expect_cf_of_the_flagged_inliers(xa, xb, ws, fit, "scene " + std::to_string(c) + " mode " + std::to_string(mode));
+    }
+  }
+  EXPECT_GE(runs, 600);
+  EXPECT_GE(reusable, runs / 2);
+}
+
 TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
   // RobustFit::cf, when cf_is_of_the_inliers, is estimate_fundamental_8pt_conditioned() of
   // the flagged correspondences bit for bit (the navigator's affine structure takes it instead
@@ -1497,21 +1571,7 @@ TEST(RansacFit, TheFundamentalRefitIsTheEightPointEstimateOfTheFlaggedInliers) {
     ASSERT_GE(fit.inliers, 30) << c;
     if (!fit.cf_is_of_the_inliers) continue;
     ++reusable;
-    std::vector<Vec2> ia, ib;
-    for (int i = 0; i < 48; ++i)
-      if (ws.best_inlier[i]) {
-        ia.push_back(xa[i]);
-        ib.push_back(xb[i]);
-      }
-    ConditionedFundamental cf;
-    ASSERT_EQ(estimate_fundamental_8pt_conditioned(ia.data(), ib.data(), static_cast<Count>(ia.size()), cf),
-              Status::Ok);
-    EXPECT_TRUE((cf.F_hat.array() == fit.cf.F_hat.array()).all()) << c;
-    EXPECT_EQ(cf.ca.scale, fit.cf.ca.scale);
-    EXPECT_EQ(cf.cb.centroid, fit.cf.cb.centroid);
-    Mat3 F;
-    ASSERT_EQ(decondition_fundamental(fit.cf, F), Status::Ok);
-    EXPECT_TRUE((F.array() == fit.M.array()).all()) << c;
+    expect_cf_of_the_flagged_inliers(xa, xb, ws, fit, "scene " + std::to_string(c));
   }
   EXPECT_GE(scenes, 10);
   EXPECT_GE(reusable, scenes * 3 / 4);  // the usual case: the refit kept its own points

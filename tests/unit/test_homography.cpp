@@ -1071,14 +1071,14 @@ TEST(LeastSquares9, NormalEquationsSolveIsTheNullVectorWhereItsAngleBoundHolds) 
 // skips the refit (the same samples are drawn: the model is the best sample's, with no more
 // inliers than after the refit).
 // Every `period`-th point (index period-1, 2 period-1, ...) a wrong track, uniform in
-// [-0.5, 0.5]^2; the others with 2e-4 of Gaussian noise a coordinate.
-void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb) {
+// [-0.5, 0.5]^2; the others with `sigma` (2e-4 unless told) of Gaussian noise a coordinate.
+void corrupt_tracks(Rng& rng, int period, std::vector<Vec2>& xb, Real sigma = 2e-4) {
   for (size_t i = 0; i < xb.size(); ++i) {
     if (static_cast<int>(i) % period == period - 1) {
       xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
     } else {
-      const Real du = rng.gauss(2e-4);
-      const Real dv = rng.gauss(2e-4);
+      const Real du = rng.gauss(sigma);
+      const Real dv = rng.gauss(sigma);
       xb[i] += Vec2(du, dv);
     }
   }
@@ -1426,15 +1426,7 @@ TEST(RansacFit, ALocalRefitLetsTheAdaptiveStopCountTheRefitsInliers) {
     if (!general_view_pair(rng, 64, xa, xb)) continue;
     ++scenes;
     std::vector<Vec2> x_true = xb;
-    for (int i = 0; i < 64; ++i) {
-      if (i % 20 == 19) {
-        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);  // 3 wrong tracks of 64
-      } else {
-        const Real du = rng.gauss(5e-4);
-        const Real dv = rng.gauss(5e-4);
-        xb[i] += Vec2(du, dv);
-      }
-    }
+    corrupt_tracks(rng, 20, xb, 5e-4);  // 3 wrong tracks of 64
     geometry::RobustParams p;
     p.threshold = 2e-3;
     p.confidence = 0.99;
@@ -1521,16 +1513,7 @@ TEST(RansacFit, CfIsOfTheInliersOnlyWhileItDescribesTheBestModel) {
     if (!general_view_pair(rng, 48, xa, xb)) continue;
     Mat3 F_true;
     ASSERT_EQ(estimate_fundamental_8pt(xa.data(), xb.data(), 48, F_true), Status::Ok);
-    const int period = 3 + c % 5;
-    for (int i = 0; i < 48; ++i) {
-      if (i % period == period - 1) {
-        xb[i] = rng.uniform_vec2(-0.5, 0.5, -0.5, 0.5);
-      } else {
-        const Real du = rng.gauss(1e-3);
-        const Real dv = rng.gauss(1e-3);
-        xb[i] += Vec2(du, dv);
-      }
-    }
+    corrupt_tracks(rng, 3 + c % 5, xb, 1e-3);
     Mat3 F_prior = F_true;
     F_prior(0, 2) += 0.02 * F_true.norm();  // a frame of motion away, roughly
     for (int mode = 0; mode < 3; ++mode) {
